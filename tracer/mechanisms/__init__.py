@@ -1,0 +1,39 @@
+"""Built-in mechanisms and the name registry."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from ..errors import UnknownMechanismError
+from ..mechanism import Mechanism
+from .planar_stewart import MODIFIED_LIMITS, STANDARD_LIMITS, PlanarStewart
+
+__all__ = ["PlanarStewart", "STANDARD_LIMITS", "MODIFIED_LIMITS", "REGISTRY", "get_mechanism", "mechanism_names"]
+
+REGISTRY: dict[str, Callable[..., Mechanism]] = {
+    "planar-stewart": PlanarStewart,
+}
+
+
+def mechanism_names() -> list[str]:
+    """Registered mechanism names."""
+    return sorted(REGISTRY)
+
+
+def get_mechanism(name: str, **kwargs: object) -> Mechanism:
+    """Build a registered mechanism by name.
+
+    >>> get_mechanism("planar-stewart").name
+    'planar-stewart'
+    >>> get_mechanism("hexapod")
+    Traceback (most recent call last):
+    ...
+    tracer.errors.UnknownMechanismError: unknown mechanism 'hexapod'; choose one of: planar-stewart
+    """
+    try:
+        factory = REGISTRY[name]
+    except KeyError:
+        raise UnknownMechanismError(
+            f"unknown mechanism {name!r}; choose one of: {', '.join(mechanism_names())}"
+        ) from None
+    return factory(**kwargs)

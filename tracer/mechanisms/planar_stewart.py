@@ -1,0 +1,94 @@
+"""The planar Stewart platform of thesis section 2.6 (Haug et al.'s example).
+
+Base joints C(-1, 0), D(1, 0), E(2, 0); the platform has half-length 1, its
+centre P = (x, y) is the working point and phi its angle.  Legs 1 and 2 join
+the platform's left end A = P - e, leg 3 its right end B = P + e, with
+e = (cos phi, sin phi).  Eq. (2.20) misprints leg 3: it is
+``(x + cos phi - 2)^2 + (y + sin phi)^2``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from ..limits import Limits
+from ..mechanism import ParallelMechanism
+
+__all__ = ["PlanarStewart", "STANDARD_LIMITS", "MODIFIED_LIMITS"]
+
+#: Table 2.1: l1, l2 in [sqrt 2, 2], l3 in [1, sqrt 3].
+STANDARD_LIMITS = ((math.sqrt(2.0), math.sqrt(2.0), 1.0), (2.0, 2.0, math.sqrt(3.0)))
+#: The modified platform of Fig. 2.10: l3 in [1, 3].
+MODIFIED_LIMITS = ((math.sqrt(2.0), math.sqrt(2.0), 1.0), (2.0, 2.0, 3.0))
+
+_BASE = np.array([[-1.0, 0.0], [1.0, 0.0], [2.0, 0.0]])  # C, D, E
+_ATTACH = np.array([-1.0, -1.0, 1.0])  # legs 1, 2 at A = P - e; leg 3 at B = P + e
+
+
+class PlanarStewart(ParallelMechanism):
+    """Planar 3-leg Stewart platform; outputs (x, y), inputs (l1, l2, l3), intermediate phi.
+
+    Parameters
+    ----------
+    lo, hi : sequence of float, optional
+        Leg length limits; the standard limits of Table 2.1 by default.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = PlanarStewart()
+    >>> m.inputs(np.array([1.0, 1.0]), np.array([0.0])).round(6).tolist()
+    [1.414214, 1.414214, 1.0]
+    """
+
+    name = "planar-stewart"
+    output_names = ("x", "y")
+    input_names = ("l1", "l2", "l3")
+    intermediate_names = ("phi",)
+    angle_names = ("phi",)
+
+    def __init__(self, lo: Sequence[float] | None = None, hi: Sequence[float] | None = None) -> None:
+        lo = STANDARD_LIMITS[0] if lo is None else lo
+        hi = STANDARD_LIMITS[1] if hi is None else hi
+        super().__init__(Limits(np.asarray(lo, float), np.asarray(hi, float), self.input_names, positive=True))
+
+    def _legs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        c, s = math.cos(w[0]), math.sin(w[0])
+        ends = np.empty((3, 2))
+        ends[:, 0] = u[0] + _ATTACH * c - _BASE[:, 0]
+        ends[:, 1] = u[1] + _ATTACH * s - _BASE[:, 1]
+        return ends
+
+    def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        d = self._legs(u, w)
+        return np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
+
+    def inputs_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        d = self._legs(u, w)
+        length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
+        dv_du = d / length[:, None]
+        c, s = math.cos(w[0]), math.sin(w[0])
+        # d/dphi of the leg vector is attach * (-sin, cos)
+        dv_dw = ((d[:, 0] * (-_ATTACH * s) + d[:, 1] * (_ATTACH * c)) / length)[:, None]
+        return dv_du, dv_dw
+
+    def home(self) -> tuple[np.ndarray, np.ndarray]:
+        # PLANSTEW's initial guess (x, y) = (1.0, 1.2) with a level platform.
+        return np.array([1.0, 1.2]), np.array([0.0])
+
+    def mode(self, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> str:
+        """``"A+B-"``: joint A above the base and cross(B - A, E - B) < 0 (the thesis's mode)."""
+        c, s = math.cos(w[0]), math.sin(w[0])
+        ay = u[1] - s
+        bx, by = u[0] + c, u[1] + s
+        cross = (2.0 * c) * (0.0 - by) - (2.0 * s) * (2.0 - bx)
+        return ("A+" if ay >= 0.0 else "A-") + ("B-" if cross < 0.0 else "B+")
+
+    def joints(self, u: np.ndarray, w: np.ndarray) -> dict[str, np.ndarray]:
+        """Positions of the base joints C, D, E and platform joints A, B (for drawing)."""
+        e = np.array([math.cos(w[0]), math.sin(w[0])])
+        p = np.asarray(u, float)
+        return {"C": _BASE[0], "D": _BASE[1], "E": _BASE[2], "A": p - e, "B": p + e}

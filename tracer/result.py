@@ -1,0 +1,126 @@
+"""What a map returns: points, curves, the boundary cycle (plain data).
+
+These dataclasses are the only thing :mod:`graphs` reads.  Every point and
+curve carries the mechanism coordinates ``u``, ``v``, ``w`` besides the
+standard-form variables ``z`` and outputs ``r``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .active import ActiveSet
+from .status import CurveKind, CurveStatus, PointKind
+
+__all__ = ["MapPoint", "MapCurve", "BoundaryPiece", "WorkspaceMap"]
+
+
+@dataclass
+class MapPoint:
+    """A node: a corner (bifurcation point), a transition point or a degenerate point."""
+
+    index: int
+    kind: PointKind
+    active: ActiveSet
+    z: np.ndarray
+    r: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+    g: np.ndarray
+    mode: str
+    on_boundary: bool = False
+    #: Largest violation of the active limits' equations at the point.
+    residual: float = 0.0
+    reason: str = ""
+    #: Letter given by the topology (``"A"``, ``"B"``, ...), or ``""``.
+    name: str = ""
+
+
+@dataclass
+class MapCurve:
+    """A traced curve with a fixed active set: a polyline in z, outputs and coordinates."""
+
+    index: int
+    kind: CurveKind
+    active: ActiveSet
+    z: np.ndarray  #: (n, N)
+    r: np.ndarray  #: (n, k)
+    u: np.ndarray  #: (n, nu)
+    v: np.ndarray  #: (n, nv)
+    w: np.ndarray  #: (n, nw)
+    g: np.ndarray  #: (n, p) values of every bounded function
+    normals: np.ndarray  #: (n, k) unit normal in output space (outward where on the boundary)
+    multipliers: np.ndarray  #: (n, s) multipliers of the active functions
+    status: CurveStatus
+    reason: str
+    start: int | None  #: index of the start point in ``WorkspaceMap.points``
+    end: int | None
+    mode: str
+    on_boundary: bool = False
+    #: Values of the active functions' multipliers agree with the outer-boundary signs.
+    boundary_consistent: bool = False
+    name: str = ""
+
+    @property
+    def n_points(self) -> int:
+        return int(self.z.shape[0])
+
+    def length(self) -> float:
+        """Arc length of the output polyline."""
+        return float(np.sum(np.linalg.norm(np.diff(self.r, axis=0), axis=1)))
+
+
+@dataclass(frozen=True)
+class BoundaryPiece:
+    """One curve of the boundary cycle, with the direction it is walked in."""
+
+    curve: int
+    reversed: bool
+
+
+@dataclass
+class WorkspaceMap:
+    """The result of mapping one workspace."""
+
+    mechanism: dict[str, Any]
+    workspace: str
+    task: dict[str, Any]
+    input_names: tuple[str, ...]
+    #: Positions in ``g`` of the mechanism inputs (the label entries), in input order.
+    label_indices: tuple[int, ...]
+    g_names: tuple[str, ...]
+    lo: np.ndarray
+    hi: np.ndarray
+    radiating_point: np.ndarray
+    mode: str
+    points: list[MapPoint] = field(default_factory=list)
+    curves: list[MapCurve] = field(default_factory=list)
+    #: The outer boundary as a closed cycle, counter-clockwise.
+    boundary: list[BoundaryPiece] = field(default_factory=list)
+    #: ``""`` when the boundary closed, else why it did not.
+    boundary_status: str = ""
+    #: Label suffix of the task, e.g. ``" phi = 0°"``.
+    label_suffix: str = ""
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def boundary_polyline(self) -> np.ndarray:
+        """The closed outer boundary as one ``(n, k)`` array of outputs (CCW)."""
+        parts = []
+        for piece in self.boundary:
+            r = self.curves[piece.curve].r
+            parts.append(r[::-1] if piece.reversed else r)
+        if not parts:
+            return np.zeros((0, 2))
+        return np.vstack([p[:-1] for p in parts] + [parts[0][:1]])
+
+    def area(self) -> float:
+        """Area enclosed by the boundary cycle (shoelace on the traced polyline), 0 if open."""
+        if self.boundary_status or not self.boundary:
+            return 0.0
+        p = self.boundary_polyline()
+        x, y = p[:, 0], p[:, 1]
+        return float(0.5 * abs(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1])))

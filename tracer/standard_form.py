@@ -1,0 +1,77 @@
+"""The standard form every workspace question is reduced to (design note, section 1).
+
+Variables ``z`` in R^N, outputs ``r = R(z)`` in R^k, bounded functions
+``lo <= g(z) <= hi`` and equalities ``h(z) = 0``.  The tracer only ever sees
+this interface.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Evaluation", "StandardForm"]
+
+
+@dataclass
+class Evaluation:
+    """Values and Jacobians of a standard form at one point ``z``."""
+
+    z: np.ndarray
+    r: np.ndarray  #: (k,)
+    dr: np.ndarray  #: (k, N)
+    g: np.ndarray  #: (p,)
+    dg: np.ndarray  #: (p, N)
+    h: np.ndarray  #: (m,)
+    dh: np.ndarray  #: (m, N)
+
+
+class StandardForm(ABC):
+    """A workspace question in standard form.
+
+    Subclasses (the tasks) fill the attributes and implement :meth:`evaluate`,
+    :meth:`coordinates` and :meth:`initial_guess`.
+    """
+
+    #: Free variables, outputs, bounded functions, equalities.
+    N: int
+    k: int
+    p: int
+    m: int
+    lo: np.ndarray
+    hi: np.ndarray
+    z_names: tuple[str, ...]
+    g_names: tuple[str, ...]
+    #: Positions in ``g`` of the mechanism inputs, in input order (label entries).
+    label_indices: tuple[int, ...]
+    #: ``"accessible"``, ``"fixed-orientation"``, ...
+    workspace: str = "accessible"
+    #: Label suffix such as ``" phi = 0°"``.
+    label_suffix: str = ""
+
+    @abstractmethod
+    def evaluate(self, z: np.ndarray) -> Evaluation:
+        """Values and Jacobians of R, g and h at z."""
+
+    @abstractmethod
+    def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The mechanism coordinates ``(u, v, w)`` of z."""
+
+    @abstractmethod
+    def initial_guess(self) -> np.ndarray:
+        """A point z in the working assembly mode (not necessarily feasible)."""
+
+    def mode(self, z: np.ndarray) -> str:
+        """Assembly mode name of z."""
+        return "default"
+
+    def describe(self) -> dict[str, Any]:
+        """Plain data describing the task (stored in the map)."""
+        return {"workspace": self.workspace}
+
+    def violation(self, g: np.ndarray) -> float:
+        """How far g is outside its bounds (0 when feasible)."""
+        return float(max(0.0, np.max(self.lo - g, initial=0.0), np.max(g - self.hi, initial=0.0)))
