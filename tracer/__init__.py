@@ -17,6 +17,8 @@ from .result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from .standard_form import Evaluation, StandardForm
 from .status import CurveKind, CurveStatus, PointKind, Side
 from .task import Accessible, FixedIntermediate
+from .options import MapOptions, TraceOptions
+from .workspace import map_workspace
 
 __all__ = [
     "Accessible",
@@ -43,5 +45,8 @@ __all__ = [
     "UnknownMechanismError",
     "UnreachablePointError",
     "WorkspaceMap",
+    "MapOptions",
+    "TraceOptions",
+    "map_workspace",
 ]
 __version__ = "0.1.0"

@@ -7,11 +7,24 @@ from typing import Callable
 from ..errors import UnknownMechanismError
 from ..mechanism import Mechanism
 from .planar_stewart import MODIFIED_LIMITS, STANDARD_LIMITS, PlanarStewart
+from .serial3r import Serial3R
+from .stewart63 import Stewart63
 
-__all__ = ["PlanarStewart", "STANDARD_LIMITS", "MODIFIED_LIMITS", "REGISTRY", "get_mechanism", "mechanism_names"]
+__all__ = [
+    "PlanarStewart",
+    "Serial3R",
+    "Stewart63",
+    "STANDARD_LIMITS",
+    "MODIFIED_LIMITS",
+    "REGISTRY",
+    "get_mechanism",
+    "mechanism_names",
+]
 
 REGISTRY: dict[str, Callable[..., Mechanism]] = {
     "planar-stewart": PlanarStewart,
+    "serial-3r": Serial3R,
+    "stewart-6-3": Stewart63,
 }
 
 
@@ -28,7 +41,7 @@ def get_mechanism(name: str, **kwargs: object) -> Mechanism:
     >>> get_mechanism("hexapod")
     Traceback (most recent call last):
     ...
-    tracer.errors.UnknownMechanismError: unknown mechanism 'hexapod'; choose one of: planar-stewart
+    tracer.errors.UnknownMechanismError: unknown mechanism 'hexapod'; choose one of: planar-stewart, serial-3r, stewart-6-3
     """
     try:
         factory = REGISTRY[name]

@@ -1,0 +1,122 @@
+"""The redundantly controlled planar serial 3R arm of thesis section 2.5 (Haug et al.'s example).
+
+Joint 1 sits at the origin; ``t1`` is the angle of link 1 from the X axis,
+``t2`` and ``t3`` the relative angles of links 2 and 3.  The working point is
+the end of link 3 (eq. 2.14/2.16)::
+
+    x = L1 cos t1 + L2 cos(t1 + t2) + L3 cos(t1 + t2 + t3)
+    y = L1 sin t1 + L2 sin(t1 + t2) + L3 sin(t1 + t2 + t3)
+
+with links ``(L1, L2, L3) = (4, 2, 1)`` and every angle in ``[-pi/3, pi/3]``
+(eq. 2.13).  It is Case (ii) (forward kinematics explicit) and has no
+intermediate coordinates.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..limits import Limits
+from ..mechanism import SerialMechanism
+
+__all__ = ["Serial3R", "SERIAL_LINKS", "SERIAL_LIMITS"]
+
+#: Link lengths of section 2.5.
+SERIAL_LINKS = (4.0, 2.0, 1.0)
+#: Eq. (2.13): every joint angle in [-pi/3, pi/3].
+SERIAL_LIMITS = ((-math.pi / 3.0,) * 3, (math.pi / 3.0,) * 3)
+
+
+class Serial3R(SerialMechanism):
+    """Planar 3R serial arm; inputs (t1, t2, t3), outputs (x, y), no intermediates.
+
+    Parameters
+    ----------
+    links : sequence of float, optional
+        The three link lengths, ``(4, 2, 1)`` by default.
+    lo, hi : sequence of float, optional
+        Joint angle limits in radians; ``-pi/3`` and ``pi/3`` for every joint by default.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``links`` is not three positive finite numbers.
+    InvalidLimitsError
+        If a minimum exceeds its maximum (the message names the joint).
+
+    Examples
+    --------
+    >>> import math
+    >>> import numpy as np
+    >>> arm = Serial3R()
+    >>> t = np.full(3, math.pi / 3)
+    >>> arm.outputs(t, np.zeros(0)).round(4).tolist()
+    [0.0, 5.1962]
+    >>> [a.shape for a in arm.outputs_jacobian(t, np.zeros(0))]
+    [(2, 3), (2, 0)]
+    """
+
+    name = "serial-3r"
+    output_names = ("x", "y")
+    input_names = ("t1", "t2", "t3")
+    intermediate_names = ()
+    angle_names = ()
+
+    def __init__(
+        self,
+        links: Sequence[float] = SERIAL_LINKS,
+        lo: Sequence[float] | None = None,
+        hi: Sequence[float] | None = None,
+    ) -> None:
+        lengths = np.asarray(links, dtype=float)
+        if lengths.shape != (3,) or not np.all(np.isfinite(lengths)) or np.any(lengths <= 0.0):
+            raise InvalidInputError(
+                f"serial-3r: links must be three positive lengths; got {list(np.atleast_1d(lengths))}"
+            )
+        self.links = lengths
+        self.links.setflags(write=False)
+        lo = SERIAL_LIMITS[0] if lo is None else lo
+        hi = SERIAL_LIMITS[1] if hi is None else hi
+        super().__init__(Limits(np.asarray(lo, float), np.asarray(hi, float), self.input_names, positive=False))
+
+    def _absolute(self, v: np.ndarray) -> np.ndarray:
+        """Absolute link angles t1, t1 + t2, t1 + t2 + t3."""
+        return np.cumsum(np.asarray(v, dtype=float))
+
+    def outputs(self, v: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Working point ``(x, y)`` of eq. (2.16)."""
+        phi = self._absolute(v)
+        return np.array([self.links @ np.cos(phi), self.links @ np.sin(phi)])
+
+    def outputs_jacobian(self, v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(du/dv, du/dw)``, shapes ``(2, 3)`` and ``(2, 0)``.
+
+        Joint ``j`` turns links ``j..3``, so ``dx/dt_j = -sum_{k>=j} L_k sin phi_k``
+        and ``dy/dt_j = sum_{k>=j} L_k cos phi_k``.
+        """
+        phi = self._absolute(v)
+        # reverse cumulative sums: the contribution of links j..3
+        sx = np.cumsum((self.links * np.cos(phi))[::-1])[::-1]
+        sy = np.cumsum((self.links * np.sin(phi))[::-1])[::-1]
+        return np.vstack([-sy, sx]), np.zeros((2, 0))
+
+    def joints(self, v: np.ndarray) -> dict[str, np.ndarray]:
+        """Positions of joints J1 (origin), J2, J3 and the working point P (for drawing).
+
+        >>> Serial3R().joints([0.0, 0.0, 0.0])["P"].tolist()
+        [7.0, 0.0]
+        """
+        phi = self._absolute(v)
+        steps = self.links[:, None] * np.column_stack([np.cos(phi), np.sin(phi)])
+        pts = np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
+        return dict(zip(("J1", "J2", "J3", "P"), pts))
+
+    def describe(self) -> dict[str, object]:
+        """Plain-data description, with the link lengths."""
+        out = super().describe()
+        out["links"] = self.links.tolist()
+        return out

@@ -1,0 +1,203 @@
+"""The spatial 6-3 Stewart platform of thesis chapter 3 (geometry of Liu et al.).
+
+The base is a semi-regular hexagon in the plane z = 0, centred at the origin,
+with sides alternately ``b`` (between the two legs that meet at one platform
+vertex) and ``d``; the platform is an equilateral triangle of side ``a`` and
+circumradius ``r = a / sqrt 3`` whose centroid P = (x, y, z) is the working
+point.  Legs 1, 2 end at platform vertex T1, legs 3, 4 at T2, legs 5, 6 at
+T3, and ``l_i = |T_k - B_i|`` (eq. 3.3-3.4).  Eq. (3.7) misprints leg 6 as
+``Y_T3 + d/2 + b/2``; it is ``Y_T3 + d/2`` as in (3.3).
+
+Rotation convention (eq. 3.4 read as a matrix)::
+
+    T_k = P + R(alpha, beta, gamma) p_k,   R = Ry(beta) @ Rx(alpha) @ Rz(gamma)
+
+with ``p_k = r (cos psi_k, sin psi_k, 0)``, ``psi = 60, 180, -60`` degrees for
+T1, T2, T3.  Read left to right this is: alpha about the fixed X axis, then
+beta about the fixed Y axis, then gamma about the platform normal (the
+rotated z axis, a post-multiplication).  The platform normal is
+``R e_z = (sin beta cos alpha, -sin alpha, cos alpha cos beta)``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from ..limits import Limits
+from ..mechanism import ParallelMechanism
+
+__all__ = ["Stewart63", "STEWART63_GEOMETRY", "STEWART63_LIMITS", "LEG_ENDS", "rotation"]
+
+#: Section 3.2 (Liu et al.): a = 10, b = 15, d = 1.
+STEWART63_GEOMETRY = {"a": 10.0, "b": 15.0, "d": 1.0}
+#: Section 3.2: every leg in [8, 15].
+STEWART63_LIMITS = ((8.0,) * 6, (15.0,) * 6)
+#: (base joint, platform joint) of legs 1..6.
+LEG_ENDS = (("B1", "T1"), ("B2", "T1"), ("B3", "T2"), ("B4", "T2"), ("B5", "T3"), ("B6", "T3"))
+_PLATFORM_OF_LEG = np.array([0, 0, 1, 1, 2, 2])
+_PSI = np.radians([60.0, 180.0, -60.0])
+
+
+def _rx(t: float) -> tuple[np.ndarray, np.ndarray]:
+    c, s = math.cos(t), math.sin(t)
+    return (np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]]),
+            np.array([[0.0, 0.0, 0.0], [0.0, -s, -c], [0.0, c, -s]]))
+
+
+def _ry(t: float) -> tuple[np.ndarray, np.ndarray]:
+    c, s = math.cos(t), math.sin(t)
+    return (np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]),
+            np.array([[-s, 0.0, c], [0.0, 0.0, 0.0], [-c, 0.0, -s]]))
+
+
+def _rz(t: float) -> tuple[np.ndarray, np.ndarray]:
+    c, s = math.cos(t), math.sin(t)
+    return (np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]),
+            np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 0.0]]))
+
+
+def rotation(w: Sequence[float]) -> np.ndarray:
+    """Platform orientation ``R = Ry(beta) Rx(alpha) Rz(gamma)`` for ``w = (alpha, beta, gamma)``.
+
+    >>> (rotation([0.0, math.pi / 2, 0.0]) @ [0.0, 0.0, 1.0]).round(12).tolist()
+    [1.0, 0.0, 0.0]
+    """
+    return _ry(w[1])[0] @ _rx(w[0])[0] @ _rz(w[2])[0]
+
+
+class Stewart63(ParallelMechanism):
+    """6-3 Stewart platform; outputs (x, y, z), inputs l1..l6, intermediates (alpha, beta, gamma).
+
+    Parameters
+    ----------
+    a : float
+        Side of the triangular platform (10).
+    b, d : float
+        Alternate sides of the hexagonal base (15 and 1).
+    lo, hi : sequence of float, optional
+        Leg length limits, ``[8, 15]`` for every leg by default.
+
+    Raises
+    ------
+    InvalidInputError
+        If a dimension is not a positive finite number.
+    InvalidLimitsError
+        If a leg's minimum exceeds its maximum or is not positive (the message names the leg).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = Stewart63()
+    >>> m.inputs(np.array([0.0, 0.0, 7.0 ** 0.5]), np.zeros(3)).round(6).tolist()
+    [8.0, 8.0, 8.0, 8.0, 8.0, 8.0]
+    >>> u, w = m.home()
+    >>> m.mode(u, m.inputs(u, w), w)
+    'up'
+    """
+
+    name = "stewart-6-3"
+    output_names = ("x", "y", "z")
+    input_names = ("l1", "l2", "l3", "l4", "l5", "l6")
+    intermediate_names = ("alpha", "beta", "gamma")
+    angle_names = ("alpha", "beta", "gamma")
+
+    def __init__(
+        self,
+        a: float = STEWART63_GEOMETRY["a"],
+        b: float = STEWART63_GEOMETRY["b"],
+        d: float = STEWART63_GEOMETRY["d"],
+        lo: Sequence[float] | None = None,
+        hi: Sequence[float] | None = None,
+    ) -> None:
+        for key, val in (("a", a), ("b", b), ("d", d)):
+            if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0.0):
+                raise InvalidInputError(f"stewart-6-3: dimension {key} = {val!r} must be a positive length")
+        self.a, self.b, self.d = float(a), float(b), float(d)
+        lo = STEWART63_LIMITS[0] if lo is None else lo
+        hi = STEWART63_LIMITS[1] if hi is None else hi
+        super().__init__(Limits(np.asarray(lo, float), np.asarray(hi, float), self.input_names, positive=True))
+        s3 = math.sqrt(3.0)
+        b_, d_ = self.b, self.d
+        x12, x34, x56 = d_ / (2 * s3) + b_ / s3, d_ / (2 * s3) - b_ / (2 * s3), -d_ / s3 - b_ / (2 * s3)
+        # eq. (3.3): the base joints the leg vectors are measured from
+        self.base = np.array([
+            [x12, d_ / 2, 0.0],
+            [x34, d_ / 2 + b_ / 2, 0.0],
+            [x56, b_ / 2, 0.0],
+            [x56, -b_ / 2, 0.0],
+            [x34, -d_ / 2 - b_ / 2, 0.0],
+            [x12, -d_ / 2, 0.0],
+        ])
+        r = self.a / s3
+        #: platform joints T1, T2, T3 in platform coordinates
+        self.platform = r * np.column_stack([np.cos(_PSI), np.sin(_PSI), np.zeros(3)])
+        self.base.setflags(write=False)
+        self.platform.setflags(write=False)
+
+    def _legs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Leg vectors ``T_k - B_i``, shape ``(6, 3)``."""
+        tops = np.asarray(u, float) + self.platform @ rotation(w).T
+        return tops[_PLATFORM_OF_LEG] - self.base
+
+    def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Leg lengths ``l1..l6`` (eq. 3.3 with 3.4)."""
+        return np.linalg.norm(self._legs(u, w), axis=1)
+
+    def inputs_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(dv/du, dv/dw)``, both ``(6, 3)``.
+
+        ``dl_i/du = L_i / l_i`` and ``dl_i/dw_j = L_i . (dR/dw_j p_k) / l_i``
+        with ``L_i`` the leg vector.
+        """
+        legs = self._legs(u, w)
+        unit = legs / np.linalg.norm(legs, axis=1)[:, None]
+        (rx, drx), (ry, dry), (rz, drz) = _rx(w[0]), _ry(w[1]), _rz(w[2])
+        dr = (ry @ drx @ rz, dry @ rx @ rz, ry @ rx @ drz)
+        p = self.platform[_PLATFORM_OF_LEG]
+        dv_dw = np.column_stack([np.einsum("ij,ij->i", unit, p @ m.T) for m in dr])
+        return unit, dv_dw
+
+    def home(self) -> tuple[np.ndarray, np.ndarray]:
+        """Level platform on the axis: z = 10 if all legs fit, else legs at mid-range."""
+        w = np.zeros(3)
+        u = np.array([0.0, 0.0, 10.0])
+        lim = self.input_limits
+        if np.all((self.inputs(u, w) >= lim.lo) & (self.inputs(u, w) <= lim.hi)):
+            return u, w
+        # on the axis with a level platform all legs share the horizontal reach h
+        h2 = float(np.sum(self._legs(np.zeros(3), w)[0] ** 2))
+        target = float(np.max(lim.mid))
+        return np.array([0.0, 0.0, math.sqrt(max(target**2 - h2, 0.0))]), w
+
+    def normal(self, w: np.ndarray) -> np.ndarray:
+        """Unit normal ``R e_z`` of the platform."""
+        return rotation(w)[:, 2]
+
+    def mode(self, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> str:
+        """``"up"``: centre above the base plane (z > 0) and normal pointing up.
+
+        Otherwise ``"flipped"`` (above, normal down), ``"below"`` (below or on the
+        base plane, normal up) or ``"below-flipped"``.
+        """
+        above = float(u[2]) > 0.0
+        facing_up = float(self.normal(w)[2]) > 0.0
+        if above:
+            return "up" if facing_up else "flipped"
+        return "below" if facing_up else "below-flipped"
+
+    def joints(self, u: np.ndarray, w: np.ndarray) -> dict[str, np.ndarray]:
+        """Base joints B1..B6 and platform joints T1..T3 in global coordinates (see ``LEG_ENDS``)."""
+        tops = np.asarray(u, float) + self.platform @ rotation(w).T
+        out = {f"B{i + 1}": self.base[i].copy() for i in range(6)}
+        out.update({f"T{k + 1}": tops[k] for k in range(3)})
+        return out
+
+    def describe(self) -> dict[str, object]:
+        """Plain-data description, with the dimensions a, b, d."""
+        out = super().describe()
+        out["geometry"] = {"a": self.a, "b": self.b, "d": self.d}
+        return out

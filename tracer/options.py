@@ -1,0 +1,77 @@
+"""Options of the tracer and of a whole map (kept apart from state and results)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .errors import InvalidInputError
+
+__all__ = ["TraceOptions", "MapOptions"]
+
+
+@dataclass(frozen=True)
+class TraceOptions:
+    """How one curve is followed.
+
+    Parameters
+    ----------
+    chord_tolerance : float
+        Largest distance, in output units, between the traced polyline and the
+        true curve (controls the step size through the curvature).
+    initial_step, min_step, max_step : float
+        Step lengths in the standard-form variables z.
+    max_steps : int
+        Step budget of one curve; exhausting it ends the curve with status
+        ``max_steps_reached``.
+    newton_tolerance : float
+        Residual at which a corrected point is accepted.
+    max_newton : int
+        Corrector iterations before the step is cut.
+    event_tolerance : float
+        Accuracy to which event points (corners, transitions) are located.
+    """
+
+    chord_tolerance: float = 1e-5
+    initial_step: float = 0.01
+    min_step: float = 1e-9
+    max_step: float = 0.1
+    max_steps: int = 20000
+    newton_tolerance: float = 1e-12
+    max_newton: int = 8
+    event_tolerance: float = 1e-12
+    osqp_eps: float = 1e-9
+
+    def __post_init__(self) -> None:
+        for name in ("chord_tolerance", "initial_step", "min_step", "max_step", "newton_tolerance", "event_tolerance"):
+            val = getattr(self, name)
+            if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
+                raise InvalidInputError(f"TraceOptions.{name} = {val!r}; give a positive finite number")
+        if self.min_step > self.max_step:
+            raise InvalidInputError(
+                f"TraceOptions.min_step {self.min_step:g} > max_step {self.max_step:g}; give min <= max"
+            )
+        if self.max_steps < 2 or self.max_newton < 1:
+            raise InvalidInputError("TraceOptions.max_steps must be >= 2 and max_newton >= 1")
+
+
+@dataclass(frozen=True)
+class MapOptions:
+    """How a whole workspace is mapped.
+
+    Parameters
+    ----------
+    trace : TraceOptions
+        Options of every curve.
+    seed_direction : tuple of float
+        Direction of the seeding ray from the radiating point (theta = 0 in the thesis).
+    interior : bool
+        Also trace the interior curves through the corners (Fig. 2.11).
+    max_curves : int
+        Budget of curves in one map.
+    """
+
+    trace: TraceOptions = field(default_factory=TraceOptions)
+    seed_direction: tuple[float, ...] = (1.0, 0.0)
+    interior: bool = True
+    max_curves: int = 500

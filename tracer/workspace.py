@@ -1,0 +1,135 @@
+"""The public entry point: map a workspace, get points, curves and the boundary."""
+
+from __future__ import annotations
+
+import logging
+import time
+from typing import Sequence
+
+import numpy as np
+
+from .corners import all_corners
+from .errors import InvalidInputError
+from .explore import Explorer
+from .mechanism import Mechanism
+from .options import MapOptions
+from .result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
+from .seed import locate_point, radiating_point, seed_boundary
+from .standard_form import StandardForm
+from .status import CurveKind, PointKind
+from .task import Accessible
+
+__all__ = ["map_workspace"]
+
+logger = logging.getLogger(__name__)
+
+
+def map_workspace(
+    target: Mechanism | StandardForm,
+    *,
+    radiating_point_at: Sequence[float] | None = None,
+    options: MapOptions | None = None,
+) -> WorkspaceMap:
+    """Map a workspace: seed a boundary point, walk the boundary, trace the interior curves.
+
+    Parameters
+    ----------
+    target : Mechanism or StandardForm
+        A mechanism (its accessible workspace is mapped) or a task built on one
+        (:class:`~tracer.task.Accessible`, :class:`~tracer.task.FixedIntermediate`).
+    radiating_point_at : sequence of float, optional
+        The radiating point in output coordinates; by default the outputs of the
+        mid-range configuration (eq. 2.10-2.11).
+    options : MapOptions, optional
+
+    Returns
+    -------
+    WorkspaceMap
+
+    Examples
+    --------
+    >>> from tracer.mechanisms import PlanarStewart
+    >>> wmap = map_workspace(PlanarStewart())
+    >>> len(wmap.boundary), sum(p.on_boundary for p in wmap.points), len(wmap.points)
+    (6, 6, 8)
+    >>> round(wmap.area(), 4)  # doctest: +SKIP
+    """
+    t0 = time.perf_counter()
+    options = options or MapOptions()
+    form = target if isinstance(target, StandardForm) else Accessible(target)
+    if not isinstance(form, StandardForm):
+        raise InvalidInputError(f"cannot map {target!r}: give a Mechanism or a StandardForm task")
+    if form.k != 2:
+        raise InvalidInputError(
+            f"{form.k}-dimensional outputs: planar maps need 2 outputs; slice the task first"
+        )
+    rad = radiating_point(form)
+    if radiating_point_at is not None:
+        rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
+    mode = form.mode(rad.z)
+    seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
+    logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
+    explorer = Explorer(form, options)
+    explorer.walk_boundary(seed.z, seed.active)
+    t_boundary = time.perf_counter()
+    if options.interior:
+        for active, z in all_corners(form, rad.z, mode):
+            explorer.add_point(z, active, PointKind.BIFURCATION)
+        explorer.trace_interior()
+    t_end = time.perf_counter()
+    wmap = _to_map(form, explorer, rad.r, mode)
+    wmap.stats.update(
+        {
+            "seconds": t_end - t0,
+            "boundary_seconds": t_boundary - t0,
+            "curves": len(wmap.curves),
+            "points_traced": int(sum(c.n_points for c in wmap.curves)),
+        }
+    )
+    logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
+    return wmap
+
+
+def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> WorkspaceMap:
+    mech = getattr(form, "mechanism", None)
+    points = []
+    for i, p in enumerate(ex.points):
+        ev = form.evaluate(p.z)
+        u, v, w = form.coordinates(p.z)
+        idx = list(p.active.indices)
+        resid = float(np.max(np.abs(ev.g[idx] - p.active.targets(form.lo, form.hi)))) if idx else 0.0
+        points.append(MapPoint(i, p.kind, p.active, p.z.copy(), ev.r.copy(), u, v, w, ev.g.copy(), form.mode(p.z),
+                               p.on_boundary, resid, p.reason))
+    curves = []
+    for i, c in enumerate(ex.curves):
+        tr = c.trace
+        coords = [form.coordinates(z) for z in tr.z]
+        u = np.array([x[0] for x in coords])
+        v = np.array([x[1] for x in coords])
+        w = np.array([x[2] for x in coords])
+        signs = tr.active.signs()
+        sl = tr.lam * signs if tr.lam.size else tr.lam
+        normals, lam = tr.normals.copy(), tr.lam.copy()
+        consistent = bool(sl.size and (np.all(sl >= -1e-9) or np.all(sl <= 1e-9)))
+        if sl.size and np.sum(sl) < 0:
+            normals, lam = -normals, -lam
+        mid = tr.z[tr.z.shape[0] // 2]
+        curves.append(MapCurve(i, CurveKind.EDGE, tr.active, tr.z, tr.r, u, v, w, tr.g, normals, lam, tr.status,
+                               tr.event.reason, c.start, c.end, form.mode(mid), c.on_boundary, consistent))
+    return WorkspaceMap(
+        mechanism=mech.describe() if mech is not None else {"name": type(form).__name__},
+        workspace=form.workspace,
+        task=form.describe(),
+        input_names=tuple(form.g_names[i] for i in form.label_indices),
+        label_indices=tuple(form.label_indices),
+        g_names=tuple(form.g_names),
+        lo=form.lo.copy(),
+        hi=form.hi.copy(),
+        radiating_point=np.asarray(r0, float).copy(),
+        mode=mode,
+        points=points,
+        curves=curves,
+        boundary=[BoundaryPiece(ci, rev) for ci, rev in ex.boundary],
+        boundary_status=ex.boundary_status,
+        label_suffix=form.label_suffix,
+    )
