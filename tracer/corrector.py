@@ -22,9 +22,22 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-__all__ = ["QPCorrector", "QPStep"]
+__all__ = ["QPCorrector", "QPStep", "min_norm_step"]
 
 logger = logging.getLogger(__name__)
+
+
+def min_norm_step(jac: np.ndarray, res: np.ndarray) -> np.ndarray:
+    """The minimum-norm solution of ``jac dz = -res`` for a full-row-rank ``jac``."""
+    rows, cols = jac.shape
+    if rows == 0:
+        return np.zeros(cols)
+    try:
+        if rows == cols:
+            return np.linalg.solve(jac, -res)
+        return jac.T @ np.linalg.solve(jac @ jac.T, -res)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(jac, -res, rcond=None)[0]
 
 
 @dataclass
@@ -95,7 +108,7 @@ class QPCorrector:
         high: np.ndarray,
     ) -> QPStep:
         """One corrector QP: ``jac dz = -res``, ``low <= dg_inactive dz <= high``."""
-        dz0, *_ = np.linalg.lstsq(jac, -res, rcond=None)
+        dz0 = min_norm_step(jac, res)
         if self.mi == 0:
             self.fast_calls += 1
             return QPStep(dz0, True)

@@ -30,19 +30,41 @@ class Multipliers:
     conditioning: float
 
 
-def null_vector(a: np.ndarray) -> tuple[np.ndarray, float, float]:
-    """Unit vector spanning the (numerical) null space of a wide matrix ``a``.
+def null_vector(a: np.ndarray) -> tuple[np.ndarray, float]:
+    """Unit vector spanning the null space of an ``(n - 1, n)`` matrix, and its conditioning.
 
-    Returns the vector, the smallest retained singular value and the gap
-    (next singular value), both relative to the largest.
+    The components are the signed maximal minors (a generalized cross
+    product), computed as one batch of determinants.  The conditioning is
+    the norm of that minor vector over the product of the row norms: 1 for
+    orthogonal rows, 0 when the rows lose rank.
+
+    >>> v, c = null_vector(np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]))
+    >>> v.tolist(), c
+    ([0.0, 0.0, 1.0], 1.0)
     """
-    _, sv, vt = np.linalg.svd(a)
-    top = sv[0] if sv.size and sv[0] > 0 else 1.0
     rows, cols = a.shape
-    smallest = sv[-1] / top if sv.size == cols else 0.0
-    # rank-deficiency beyond a one-dimensional null space
-    weakest = sv[min(rows, cols) - 1] / top if sv.size else 0.0
-    return vt[-1], float(smallest), float(weakest)
+    if rows != cols - 1:
+        raise ValueError(f"null_vector needs an (n-1, n) matrix, got {a.shape}")
+    if rows == 0:
+        return np.ones(1), 1.0
+    keep = _minor_columns(cols)
+    minors = np.transpose(a[:, keep], (1, 0, 2))
+    vec = np.linalg.det(minors) * np.where(np.arange(cols) % 2 == 0, 1.0, -1.0)
+    size = float(np.sqrt(vec @ vec))
+    scale = float(np.prod(np.sqrt(np.einsum("ij,ij->i", a, a))))
+    if size == 0.0 or scale == 0.0:
+        return np.zeros(cols), 0.0
+    return vec / size, size / scale
+
+
+_MINOR_COLUMNS: dict[int, np.ndarray] = {}
+
+
+def _minor_columns(cols: int) -> np.ndarray:
+    """Row j lists the columns kept when column j is deleted."""
+    if cols not in _MINOR_COLUMNS:
+        _MINOR_COLUMNS[cols] = np.array([[c for c in range(cols) if c != j] for j in range(cols)])
+    return _MINOR_COLUMNS[cols]
 
 
 def multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
@@ -55,12 +77,10 @@ def multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
     idx = list(active.indices)
     k = ev.r.size
     mat = np.hstack([ev.dr.T, -ev.dg[idx].T, -ev.dh.T])
-    if mat.shape[0] < mat.shape[1] - 1:
-        # more unknowns than equations + 1: not unique (fold territory)
+    if mat.shape[0] != mat.shape[1] - 1:
+        # not a single null direction: unique multipliers need N = k + s + m - 1
         return Multipliers(np.zeros(k), np.zeros(len(idx)), np.zeros(ev.h.size), False, 0.0)
-    _, sv, vt = np.linalg.svd(mat)
-    vec = vt[-1]
-    cond = float(sv[-1] / sv[0]) if sv.size == mat.shape[1] and sv[0] > 0 else 0.0
+    vec, cond = null_vector(mat)
     n = vec[:k]
     nn = float(np.linalg.norm(n))
     if nn < 1e-10:
@@ -101,7 +121,4 @@ class EdgeSystem:
 
     def tangent(self, ev: Evaluation) -> tuple[np.ndarray, float]:
         """Unit tangent of a curve system and its conditioning (0 = rank lost)."""
-        jac = self.jacobian(ev)
-        _, sv, vt = np.linalg.svd(jac)
-        cond = float(sv[-1] / sv[0]) if sv.size and sv[0] > 0 else 0.0
-        return vt[-1], cond
+        return null_vector(self.jacobian(ev))

@@ -103,6 +103,11 @@ class ParallelMechanism(Mechanism):
     def inputs_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(dv/du, dv/dw)``, shapes ``(nv, nu)`` and ``(nv, nw)``."""
 
+    def inputs_with_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(v, dv/du, dv/dw)`` in one call; override when sharing work is cheaper."""
+        dv_du, dv_dw = self.inputs_jacobian(u, w)
+        return self.inputs(u, w), dv_du, dv_dw
+
     @abstractmethod
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """A configuration ``(u, w)`` in the working mode, used as a first guess."""
@@ -120,6 +125,11 @@ class SerialMechanism(Mechanism):
     @abstractmethod
     def outputs_jacobian(self, v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(du/dv, du/dw)``, shapes ``(nu, nv)`` and ``(nu, nw)``."""
+
+    def outputs_with_jacobian(self, v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(u, du/dv, du/dw)`` in one call; override when sharing work is cheaper."""
+        du_dv, du_dw = self.outputs_jacobian(v, w)
+        return self.outputs(v, w), du_dv, du_dw
 
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """A configuration ``(v, w)``: mid-range inputs by default (eq. 2.12)."""

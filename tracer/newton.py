@@ -7,6 +7,7 @@ from typing import Callable
 
 import numpy as np
 
+from .corrector import min_norm_step
 from .standard_form import Evaluation, StandardForm
 
 __all__ = ["NewtonResult", "newton", "project_to_curve"]
@@ -44,7 +45,7 @@ def newton(
     for it in range(1, max_iter + 1):
         if err <= tol:
             return NewtonResult(z, ev, True, err, it - 1)
-        dz, *_ = np.linalg.lstsq(jac, -res, rcond=None)
+        dz = min_norm_step(jac, res)
         if not np.all(np.isfinite(dz)):
             break
         if max_step is not None:

@@ -54,13 +54,19 @@ class _MechanismTask(StandardForm):
             mechanism.intermediate_names[j] for j in self.bounded_w
         )
         self.label_indices = tuple(range(nv))
+        self._dr_parallel = np.zeros((self.k, self.N))
+        self._dr_parallel[:, : self.nz_main] = np.eye(self.k)
+        self._dr_parallel.setflags(write=False)
+        self._free_list = list(self.free_w)
         self._w_fixed = np.zeros(nw)
         for j, val in fixed.items():
             self._w_fixed[j] = val
 
     def _w(self, z: np.ndarray) -> np.ndarray:
+        if not self.fixed:
+            return z[self.nz_main :].copy()
         w = self._w_fixed.copy()
-        w[list(self.free_w)] = z[self.nz_main :]
+        w[self._free_list] = z[self.nz_main :]
         return w
 
     def evaluate(self, z: np.ndarray) -> Evaluation:
@@ -68,22 +74,18 @@ class _MechanismTask(StandardForm):
         w = self._w(z)
         zm = z[: self.nz_main]
         free = list(self.free_w)
-        nw_free = len(free)
         nv = mech.n_inputs
         g = np.empty(self.p)
         dg = np.zeros((self.p, self.N))
         if isinstance(mech, ParallelMechanism):
             r = zm.copy()
-            dr = np.zeros((self.k, self.N))
-            dr[:, : self.nz_main] = np.eye(self.k)
-            g[:nv] = mech.inputs(zm, w)
-            dv_du, dv_dw = mech.inputs_jacobian(zm, w)
+            dr = self._dr_parallel
+            g[:nv], dv_du, dv_dw = mech.inputs_with_jacobian(zm, w)
             dg[:nv, : self.nz_main] = dv_du
             dg[:nv, self.nz_main :] = dv_dw[:, free]
         else:
             assert isinstance(mech, SerialMechanism)
-            r = mech.outputs(zm, w)
-            du_dv, du_dw = mech.outputs_jacobian(zm, w)
+            r, du_dv, du_dw = mech.outputs_with_jacobian(zm, w)
             dr = np.empty((self.k, self.N))
             dr[:, : self.nz_main] = du_dv
             dr[:, self.nz_main :] = du_dw[:, free]
@@ -92,7 +94,6 @@ class _MechanismTask(StandardForm):
         for row, j in enumerate(self.bounded_w):
             g[nv + row] = w[j]
             dg[nv + row, self.nz_main + free.index(j)] = 1.0
-        del nw_free
         return Evaluation(z, r, dr, g, dg, np.zeros(0), np.zeros((0, self.N)))
 
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

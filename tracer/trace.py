@@ -109,30 +109,21 @@ class CurveTracer:
         """Newton iterations, each a QP keeping the inactive limits as linear bounds."""
         opts, sysm, form = self.options, self.system, self.form
         inactive = sysm.inactive
-        z = z_pred.copy()
-        landed_rows: tuple[int, ...] = ()
-        for _ in range(opts.max_newton):
+        z = z_pred
+        moved = 0.0
+        for _ in range(opts.max_newton + 1):
             ev = form.evaluate(z)
             res = sysm.residual(ev)
+            if float(np.max(np.abs(res), initial=0.0)) <= opts.newton_tolerance:
+                return Corrected(z, ev, True)
             g_i = ev.g[inactive]
             step = self.qp.solve(sysm.jacobian(ev), res, ev.dg[inactive], self._lo_i - g_i, self._hi_i - g_i)
             if not step.ok:
                 return Corrected(z, None, False, reason=step.reason)
-            landed_rows = step.active_rows
             z = z + step.dz
-            size = float(np.linalg.norm(step.dz))
-            if size > 0.5 * h + 1e-10 and size > 1e-8:
+            moved += float(np.linalg.norm(step.dz))
+            if moved > 0.5 * h + 1e-10:
                 return Corrected(z, None, False, reason="corrector moved farther than half the step")
-            if size <= 1e-14 * (1.0 + float(np.linalg.norm(z))) or (
-                size < 1e-9 and float(np.max(np.abs(res), initial=0.0)) < 1e-10
-            ):
-                ev = form.evaluate(z)
-                if float(np.max(np.abs(sysm.residual(ev)), initial=0.0)) <= opts.newton_tolerance * 10:
-                    landed = self._landed(ev, landed_rows)
-                    return Corrected(z, ev, True, landed)
-        ev = form.evaluate(z)
-        if float(np.max(np.abs(sysm.residual(ev)), initial=0.0)) <= opts.newton_tolerance * 10:
-            return Corrected(z, ev, True, self._landed(ev, landed_rows))
         return Corrected(z, None, False, reason="corrector did not converge")
 
     def _landed(self, ev: Evaluation, rows: tuple[int, ...]) -> tuple[tuple[int, int], ...]:

@@ -57,23 +57,27 @@ class PlanarStewart(ParallelMechanism):
 
     def _legs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         c, s = math.cos(w[0]), math.sin(w[0])
-        ends = np.empty((3, 2))
-        ends[:, 0] = u[0] + _ATTACH * c - _BASE[:, 0]
-        ends[:, 1] = u[1] + _ATTACH * s - _BASE[:, 1]
-        return ends
+        out = np.empty((3, 2))
+        out[:, 0] = u[0] + _ATTACH * c - _BASE[:, 0]
+        out[:, 1] = u[1] + _ATTACH * s - _BASE[:, 1]
+        return out
 
     def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         d = self._legs(u, w)
         return np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
 
     def inputs_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        _, dv_du, dv_dw = self.inputs_with_jacobian(u, w)
+        return dv_du, dv_dw
+
+    def inputs_with_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         d = self._legs(u, w)
         length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
         dv_du = d / length[:, None]
         c, s = math.cos(w[0]), math.sin(w[0])
         # d/dphi of the leg vector is attach * (-sin, cos)
         dv_dw = ((d[:, 0] * (-_ATTACH * s) + d[:, 1] * (_ATTACH * c)) / length)[:, None]
-        return dv_du, dv_dw
+        return length, dv_du, dv_dw
 
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         # PLANSTEW's initial guess (x, y) = (1.0, 1.2) with a level platform.

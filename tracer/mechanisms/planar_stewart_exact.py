@@ -27,7 +27,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["BASE", "ATTACH", "STANDARD", "MODIFIED", "leg_lengths", "mode_of", "leg_phi_arcs",
+__all__ = ["BASE", "ATTACH", "STANDARD", "MODIFIED", "MODES", "leg_lengths", "mode_of", "leg_phi_arcs",
            "feasible_phi_arcs", "is_reachable", "reachable_points", "reachable_grid",
            "fixed_orientation_reachable", "bounding_box", "sample_area"]
 
@@ -39,7 +39,10 @@ ATTACH = np.array([-1.0, -1.0, 1.0])
 #: Table 2.1's limits ``(lo, hi)`` and the modified platform's (l3 up to 3), restated here.
 STANDARD = ((math.sqrt(2.0), math.sqrt(2.0), 1.0), (2.0, 2.0, math.sqrt(3.0)))
 MODIFIED = ((math.sqrt(2.0), math.sqrt(2.0), 1.0), (2.0, 2.0, 3.0))
+#: The four assembly modes (see :func:`mode_of`).
+MODES = ("A+B-", "A+B+", "A-B-", "A-B+")
 _TOL = 1e-12  # slack on l^2 when testing candidate angles (vectorized test only)
+_CHUNK = 32_768  # points per block in the vectorized test
 
 Arc = tuple[float, float]
 
@@ -77,6 +80,11 @@ def _check_limits(lo: Sequence[float], hi: Sequence[float], tol: float = 0.0) ->
     if np.any(lo_a < 0.0) or np.any(lo_a > hi_a) or not tol >= 0.0:
         raise ValueError(f"leg limits must satisfy 0 <= min <= max and tol >= 0; got min {lo_a} max {hi_a} tol {tol}")
     return np.maximum(lo_a - tol, 0.0), hi_a + tol
+
+
+def _check_mode(mode: str | None) -> None:
+    if mode is not None and mode not in MODES:
+        raise ValueError(f"unknown assembly mode {mode!r}; choose one of {', '.join(MODES)} or None")
 
 
 def _leg_geometry(x: np.ndarray, y: np.ndarray, lo: np.ndarray, hi: np.ndarray):
@@ -143,19 +151,11 @@ def feasible_phi_arcs(x: float, y: float, lo: Sequence[float], hi: Sequence[floa
                       tol: float = 0.0) -> list[Arc]:
     """Closed arcs ``[a, b]`` of platform angles phi at which every leg is within its limits.
 
-    Arcs are sorted, disjoint, have ``a <= b`` and lie in ``[0, 4 pi)`` (an arc
-    through phi = 0 is reported as ``[a, b]`` with ``b > 2 pi``); the full
-    circle is ``[(0, 2 pi)]``.  An empty list means (x, y) is not reachable.
-
-    Parameters
-    ----------
-    x, y : float
-        Working point P.
-    lo, hi : sequence of float
-        Minimum and maximum leg lengths ``(l1, l2, l3)``.
-    tol : float
-        Widen every limit by ``tol`` (e.g. to accept corners, where the arcs
-        touch in a single angle that rounding can lose).
+    ``lo``, ``hi`` are the leg limits ``(l1, l2, l3)``; ``tol`` widens every
+    limit (e.g. to accept a corner, where the arcs touch in a single angle that
+    rounding can lose).  Arcs are sorted, disjoint, have ``a <= b`` and lie in
+    ``[0, 4 pi)`` (an arc through phi = 0 is reported with ``b > 2 pi``); the
+    full circle is ``[(0, 2 pi)]``.  An empty list means (x, y) is not reachable.
 
     Examples
     --------
@@ -189,16 +189,8 @@ def is_reachable(x: float, y: float, lo: Sequence[float], hi: Sequence[float], m
                  tol: float = 0.0) -> bool:
     """Whether the working point (x, y) is reachable, optionally in one assembly mode.
 
-    Parameters
-    ----------
-    x, y : float
-        Working point P.
-    lo, hi : sequence of float
-        Leg limits.
-    mode : str, optional
-        e.g. ``"A+B-"`` (the thesis's component); ``None`` accepts any mode.
-    tol : float
-        Widen every limit by ``tol`` (see :func:`feasible_phi_arcs`).
+    ``mode`` is one of :data:`MODES` (``"A+B-"`` is the thesis's component) or
+    ``None`` for any mode; ``tol`` widens every limit (see :func:`feasible_phi_arcs`).
 
     Examples
     --------
@@ -208,6 +200,7 @@ def is_reachable(x: float, y: float, lo: Sequence[float], hi: Sequence[float], m
     >>> is_reachable(1.0, 3.5, lo, hi)
     False
     """
+    _check_mode(mode)
     arcs = feasible_phi_arcs(x, y, lo, hi, tol)
     if mode is None or not arcs:
         return bool(arcs)
@@ -241,34 +234,34 @@ def reachable_points(x: np.ndarray, y: np.ndarray, lo: Sequence[float], hi: Sequ
     [True, False, True]
     """
     lo_a, hi_a = _check_limits(lo, hi, tol)
+    _check_mode(mode)
     x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
-    shape = x.shape
-    x, y = x.reshape(-1), y.reshape(-1)
-    rho, beta, a, b = _leg_geometry(x, y, lo_a, hi_a)
+    xf, yf = x.reshape(-1), y.reshape(-1)
+    out = np.empty(xf.shape, bool)
+    for k in range(0, xf.size, _CHUNK):
+        out[k:k + _CHUNK] = _candidates_ok(xf[k:k + _CHUNK], yf[k:k + _CHUNK], lo_a, hi_a, mode)
+    return out.reshape(x.shape)
+
+
+def _candidates_ok(x: np.ndarray, y: np.ndarray, lo: np.ndarray, hi: np.ndarray, mode: str | None) -> np.ndarray:
+    _, beta, a, b = _leg_geometry(x, y, lo, hi)
     with np.errstate(invalid="ignore"):
         big, small = np.arccos(np.clip(a, -1.0, 1.0)), np.arccos(np.clip(b, -1.0, 1.0))
-    cands = [beta + big, beta - big, beta + small, beta - small]  # each (n, 3)
-    phi0 = np.arctan2(y, x - 2.0)[:, None]
-    asy = np.arcsin(np.clip(y, -1.0, 1.0))[:, None]
-    cands += [np.concatenate([phi0, phi0 + math.pi, asy, math.pi - asy], axis=1)]
+    phi0, asy = np.arctan2(y, x - 2.0)[:, None], np.arcsin(np.clip(y, -1.0, 1.0))[:, None]
+    cands = [beta + big, beta - big, beta + small, beta - small, phi0, phi0 + math.pi, asy, math.pi - asy]
     c = np.sort(np.nan_to_num(np.concatenate(cands, axis=1)) % TWO_PI, axis=1)
     mids = 0.5 * (c + np.roll(c, -1, axis=1))
     mids[:, -1] += math.pi  # the wrap-around gap from the last angle to the first
-    phi = np.concatenate([c, mids], axis=1)  # (n, K)
+    phi = np.concatenate([c, mids], axis=1)
     cs, sn = np.cos(phi), np.sin(phi)
     ok = np.ones(phi.shape, bool)
     for i in range(3):
-        dx = x[:, None] - BASE[i, 0] + ATTACH[i] * cs
-        dy = y[:, None] - BASE[i, 1] + ATTACH[i] * sn
-        l2 = dx * dx + dy * dy
-        ok &= (l2 >= lo_a[i] ** 2 - _TOL) & (l2 <= hi_a[i] ** 2 + _TOL)
+        l2 = (x[:, None] - BASE[i, 0] + ATTACH[i] * cs) ** 2 + (y[:, None] - BASE[i, 1] + ATTACH[i] * sn) ** 2
+        ok &= (l2 >= lo[i] ** 2 - _TOL) & (l2 <= hi[i] ** 2 + _TOL)
     if mode is not None:
-        ay = y[:, None] - sn
-        cross = sn * (x[:, None] - 2.0) - y[:, None] * cs
-        want_a, want_b = mode[:2], mode[2:]
-        ok &= (ay >= 0.0) if want_a == "A+" else (ay < 0.0)
-        ok &= (cross < 0.0) if want_b == "B-" else (cross >= 0.0)
-    return ok.any(axis=1).reshape(shape)
+        ay, cross = y[:, None] - sn, sn * (x[:, None] - 2.0) - y[:, None] * cs
+        ok &= ((ay >= 0.0) if mode[:2] == "A+" else (ay < 0.0)) & ((cross < 0.0) if mode[2:] == "B-" else (cross >= 0.0))
+    return ok.any(axis=1)
 
 
 def reachable_grid(xs: np.ndarray, ys: np.ndarray, lo: Sequence[float], hi: Sequence[float],
