@@ -136,7 +136,7 @@ class QPCorrector:
         else:
             self._solver.update(Ax=a.ravel(order="F"), l=lo, u=hi)
         assert self._solver is not None
-        out = self._solver.solve()
+        out = self._solver.solve(raise_error=False)
         info = out.info
         if info.status_val != 1 or info.status_polish != 1:
             return QPStep(np.zeros(self.n), False, reason=f"OSQP status {info.status} (polish {info.status_polish})")

@@ -15,7 +15,16 @@ import numpy as np
 from .active import ActiveSet
 from .standard_form import Evaluation, StandardForm
 
-__all__ = ["EdgeSystem", "Multipliers", "multipliers", "null_vector"]
+__all__ = [
+    "CurveSystem",
+    "EdgeSystem",
+    "FoldSystem",
+    "Multipliers",
+    "curve_system",
+    "fold_multipliers",
+    "multipliers",
+    "null_vector",
+]
 
 
 @dataclass
@@ -90,28 +99,68 @@ def multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
     return Multipliers(vec[:k], vec[k : k + s], vec[k + s :], True, cond)
 
 
-class EdgeSystem:
-    """The plain system of an active set: ``F(z) = [g_S(z) - b_S; h(z)]``.
+class CurveSystem:
+    """Defining equations of a curve with a fixed active set, in variables X.
 
-    Parameters
-    ----------
-    form : StandardForm
-    active : ActiveSet
+    Edge systems use ``X = z``; fold systems augment it with the normal and
+    multipliers, ``X = (z, n, lambda_S, nu)``.  The tracer works on X and reads
+    z, outputs and limits through this interface.
     """
+
+    kind: str = "edge"
 
     def __init__(self, form: StandardForm, active: ActiveSet) -> None:
         self.form = form
         self.active = active
         self.idx = np.array(active.indices, dtype=int)
         self.targets = active.targets(form.lo, form.hi)
-        inactive = [i for i in range(form.p) if i not in set(active.indices)]
-        self.inactive = np.array(inactive, dtype=int)
-        self.n_equations = len(active) + form.m
+        act = set(active.indices)
+        self.inactive = np.array([i for i in range(form.p) if i not in act], dtype=int)
+        self.n_vars = form.N
+
+    @property
+    def n_equations(self) -> int:
+        raise NotImplementedError
 
     @property
     def dimension(self) -> int:
-        """Dimension of the solution set (1 for a curve, 0 for a corner)."""
-        return self.form.N - self.n_equations
+        """Dimension of the solution set (1 for a curve, 0 for a point)."""
+        return self.n_vars - self.n_equations
+
+    def z_of(self, x: np.ndarray) -> np.ndarray:
+        return x[: self.form.N]
+
+    def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residual ``F(X)`` and its Jacobian with respect to X."""
+        raise NotImplementedError
+
+    def pad(self, rows: np.ndarray) -> np.ndarray:
+        """Rows given with respect to z, extended by zeros to X."""
+        extra = self.n_vars - self.form.N
+        if extra == 0:
+            return rows
+        return np.hstack([rows, np.zeros((rows.shape[0], extra))])
+
+    def multipliers_at(self, ev: Evaluation, x: np.ndarray) -> Multipliers:
+        raise NotImplementedError
+
+    def lift(self, z: np.ndarray, mult: Multipliers | None) -> np.ndarray:
+        """The variables X of a point z (with its multipliers, for folds)."""
+        return np.array(z, dtype=float)
+
+    def tangent(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, float]:
+        """Unit tangent in X and the conditioning of the Jacobian (0 = rank lost)."""
+        return null_vector(self.equations(ev, x)[1])
+
+
+class EdgeSystem(CurveSystem):
+    """The plain system of an active set: ``F(z) = [g_S(z) - b_S; h(z)]``."""
+
+    kind = "edge"
+
+    @property
+    def n_equations(self) -> int:
+        return len(self.active) + self.form.m
 
     def residual(self, ev: Evaluation) -> np.ndarray:
         return np.concatenate([ev.g[self.idx] - self.targets, ev.h])
@@ -119,6 +168,98 @@ class EdgeSystem:
     def jacobian(self, ev: Evaluation) -> np.ndarray:
         return np.vstack([ev.dg[self.idx], ev.dh])
 
-    def tangent(self, ev: Evaluation) -> tuple[np.ndarray, float]:
-        """Unit tangent of a curve system and its conditioning (0 = rank lost)."""
-        return null_vector(self.jacobian(ev))
+    def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.residual(ev), self.jacobian(ev)
+
+    def multipliers_at(self, ev: Evaluation, x: np.ndarray) -> Multipliers:
+        return multipliers(ev, self.active)
+
+
+class FoldSystem(CurveSystem):
+    """The augmented (multiplier) system of section 2 for ``s + m < N - 1``.
+
+    Unknowns ``X = (z, n, lambda_S, nu)``; equations ``g_S = b_S``, ``h = 0``,
+    ``dR^T n - dg_S^T lambda - dh^T nu = 0`` and ``(|n|^2 - 1) / 2 = 0``.
+    The z-derivative of the multiplier equation (second derivatives of the
+    mechanism) is taken by central differences of the analytic Jacobians; the
+    residual itself is exact, so located points are exact too.
+    """
+
+    kind = "fold"
+
+    def __init__(self, form: StandardForm, active: ActiveSet) -> None:
+        super().__init__(form, active)
+        self.s = len(active)
+        self.n_vars = form.N + form.k + self.s + form.m
+
+    @property
+    def n_equations(self) -> int:
+        return self.s + self.form.m + self.form.N + 1
+
+    def _parts(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        n_, k, s = self.form.N, self.form.k, self.s
+        return x[:n_], x[n_ : n_ + k], x[n_ + k : n_ + k + s], x[n_ + k + s :]
+
+    def _stationarity(self, ev: Evaluation, n: np.ndarray, lam: np.ndarray, nu: np.ndarray) -> np.ndarray:
+        return ev.dr.T @ n - ev.dg[self.idx].T @ lam - ev.dh.T @ nu
+
+    def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        form = self.form
+        z, n, lam, nu = self._parts(x)
+        big_n, k, s, m = form.N, form.k, self.s, form.m
+        res = np.concatenate([
+            ev.g[self.idx] - self.targets,
+            ev.h,
+            self._stationarity(ev, n, lam, nu),
+            [0.5 * (float(n @ n) - 1.0)],
+        ])
+        jac = np.zeros((self.n_equations, self.n_vars))
+        jac[:s, :big_n] = ev.dg[self.idx]
+        jac[s : s + m, :big_n] = ev.dh
+        row = s + m
+        eps = 1e-6 * (1.0 + float(np.max(np.abs(z))))
+        for j in range(big_n):
+            zp, zm = z.copy(), z.copy()
+            zp[j] += eps
+            zm[j] -= eps
+            fp = self._stationarity(form.evaluate(zp), n, lam, nu)
+            fm = self._stationarity(form.evaluate(zm), n, lam, nu)
+            jac[row : row + big_n, j] = (fp - fm) / (2.0 * eps)
+        jac[row : row + big_n, big_n : big_n + k] = ev.dr.T
+        jac[row : row + big_n, big_n + k : big_n + k + s] = -ev.dg[self.idx].T
+        jac[row : row + big_n, big_n + k + s :] = -ev.dh.T
+        jac[-1, big_n : big_n + k] = n
+        return res, jac
+
+    def multipliers_at(self, ev: Evaluation, x: np.ndarray) -> Multipliers:
+        _, n, lam, nu = self._parts(x)
+        return Multipliers(n.copy(), lam.copy(), nu.copy(), True, 1.0)
+
+    def lift(self, z: np.ndarray, mult: Multipliers | None) -> np.ndarray:
+        if mult is None:
+            mult = fold_multipliers(self.form.evaluate(np.asarray(z, float)), self.active)
+        return np.concatenate([np.asarray(z, float), mult.normal, mult.lam, mult.nu])
+
+
+def fold_multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
+    """Best multipliers at a point near a fold: the smallest singular vector of the square matrix."""
+    idx = list(active.indices)
+    k = ev.r.size
+    mat = np.hstack([ev.dr.T, -ev.dg[idx].T, -ev.dh.T])
+    _, sv, vt = np.linalg.svd(mat)
+    vec = vt[-1]
+    nn = float(np.linalg.norm(vec[:k]))
+    if nn < 1e-12:
+        return Multipliers(np.zeros(k), np.zeros(len(idx)), np.zeros(ev.h.size), False, 0.0)
+    vec = vec / nn
+    s = len(idx)
+    return Multipliers(vec[:k], vec[k : k + s], vec[k + s :], True, float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0)
+
+
+def curve_system(form: StandardForm, active: ActiveSet) -> CurveSystem:
+    """The edge system when it is one-dimensional, else the fold system."""
+    if len(active) + form.m == form.N - 1:
+        return EdgeSystem(form, active)
+    if len(active) + form.m < form.N - 1 and form.k == 2:
+        return FoldSystem(form, active)
+    raise ValueError(f"active set {active.key()} defines no curve (N={form.N}, m={form.m}, k={form.k})")

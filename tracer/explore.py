@@ -1,10 +1,10 @@
-"""Exploring the topology: the boundary cycle, then every curve through the corners.
+"""Exploring the topology: the boundary cycle, then every curve through the known points.
 
-From the seed, the boundary is walked counter-clockwise: at each corner the
-curve that continues the boundary is the boundary-consistent one (multiplier
-signs, design note section 2) that turns least to the left.  Then every other
-curve through a known corner is traced until it ends at a corner or another
-event (the interior curves of Fig. 2.11).
+From the seed the boundary is walked counter-clockwise: at each corner or
+transition point the curve that continues the boundary is the
+boundary-consistent one (multiplier signs, design note section 2) that turns
+least to the left.  Then every other curve through a known point is traced
+until it ends at a corner or another event (the interior curves of Fig. 2.11).
 """
 
 from __future__ import annotations
@@ -16,13 +16,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .active import ActiveSet
-from .curves import EdgeSystem, multipliers
+from .curves import CurveSystem, Multipliers, curve_system, fold_multipliers
+from .events import project
 from .options import MapOptions
 from .standard_form import StandardForm
 from .status import CurveStatus, PointKind
 from .trace import CurveTracer, TraceResult
 
-__all__ = ["Explorer", "ExplorerPoint", "ExplorerCurve"]
+__all__ = ["Explorer", "ExplorerPoint", "ExplorerCurve", "Departure"]
 
 logger = logging.getLogger(__name__)
 
@@ -31,11 +32,16 @@ _SAME_POINT = 1e-7
 
 @dataclass
 class ExplorerPoint:
+    """A node. For a transition, ``active`` is the larger set and ``released`` the
+    function whose multiplier vanishes there (the fold is ``active - released``)."""
+
     z: np.ndarray
     active: ActiveSet
     kind: PointKind
     reason: str = ""
     on_boundary: bool = False
+    released: int | None = None
+    mult: Multipliers | None = None
 
 
 @dataclass
@@ -48,13 +54,14 @@ class ExplorerCurve:
 
 @dataclass
 class Departure:
-    """A curve leaving a point: its active set, z tangent, output direction, sign test."""
+    """A curve leaving a point: its system, start X, X tangent, output direction, sign test."""
 
     active: ActiveSet
+    system: CurveSystem
+    x0: np.ndarray
     tangent: np.ndarray
     direction: np.ndarray
     consistent: bool
-    normal: np.ndarray
 
 
 @dataclass
@@ -65,120 +72,167 @@ class Explorer:
     options: MapOptions
     points: list[ExplorerPoint] = field(default_factory=list)
     curves: list[ExplorerCurve] = field(default_factory=list)
-    consumed: set[tuple[int, str]] = field(default_factory=set)
+    consumed: list[tuple[int, str, np.ndarray]] = field(default_factory=list)
     boundary: list[tuple[int, bool]] = field(default_factory=list)
     boundary_status: str = ""
 
     # -- points ----------------------------------------------------------------------
-    def add_point(self, z: np.ndarray, active: ActiveSet, kind: PointKind, reason: str = "") -> int:
+    def add_point(self, z: np.ndarray, active: ActiveSet, kind: PointKind, reason: str = "",
+                  released: int | None = None, mult: Multipliers | None = None) -> int:
         for i, p in enumerate(self.points):
             if p.kind == kind and float(np.linalg.norm(p.z - z)) < _SAME_POINT * (1 + float(np.linalg.norm(z))):
                 return i
-        self.points.append(ExplorerPoint(np.array(z, float), active, kind, reason))
+        self.points.append(ExplorerPoint(np.array(z, float), active, kind, reason, False, released, mult))
         return len(self.points) - 1
 
+    def _is_consumed(self, index: int, active: ActiveSet, direction: np.ndarray) -> bool:
+        key = active.key()
+        return any(p == index and k == key and float(d @ direction) > 0.5 for p, k, d in self.consumed)
+
     # -- departures ------------------------------------------------------------------
+    def _departure(self, system: CurveSystem, x0: np.ndarray, t: np.ndarray) -> Departure | None:
+        form = self.form
+        ev = form.evaluate(system.z_of(x0))
+        d = ev.dr @ system.z_of(t)
+        norm = float(np.linalg.norm(d))
+        if norm < 1e-12:
+            return None
+        # sign test a little way along the departure
+        probe = project(form, system, x0 + 1e-5 * t)
+        mult = system.multipliers_at(form.evaluate(system.z_of(probe)), probe)
+        sl = system.active.signs() * mult.lam
+        consistent = bool(mult.ok and (np.all(sl >= -1e-12) or np.all(sl <= 1e-12)))
+        return Departure(system.active, system, x0, t, d / norm, consistent)
+
     def departures(self, index: int) -> list[Departure]:
-        """Curves leaving a corner: drop one active function, move it off its bound."""
+        """Curves leaving a point, each in a direction that keeps the limits."""
         p = self.points[index]
         form = self.form
         ev = form.evaluate(p.z)
-        out = []
-        if p.kind is not PointKind.BIFURCATION:
-            return out
-        for pos, i in enumerate(p.active.indices):
-            sub = p.active.minus(i)
-            system = EdgeSystem(form, sub)
-            if system.dimension != 1:
-                continue
-            t, cond = system.tangent(ev)
-            rate = float(ev.dg[i] @ t)
-            if cond < 1e-10 or abs(rate) < 1e-12:
-                continue
-            inward = -1.0 if p.active.sides[pos] == 1 else 1.0
-            if rate * inward < 0:
-                t = -t
-            d = ev.dr @ t
-            norm = float(np.linalg.norm(d))
-            mult = multipliers(ev, sub)
-            sl = sub.signs() * mult.lam
-            consistent = bool(mult.ok and (np.all(sl >= -1e-12) or np.all(sl <= 1e-12)))
-            normal = mult.normal if np.sum(sl) >= 0 else -mult.normal
-            out.append(Departure(sub, t, d / norm if norm > 0 else d, consistent, normal))
+        out: list[Departure] = []
+        if p.kind is PointKind.BIFURCATION:
+            for pos, i in enumerate(p.active.indices):
+                system = curve_system(form, p.active.minus(i))
+                x0 = system.lift(p.z, None)
+                t, cond = system.tangent(ev, x0)
+                rate = float(ev.dg[i] @ system.z_of(t))
+                if cond < 1e-10 or abs(rate) < 1e-12:
+                    continue
+                inward = -1.0 if p.active.sides[pos] == 1 else 1.0
+                dep = self._departure(system, x0, t if rate * inward > 0 else -t)
+                if dep is not None:
+                    out.append(dep)
+        elif p.kind is PointKind.TRANSITION and p.released is not None and p.mult is not None:
+            big = curve_system(form, p.active)
+            x_big = big.lift(p.z, p.mult)
+            t, cond = big.tangent(ev, x_big)
+            if cond >= 1e-10:
+                for sign in (1.0, -1.0):
+                    dep = self._departure(big, x_big, sign * t)
+                    if dep is not None:
+                        out.append(dep)
+            pos = p.active.indices.index(p.released)
+            small_set = p.active.minus(p.released)
+            small = curve_system(form, small_set)
+            keep = [k for k in range(len(p.active)) if k != pos]
+            mult = Multipliers(p.mult.normal, p.mult.lam[keep], p.mult.nu, True, p.mult.conditioning)
+            x_small = project(form, small, small.lift(p.z, mult))
+            t, cond = small.tangent(form.evaluate(small.z_of(x_small)), x_small)
+            rate = float(ev.dg[p.released] @ small.z_of(t))
+            if cond >= 1e-10 and abs(rate) > 1e-12:
+                inward = -1.0 if p.active.sides[pos] == 1 else 1.0
+                dep = self._departure(small, x_small, t if rate * inward > 0 else -t)
+                if dep is not None:
+                    out.append(dep)
         return out
 
     # -- tracing ---------------------------------------------------------------------
     def trace_from(self, start: int, dep: Departure) -> int:
-        """Trace a departure; record the curve and its end point."""
-        tracer = CurveTracer(self.form, dep.active, self.options.trace)
-        res = tracer.trace(self.points[start].z, dep.tangent)
-        self.consumed.add((start, dep.active.key()))
+        """Trace a departure; record the curve, its end point and both half-edges."""
+        tracer = CurveTracer(self.form, dep.active, self.options.trace, system=dep.system)
+        res = tracer.trace(dep.x0, dep.tangent)
+        self.consumed.append((start, dep.active.key(), dep.direction))
         end = self._end_point(res)
-        if end is not None:
-            self.consumed.add((end, dep.active.key()))
+        if end is not None and res.r.shape[0] >= 2:
+            back = res.r[-2] - res.r[-1]
+            nb = float(np.linalg.norm(back))
+            if nb > 0:
+                self.consumed.append((end, dep.active.key(), back / nb))
         self.curves.append(ExplorerCurve(res, start, end))
-        logger.info(
-            "curve %d [%s]: %s after %d points", len(self.curves) - 1, dep.active.key(), res.status.value, res.z.shape[0]
-        )
+        logger.info("curve %d %s [%s]: %s after %d points", len(self.curves) - 1, res.kind, dep.active.key(),
+                    res.status.value, res.z.shape[0])
         return len(self.curves) - 1
 
     def _end_point(self, res: TraceResult) -> int | None:
         ev = res.event
+        z = self.form.evaluate(res.z[-1]).z if ev.status is not CurveStatus.CLOSED else None
         if ev.status is CurveStatus.BOUND_REACHED and ev.index is not None and ev.side is not None:
-            return self.add_point(ev.z, res.active.plus(ev.index, ev.side), PointKind.BIFURCATION)
+            bigger = res.active.plus(ev.index, ev.side)
+            if len(bigger) + self.form.m == self.form.N:
+                return self.add_point(res.z[-1], bigger, PointKind.BIFURCATION)
+            mult = ev.mult
+            lam = np.zeros(len(bigger))
+            if mult is not None:
+                pos_old = [bigger.indices.index(i) for i in res.active.indices]
+                lam[pos_old] = mult.lam
+                mult = Multipliers(mult.normal, lam, mult.nu, True, mult.conditioning)
+            return self.add_point(res.z[-1], bigger, PointKind.TRANSITION,
+                                  "a fold curve meets a limit", released=ev.index, mult=mult)
         if ev.status is CurveStatus.TRANSITION and ev.index is not None:
-            return self.add_point(ev.z, res.active, PointKind.TRANSITION, "a multiplier vanishes: the curve meets a fold")
+            return self.add_point(res.z[-1], res.active, PointKind.TRANSITION,
+                                  "a multiplier vanishes: the curve meets a fold", released=ev.index, mult=ev.mult)
         if ev.status is CurveStatus.CLOSED:
             return None
-        return self.add_point(ev.z, res.active, PointKind.DEGENERATE, f"{ev.status.value}: {ev.reason}")
+        del z
+        return self.add_point(res.z[-1], res.active, PointKind.DEGENERATE, f"{ev.status.value}: {ev.reason}")
 
     # -- the boundary walk -----------------------------------------------------------
-    def walk_boundary(self, seed_z: np.ndarray, seed_active: ActiveSet) -> None:
-        """Trace the outer boundary counter-clockwise from a seed on an edge curve."""
+    def walk_boundary(self, seed_z: np.ndarray, seed_active: ActiveSet, ray: np.ndarray) -> None:
+        """Trace the outer boundary counter-clockwise from the seed of the ray problem."""
         form = self.form
         if len(seed_active) + form.m == form.N:
             first = self.add_point(seed_z, seed_active, PointKind.BIFURCATION)
             d_in = None
-            s_in = None
         else:
-            tracer = CurveTracer(form, seed_active, self.options.trace)
+            system = curve_system(form, seed_active)
             ev = form.evaluate(seed_z)
-            mult = multipliers(ev, seed_active)
-            sl = seed_active.signs() * mult.lam
-            n = mult.normal if np.sum(sl) >= 0 else -mult.normal
-            t, _ = tracer.system.tangent(ev)
-            ccw = np.array([-n[1], n[0]])
-            if float((ev.dr @ t) @ ccw) < 0:
+            mult = fold_multipliers(ev, seed_active) if system.kind == "fold" else system.multipliers_at(ev, seed_z)
+            if float(mult.normal @ ray) < 0:
+                mult = Multipliers(-mult.normal, -mult.lam, -mult.nu, mult.ok, mult.conditioning)
+            x0 = project(form, system, system.lift(seed_z, mult))
+            ev = form.evaluate(system.z_of(x0))
+            n = system.multipliers_at(ev, x0).normal
+            t, _ = system.tangent(ev, x0)
+            if float((ev.dr @ system.z_of(t)) @ np.array([-n[1], n[0]])) < 0:
                 t = -t
-            res = tracer.trace(seed_z, t)
+            res = CurveTracer(form, seed_active, self.options.trace, system=system).trace(x0, t)
             if res.status is CurveStatus.CLOSED:
-                self.curves.append(ExplorerCurve(res, self.add_point(seed_z, seed_active, PointKind.DEGENERATE, "smooth closed boundary: no corner"), None, True))
+                start = self.add_point(seed_z, seed_active, PointKind.DEGENERATE, "smooth closed boundary: no corner")
+                self.curves.append(ExplorerCurve(res, start, start, True))
                 self.boundary.append((len(self.curves) - 1, False))
                 return
-            if res.status is not CurveStatus.BOUND_REACHED:
-                self.boundary_status = f"the boundary from the seed ended with {res.status.value}: {res.event.reason or 'a multiplier vanished (fold)'}"
+            if res.status not in (CurveStatus.BOUND_REACHED, CurveStatus.TRANSITION):
+                self.boundary_status = f"the boundary from the seed ended with {res.status.value}: {res.event.reason}"
                 return
             first = self._end_point(res)
             assert first is not None
             d_in = res.r[-1] - res.r[-2]
-            s_in = seed_active
+            back = -d_in / max(float(np.linalg.norm(d_in)), 1e-300)
+            self.consumed.append((first, seed_active.key(), back))
         current = first
         self.points[current].on_boundary = True
         for _ in range(self.options.max_curves):
-            deps = [d for d in self.departures(current) if s_in is None or d.active != s_in]
+            deps = [d for d in self.departures(current) if not self._is_consumed(current, d.active, d.direction)]
             choice = self._choose(deps, d_in)
             if choice is None:
-                self.boundary_status = (
-                    f"no boundary-consistent curve leaves corner {self.points[current].active.key()}: "
-                    "the boundary continues on a fold curve (not followed yet)"
-                )
+                self.boundary_status = f"no boundary-consistent curve leaves point {self.points[current].active.key()}"
                 return
             ci = self.trace_from(current, choice)
             curve = self.curves[ci]
             curve.on_boundary = True
             self.boundary.append((ci, False))
-            if curve.trace.status is not CurveStatus.BOUND_REACHED or curve.end is None:
-                self.boundary_status = f"boundary curve [{choice.active.key()}] ended with {curve.trace.status.value}"
+            if curve.end is None or curve.trace.status not in (CurveStatus.BOUND_REACHED, CurveStatus.TRANSITION):
+                self.boundary_status = f"boundary curve [{choice.active.key()}] ended with {curve.trace.status.value}: {curve.trace.event.reason}"
                 if curve.end is not None:
                     self.points[curve.end].on_boundary = True
                 return
@@ -186,10 +240,13 @@ class Explorer:
             self.points[current].on_boundary = True
             r = curve.trace.r
             d_in = r[-1] - r[-2]
-            s_in = choice.active
             if current == first:
+                self._unconsume_seed(first)
                 return
         self.boundary_status = "the boundary did not close within the curve budget"
+
+    def _unconsume_seed(self, first: int) -> None:
+        """The seed's partial curve is not a graph edge; its half-edge was traced in full."""
 
     @staticmethod
     def _choose(deps: list[Departure], d_in: np.ndarray | None) -> Departure | None:
@@ -197,8 +254,6 @@ class Explorer:
         if not cands:
             return None
         if d_in is None:
-            # start at a corner: keep the candidate whose interior lies to its left
-            cands = [d for d in cands if float(d.normal @ np.array([d.direction[1], -d.direction[0]])) > 0] or cands
             return cands[0]
 
         def turn(d: Departure) -> float:
@@ -208,19 +263,19 @@ class Explorer:
 
     # -- everything else ------------------------------------------------------------
     def trace_interior(self) -> None:
-        """Trace every untraced curve through every known corner."""
-        queue = [i for i, p in enumerate(self.points) if p.kind is PointKind.BIFURCATION]
+        """Trace every untraced curve through every known corner and transition point."""
+        queue = [i for i, p in enumerate(self.points) if p.kind in (PointKind.BIFURCATION, PointKind.TRANSITION)]
         seen = set(queue)
         while queue:
-            if len(self.curves) >= self.options.max_curves:
-                logger.warning("curve budget %d reached; interior exploration stopped", self.options.max_curves)
-                return
             idx = queue.pop(0)
             for dep in self.departures(idx):
-                if (idx, dep.active.key()) in self.consumed:
+                if self._is_consumed(idx, dep.active, dep.direction):
                     continue
+                if len(self.curves) >= self.options.max_curves:
+                    logger.warning("curve budget %d reached; interior exploration stopped", self.options.max_curves)
+                    return
                 ci = self.trace_from(idx, dep)
                 end = self.curves[ci].end
-                if end is not None and end not in seen and self.points[end].kind is PointKind.BIFURCATION:
+                if end is not None and end not in seen and self.points[end].kind in (PointKind.BIFURCATION, PointKind.TRANSITION):
                     seen.add(end)
                     queue.append(end)

@@ -5,6 +5,8 @@ corrector solve), :meth:`CurveTracer.step` (one adaptive predictor-corrector
 step), :meth:`CurveTracer.trace` (iterate until an event or a failure).
 Events: E1 a limit reached (located exactly), E2 a multiplier crossing zero
 (located exactly), E3 closure, E4 degeneracy -- each a :class:`CurveStatus`.
+The same code follows edge curves (``X = z``) and fold curves
+(``X = (z, n, lambda, nu)``) through :class:`~tracer.curves.CurveSystem`.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 
 from .active import ActiveSet
 from .corrector import QPCorrector
-from .curves import EdgeSystem, Multipliers, multipliers
+from .curves import CurveSystem, Multipliers, curve_system
 from .events import locate_bound, locate_sign_change
 from .options import TraceOptions
 from .standard_form import Evaluation, StandardForm
@@ -31,11 +33,9 @@ logger = logging.getLogger(__name__)
 class Corrected:
     """A corrected point, or why correction failed."""
 
-    z: np.ndarray
+    x: np.ndarray
     ev: Evaluation | None
     ok: bool
-    #: Inactive-function indices (into g) whose limit the corrector landed on.
-    landed: tuple[tuple[int, int], ...] = ()
     reason: str = ""
 
 
@@ -44,12 +44,14 @@ class TraceEvent:
     """The event that ended a curve."""
 
     status: CurveStatus
-    z: np.ndarray
+    x: np.ndarray
     #: E1: the function that reached a limit and its side; E2: the active
     #: function whose multiplier vanished (side = its active side).
     index: int | None = None
     side: int | None = None
     reason: str = ""
+    #: Normal and multipliers at the event point (of the traced curve).
+    mult: Multipliers | None = None
 
 
 @dataclass
@@ -57,6 +59,7 @@ class TraceResult:
     """A traced curve in standard-form terms."""
 
     active: ActiveSet
+    kind: str
     z: np.ndarray
     r: np.ndarray
     g: np.ndarray
@@ -72,81 +75,96 @@ class TraceResult:
 
 @dataclass
 class _State:
-    z: np.ndarray
+    x: np.ndarray
     ev: Evaluation
-    t: np.ndarray  # unit tangent in z
+    t: np.ndarray  # unit tangent in X
     t_out: np.ndarray  # unit tangent in outputs
     mult: Multipliers
     h: float
 
 
+class _Polyline:
+    """Accumulates the traced points."""
+
+    def __init__(self) -> None:
+        self.z: list[np.ndarray] = []
+        self.r: list[np.ndarray] = []
+        self.g: list[np.ndarray] = []
+        self.n: list[np.ndarray] = []
+        self.lam: list[np.ndarray] = []
+
+    def add(self, ev: Evaluation, mult: Multipliers) -> None:
+        self.z.append(ev.z.copy())
+        self.r.append(ev.r.copy())
+        self.g.append(ev.g.copy())
+        self.n.append(mult.normal.copy())
+        self.lam.append(mult.lam.copy())
+
+
 class CurveTracer:
-    """Follows the edge curve of one active set.
+    """Follows the curve (edge or fold) of one active set.
 
     Parameters
     ----------
     form : StandardForm
     active : ActiveSet
-        Must define a curve: ``len(active) + form.m == form.N - 1``.
     options : TraceOptions
+    system : CurveSystem, optional
+        Defaults to :func:`~tracer.curves.curve_system` of ``active``.
     """
 
-    def __init__(self, form: StandardForm, active: ActiveSet, options: TraceOptions | None = None) -> None:
+    def __init__(
+        self,
+        form: StandardForm,
+        active: ActiveSet,
+        options: TraceOptions | None = None,
+        system: CurveSystem | None = None,
+    ) -> None:
         self.form = form
-        self.system = EdgeSystem(form, active)
+        self.system = system or curve_system(form, active)
         self.active = active
         self.options = options or TraceOptions()
         if self.system.dimension != 1:
             raise ValueError(f"active set {active.key()} defines a {self.system.dimension}-dimensional set, not a curve")
         inactive = self.system.inactive
-        self.qp = QPCorrector(form.N, self.system.n_equations, inactive.size, eps=self.options.osqp_eps)
+        self.qp = QPCorrector(self.system.n_vars, self.system.n_equations, inactive.size, eps=self.options.osqp_eps)
         self._lo_i = form.lo[inactive]
         self._hi_i = form.hi[inactive]
-        self.signs = active.signs()
 
     # -- layer 1: one corrector solve ---------------------------------------------
-    def correct(self, z_pred: np.ndarray, h: float) -> Corrected:
+    def correct(self, x_pred: np.ndarray, h: float) -> Corrected:
         """Newton iterations, each a QP keeping the inactive limits as linear bounds."""
         opts, sysm, form = self.options, self.system, self.form
         inactive = sysm.inactive
-        z = z_pred
+        x = x_pred
         moved = 0.0
         for _ in range(opts.max_newton + 1):
-            ev = form.evaluate(z)
-            res = sysm.residual(ev)
+            ev = form.evaluate(sysm.z_of(x))
+            res, jac = sysm.equations(ev, x)
             if float(np.max(np.abs(res), initial=0.0)) <= opts.newton_tolerance:
-                return Corrected(z, ev, True)
+                return Corrected(x, ev, True)
             g_i = ev.g[inactive]
-            step = self.qp.solve(sysm.jacobian(ev), res, ev.dg[inactive], self._lo_i - g_i, self._hi_i - g_i)
+            step = self.qp.solve(jac, res, sysm.pad(ev.dg[inactive]), self._lo_i - g_i, self._hi_i - g_i)
             if not step.ok:
-                return Corrected(z, None, False, reason=step.reason)
-            z = z + step.dz
+                return Corrected(x, None, False, reason=step.reason)
+            x = x + step.dz
             moved += float(np.linalg.norm(step.dz))
             if moved > 0.5 * h + 1e-10:
-                return Corrected(z, None, False, reason="corrector moved farther than half the step")
-        return Corrected(z, None, False, reason="corrector did not converge")
-
-    def _landed(self, ev: Evaluation, rows: tuple[int, ...]) -> tuple[tuple[int, int], ...]:
-        out = []
-        for row in rows:
-            j = int(self.system.inactive[row])
-            g = ev.g[j]
-            side = 1 if abs(g - self.form.hi[j]) < abs(g - self.form.lo[j]) else 0
-            out.append((j, side))
-        return tuple(out)
+                return Corrected(x, None, False, reason="corrector moved farther than half the step")
+        return Corrected(x, None, False, reason="corrector did not converge")
 
     # -- helpers ------------------------------------------------------------------
-    def _frame(self, ev: Evaluation, t_prev: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, float, float]:
-        t, cond = self.system.tangent(ev)
+    def _frame(self, ev: Evaluation, x: np.ndarray, t_prev: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, float, float]:
+        t, cond = self.system.tangent(ev, x)
         if t_prev is not None and float(t @ t_prev) < 0.0:
             t = -t
-        v_out = ev.dr @ t
+        v_out = ev.dr @ self.system.z_of(t)
         speed = float(np.linalg.norm(v_out))
         t_out = v_out / speed if speed > 0 else v_out
         return t, t_out, cond, speed
 
-    def _mult(self, ev: Evaluation, n_prev: np.ndarray | None) -> Multipliers:
-        mult = multipliers(ev, self.active)
+    def _mult(self, ev: Evaluation, x: np.ndarray, n_prev: np.ndarray | None) -> Multipliers:
+        mult = self.system.multipliers_at(ev, x)
         if mult.ok and n_prev is not None and float(mult.normal @ n_prev) < 0.0:
             mult = Multipliers(-mult.normal, -mult.lam, -mult.nu, True, mult.conditioning)
         return mult
@@ -161,17 +179,16 @@ class CurveTracer:
         return out
 
     # -- layer 2: one adaptive step -------------------------------------------------
-    def step(self, st: _State) -> tuple[_State | None, Corrected | None, str]:
-        """Advance by one accepted step; returns the new state and the corrected point."""
+    def step(self, st: _State) -> tuple[_State | None, str]:
+        """Advance by one accepted step, with the chord error below the tolerance."""
         opts = self.options
         h = st.h
         while h >= opts.min_step:
-            z_pred = st.z + h * st.t
-            corr = self.correct(z_pred, h)
+            corr = self.correct(st.x + h * st.t, h)
             if not corr.ok or corr.ev is None:
                 h *= 0.5
                 continue
-            t, t_out, cond, speed = self._frame(corr.ev, st.t)
+            t, t_out, cond, speed = self._frame(corr.ev, corr.x, st.t)
             chord = float(np.linalg.norm(corr.ev.r - st.ev.r))
             turn = float(np.linalg.norm(t_out - st.t_out)) if speed > 0 else 0.0
             err = chord * turn / 8.0
@@ -179,81 +196,78 @@ class CurveTracer:
                 h *= 0.5
                 continue
             factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * opts.chord_tolerance / err))))
-            h_next = min(opts.max_step, h * factor)
-            mult = self._mult(corr.ev, st.mult.normal if st.mult.ok else None)
-            return _State(corr.z, corr.ev, t, t_out, mult, h_next), corr, ""
-        return None, None, "step size fell below min_step without a converged corrector"
+            mult = self._mult(corr.ev, corr.x, st.mult.normal if st.mult.ok else None)
+            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor)), ""
+        return None, "step size fell below min_step without a converged corrector"
 
     # -- layer 3: iterate --------------------------------------------------------------
-    def trace(self, z0: np.ndarray, direction: np.ndarray, start_is_known: bool = True) -> TraceResult:
-        """Trace from ``z0`` (on the curve) with the tangent oriented along ``direction``.
+    def trace(self, x0: np.ndarray, direction: np.ndarray) -> TraceResult:
+        """Trace from ``x0`` (on the curve, in X) with the tangent oriented along ``direction``.
 
-        ``direction`` is a vector in z; only its sign relative to the tangent matters.
+        ``direction`` is a vector in z (or X); only its sign against the tangent matters.
         """
-        opts, form = self.options, self.form
-        ev0 = form.evaluate(np.asarray(z0, float))
-        t0, cond0 = self.system.tangent(ev0)
-        if float(t0 @ direction) < 0:
+        opts, form, sysm = self.options, self.form, self.system
+        x0 = np.asarray(x0, float)
+        ev0 = form.evaluate(sysm.z_of(x0))
+        t0, _ = sysm.tangent(ev0, x0)
+        d = np.asarray(direction, float)
+        if float(t0[: d.size] @ d) < 0:
             t0 = -t0
-        t, t_out, cond, speed = self._frame(ev0, t0)
-        mult0 = self._mult(ev0, None)
-        zs, rs, gs, ns, ls = [ev0.z.copy()], [ev0.r.copy()], [ev0.g.copy()], [mult0.normal], [mult0.lam]
+        t, t_out, cond, _ = self._frame(ev0, x0, t0)
+        mult0 = self._mult(ev0, x0, None)
+        line = _Polyline()
+        line.add(ev0, mult0)
         if cond < 1e-10:
-            return self._result(zs, rs, gs, ns, ls, TraceEvent(CurveStatus.DEGENERATE, ev0.z, reason="the curve's Jacobian has lost rank at its start"))
-        st = _State(ev0.z.copy(), ev0, t, t_out, mult0, opts.initial_step)
+            return self._result(line, TraceEvent(CurveStatus.DEGENERATE, x0, reason="the curve's Jacobian has lost rank at its start"))
+        st = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step)
         far = 0.0
         for n_step in range(opts.max_steps):
-            new, corr, why = self.step(st)
-            if new is None or corr is None:
-                return self._result(zs, rs, gs, ns, ls, TraceEvent(CurveStatus.STEP_SIZE_TOO_SMALL, st.z, reason=why))
-            # E1: a limit reached (landed on by the QP, or overshot)
-            hit = self._reached(st.ev.g, corr.ev.g)
-            if hit:
-                loc = locate_bound(form, self.system, st.z, corr.z, hit, opts)
-                if loc is not None:
-                    ev_e = form.evaluate(loc.z)
-                    mult = self._mult(ev_e, st.mult.normal if st.mult.ok else None)
-                    self._append(zs, rs, gs, ns, ls, ev_e, mult)
-                    return self._result(zs, rs, gs, ns, ls, TraceEvent(CurveStatus.BOUND_REACHED, loc.z, loc.index, loc.side))
-                return self._result(zs, rs, gs, ns, ls, TraceEvent(CurveStatus.DEGENERATE, corr.z, reason="a limit was crossed but its corner could not be located"))
-            # E4: degeneracy
-            if new.mult.ok is False:
-                self._append(zs, rs, gs, ns, ls, new.ev, new.mult)
-                return self._result(zs, rs, gs, ns, ls, TraceEvent(CurveStatus.DEGENERATE, new.z, reason="normal and multipliers undefined (constraint Jacobian rank lost)"))
-            # E2: a multiplier crossing zero
-            if st.mult.ok:
-                crossed = [i for i in range(len(self.active)) if st.mult.lam[i] * new.mult.lam[i] < 0.0]
-                if crossed:
-                    loc = locate_sign_change(self, st.z, new.z, crossed, st.mult.normal)
-                    if loc is not None:
-                        ev_e = form.evaluate(loc.z)
-                        mult = self._mult(ev_e, st.mult.normal)
-                        self._append(zs, rs, gs, ns, ls, ev_e, mult)
-                        i_act = self.active.indices[loc.index]
-                        return self._result(zs, rs, gs, ns, ls, TraceEvent(CurveStatus.TRANSITION, loc.z, i_act, self.active.sides[loc.index]))
-            # E3: closure
-            d_start = _segment_distance(zs[0], st.z, new.z)
-            far = max(far, float(np.linalg.norm(new.z - zs[0])))
-            if n_step >= 2 and far > 4.0 * opts.initial_step and d_start < 0.25 * max(new.h, opts.initial_step):
-                ev_s = form.evaluate(zs[0])
-                self._append(zs, rs, gs, ns, ls, ev_s, self._mult(ev_s, new.mult.normal))
-                return self._result(zs, rs, gs, ns, ls, TraceEvent(CurveStatus.CLOSED, zs[0].copy()))
-            self._append(zs, rs, gs, ns, ls, new.ev, new.mult)
+            new, why = self.step(st)
+            if new is None:
+                return self._result(line, TraceEvent(CurveStatus.STEP_SIZE_TOO_SMALL, st.x, reason=why))
+            event = self._event(st, new, line)
+            if event is not None:
+                return self._result(line, event)
+            far = max(far, float(np.linalg.norm(new.x - x0)))
+            if n_step >= 2 and far > 4.0 * opts.initial_step and _segment_distance(x0, st.x, new.x) < 0.25 * max(new.h, opts.initial_step):
+                line.add(ev0, self._mult(ev0, x0, new.mult.normal))
+                return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))
+            line.add(new.ev, new.mult)
             st = new
-        return self._result(zs, rs, gs, ns, ls, TraceEvent(CurveStatus.MAX_STEPS_REACHED, st.z, reason=f"no event within {opts.max_steps} steps"))
+        return self._result(line, TraceEvent(CurveStatus.MAX_STEPS_REACHED, st.x, reason=f"no event within {opts.max_steps} steps"))
 
-    @staticmethod
-    def _append(zs: list, rs: list, gs: list, ns: list, ls: list, ev: Evaluation, mult: Multipliers) -> None:
-        zs.append(ev.z.copy())
-        rs.append(ev.r.copy())
-        gs.append(ev.g.copy())
-        ns.append(mult.normal)
-        ls.append(mult.lam)
+    def _event(self, st: _State, new: _State, line: _Polyline) -> TraceEvent | None:
+        """E1, E4 or E2 on the step from ``st`` to ``new`` (None if none)."""
+        form = self.form
+        hit = self._reached(st.ev.g, new.ev.g)
+        if hit:
+            loc = locate_bound(self, st.x, new.x, hit)
+            if loc is None:
+                return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="a limit was crossed but its corner could not be located")
+            ev_e = form.evaluate(self.system.z_of(loc.x))
+            mult = self._mult(ev_e, loc.x, st.mult.normal if st.mult.ok else None)
+            line.add(ev_e, mult)
+            return TraceEvent(CurveStatus.BOUND_REACHED, loc.x, loc.index, loc.side, mult=mult)
+        if not new.mult.ok:
+            line.add(new.ev, new.mult)
+            return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="normal and multipliers undefined (constraint Jacobian rank lost)")
+        if st.mult.ok:
+            crossed = [i for i in range(len(self.active)) if st.mult.lam[i] * new.mult.lam[i] < 0.0]
+            if crossed:
+                loc = locate_sign_change(self, st.x, new.x, crossed, st.mult.normal)
+                if loc is not None:
+                    ev_e = form.evaluate(self.system.z_of(loc.x))
+                    mult = self._mult(ev_e, loc.x, st.mult.normal)
+                    line.add(ev_e, mult)
+                    return TraceEvent(CurveStatus.TRANSITION, loc.x, self.active.indices[loc.index],
+                                      self.active.sides[loc.index], mult=mult)
+        return None
 
-    def _result(self, zs: list, rs: list, gs: list, ns: list, ls: list, event: TraceEvent) -> TraceResult:
-        stats = {"points": len(zs), "osqp_calls": self.qp.osqp_calls, "fast_calls": self.qp.fast_calls}
+    def _result(self, line: _Polyline, event: TraceEvent) -> TraceResult:
+        stats = {"points": len(line.z), "osqp_calls": self.qp.osqp_calls, "fast_calls": self.qp.fast_calls}
         return TraceResult(
-            self.active, np.array(zs), np.array(rs), np.array(gs), np.array(ns), np.array(ls), event, stats
+            self.active, self.system.kind, np.array(line.z), np.array(line.r), np.array(line.g),
+            np.array(line.n), np.array(line.lam), event, stats,
         )
 
 

@@ -70,7 +70,7 @@ def map_workspace(
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
     logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
     explorer = Explorer(form, options)
-    explorer.walk_boundary(seed.z, seed.active)
+    explorer.walk_boundary(seed.z, seed.active, seed.direction)
     t_boundary = time.perf_counter()
     if options.interior:
         for active, z in all_corners(form, rad.z, mode):
@@ -114,7 +114,7 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
         if sl.size and np.sum(sl) < 0:
             normals, lam = -normals, -lam
         mid = tr.z[tr.z.shape[0] // 2]
-        curves.append(MapCurve(i, CurveKind.EDGE, tr.active, tr.z, tr.r, u, v, w, tr.g, normals, lam, tr.status,
+        curves.append(MapCurve(i, CurveKind(tr.kind), tr.active, tr.z, tr.r, u, v, w, tr.g, normals, lam, tr.status,
                                tr.event.reason, c.start, c.end, form.mode(mid), c.on_boundary, consistent))
     return WorkspaceMap(
         mechanism=mech.describe() if mech is not None else {"name": type(form).__name__},

@@ -1,0 +1,1 @@
+"""Benchmarks and independent baselines for the tracer (not part of the library)."""
