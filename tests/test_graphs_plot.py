@@ -135,3 +135,14 @@ def test_no_display_and_no_pyplot(tmp_path: Path) -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "ok" and (tmp_path / "p.png").stat().st_size > 10_000
+
+
+def test_coincident_point_labels_are_stacked() -> None:
+    m = square_map()
+    m.points[5].r = m.points[4].r + 1e-3  # T2 almost on top of T1 (thesis: G and H)
+    ax = plot_workspace(build_graph(m)).axes[0]
+    texts = {t.get_text(): t for t in ax.texts}
+    y1, y2 = texts["T1 (- 0 1)"].xyann[1], texts["T2 (- 1 1)"].xyann[1]
+    assert y1 == pytest.approx(-7.0 * 0.5 / np.hypot(0.25, 0.5))  # 7 points away from the centre (0.5, 0.5)
+    assert y2 == pytest.approx(y1 - 1.4 * 8.0, abs=0.02)  # one line lower
+    assert texts["T2 (- 1 1)"].get_va() == "top"

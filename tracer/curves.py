@@ -108,6 +108,8 @@ class CurveSystem:
     """
 
     kind: str = "edge"
+    #: Whether the Jacobian costs more than the residual (then the corrector freezes it).
+    expensive_jacobian: bool = False
 
     def __init__(self, form: StandardForm, active: ActiveSet) -> None:
         self.form = form
@@ -133,6 +135,10 @@ class CurveSystem:
     def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Residual ``F(X)`` and its Jacobian with respect to X."""
         raise NotImplementedError
+
+    def residual(self, ev: Evaluation, x: np.ndarray) -> np.ndarray:
+        """Residual ``F(X)`` alone."""
+        return self.equations(ev, x)[0]
 
     def pad(self, rows: np.ndarray) -> np.ndarray:
         """Rows given with respect to z, extended by zeros to X."""
@@ -162,7 +168,7 @@ class EdgeSystem(CurveSystem):
     def n_equations(self) -> int:
         return len(self.active) + self.form.m
 
-    def residual(self, ev: Evaluation) -> np.ndarray:
+    def residual(self, ev: Evaluation, x: np.ndarray | None = None) -> np.ndarray:
         return np.concatenate([ev.g[self.idx] - self.targets, ev.h])
 
     def jacobian(self, ev: Evaluation) -> np.ndarray:
@@ -203,6 +209,14 @@ class FoldSystem(CurveSystem):
     def _stationarity(self, ev: Evaluation, n: np.ndarray, lam: np.ndarray, nu: np.ndarray) -> np.ndarray:
         return ev.dr.T @ n - ev.dg[self.idx].T @ lam - ev.dh.T @ nu
 
+    expensive_jacobian = True
+
+    def residual(self, ev: Evaluation, x: np.ndarray) -> np.ndarray:
+        _, n, lam, nu = self._parts(x)
+        return np.concatenate([
+            ev.g[self.idx] - self.targets, ev.h, self._stationarity(ev, n, lam, nu), [0.5 * (float(n @ n) - 1.0)]
+        ])
+
     def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         form = self.form
         z, n, lam, nu = self._parts(x)
@@ -217,14 +231,12 @@ class FoldSystem(CurveSystem):
         jac[:s, :big_n] = ev.dg[self.idx]
         jac[s : s + m, :big_n] = ev.dh
         row = s + m
-        eps = 1e-6 * (1.0 + float(np.max(np.abs(z))))
+        eps = 1e-7 * (1.0 + float(np.max(np.abs(z))))
+        base = res[row : row + big_n]
         for j in range(big_n):
-            zp, zm = z.copy(), z.copy()
+            zp = z.copy()
             zp[j] += eps
-            zm[j] -= eps
-            fp = self._stationarity(form.evaluate(zp), n, lam, nu)
-            fm = self._stationarity(form.evaluate(zm), n, lam, nu)
-            jac[row : row + big_n, j] = (fp - fm) / (2.0 * eps)
+            jac[row : row + big_n, j] = (self._stationarity(form.evaluate(zp), n, lam, nu) - base) / eps
         jac[row : row + big_n, big_n : big_n + k] = ev.dr.T
         jac[row : row + big_n, big_n + k : big_n + k + s] = -ev.dg[self.idx].T
         jac[row : row + big_n, big_n + k + s :] = -ev.dh.T

@@ -257,7 +257,9 @@ class Explorer:
             return cands[0]
 
         def turn(d: Departure) -> float:
-            return math.atan2(d_in[0] * d.direction[1] - d_in[1] * d.direction[0], float(d_in @ d.direction))
+            angle = math.atan2(d_in[0] * d.direction[1] - d_in[1] * d.direction[0], float(d_in @ d.direction))
+            # a reversal (a cusp where two curves are tangent) is the sharpest left turn
+            return math.pi if angle <= -math.pi + 1e-6 else angle
 
         return min(cands, key=turn)
 

@@ -55,9 +55,11 @@ class _MechanismTask(StandardForm):
         )
         self.label_indices = tuple(range(nv))
         self._dr_parallel = np.zeros((self.k, self.N))
-        self._dr_parallel[:, : self.nz_main] = np.eye(self.k)
+        if mechanism.case is Case.PARALLEL:
+            self._dr_parallel[:, : self.nz_main] = np.eye(self.k)
         self._dr_parallel.setflags(write=False)
         self._free_list = list(self.free_w)
+        self._eye_v = np.eye(nv)
         self._w_fixed = np.zeros(nw)
         for j, val in fixed.items():
             self._w_fixed[j] = val
@@ -90,7 +92,7 @@ class _MechanismTask(StandardForm):
             dr[:, : self.nz_main] = du_dv
             dr[:, self.nz_main :] = du_dw[:, free]
             g[:nv] = zm
-            dg[:nv, :nv] = np.eye(nv)
+            dg[:nv, :nv] = self._eye_v
         for row, j in enumerate(self.bounded_w):
             g[nv + row] = w[j]
             dg[nv + row, self.nz_main + free.index(j)] = 1.0

@@ -18,7 +18,7 @@ import numpy as np
 
 from .active import ActiveSet
 from .corrector import QPCorrector
-from .curves import CurveSystem, Multipliers, curve_system
+from .curves import CurveSystem, Multipliers, curve_system, null_vector
 from .events import locate_bound, locate_sign_change
 from .options import TraceOptions
 from .standard_form import Evaluation, StandardForm
@@ -81,6 +81,7 @@ class _State:
     t_out: np.ndarray  # unit tangent in outputs
     mult: Multipliers
     h: float
+    jac: np.ndarray  # Jacobian of the curve system at x
 
 
 class _Polyline:
@@ -132,15 +133,23 @@ class CurveTracer:
         self._hi_i = form.hi[inactive]
 
     # -- layer 1: one corrector solve ---------------------------------------------
-    def correct(self, x_pred: np.ndarray, h: float) -> Corrected:
-        """Newton iterations, each a QP keeping the inactive limits as linear bounds."""
+    def correct(self, x_pred: np.ndarray, h: float, frozen: np.ndarray | None = None) -> Corrected:
+        """Newton iterations, each a QP keeping the inactive limits as linear bounds.
+
+        ``frozen`` is a Jacobian to reuse in every iteration (a chord method,
+        for systems whose Jacobian is expensive); the residual is always exact.
+        """
         opts, sysm, form = self.options, self.system, self.form
         inactive = sysm.inactive
         x = x_pred
         moved = 0.0
-        for _ in range(opts.max_newton + 1):
+        iters = opts.max_newton + 1 if frozen is None else 2 * opts.max_newton + 1
+        for _ in range(iters):
             ev = form.evaluate(sysm.z_of(x))
-            res, jac = sysm.equations(ev, x)
+            if frozen is None:
+                res, jac = sysm.equations(ev, x)
+            else:
+                res, jac = sysm.residual(ev, x), frozen
             if float(np.max(np.abs(res), initial=0.0)) <= opts.newton_tolerance:
                 return Corrected(x, ev, True)
             g_i = ev.g[inactive]
@@ -154,14 +163,15 @@ class CurveTracer:
         return Corrected(x, None, False, reason="corrector did not converge")
 
     # -- helpers ------------------------------------------------------------------
-    def _frame(self, ev: Evaluation, x: np.ndarray, t_prev: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, float, float]:
-        t, cond = self.system.tangent(ev, x)
+    def _frame(self, ev: Evaluation, x: np.ndarray, t_prev: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, float, float, np.ndarray]:
+        jac = self.system.equations(ev, x)[1]
+        t, cond = null_vector(jac)
         if t_prev is not None and float(t @ t_prev) < 0.0:
             t = -t
         v_out = ev.dr @ self.system.z_of(t)
         speed = float(np.linalg.norm(v_out))
         t_out = v_out / speed if speed > 0 else v_out
-        return t, t_out, cond, speed
+        return t, t_out, cond, speed, jac
 
     def _mult(self, ev: Evaluation, x: np.ndarray, n_prev: np.ndarray | None) -> Multipliers:
         mult = self.system.multipliers_at(ev, x)
@@ -184,11 +194,11 @@ class CurveTracer:
         opts = self.options
         h = st.h
         while h >= opts.min_step:
-            corr = self.correct(st.x + h * st.t, h)
+            corr = self.correct(st.x + h * st.t, h, st.jac if self.system.expensive_jacobian else None)
             if not corr.ok or corr.ev is None:
                 h *= 0.5
                 continue
-            t, t_out, cond, speed = self._frame(corr.ev, corr.x, st.t)
+            t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, st.t)
             chord = float(np.linalg.norm(corr.ev.r - st.ev.r))
             turn = float(np.linalg.norm(t_out - st.t_out)) if speed > 0 else 0.0
             err = chord * turn / 8.0
@@ -197,7 +207,7 @@ class CurveTracer:
                 continue
             factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * opts.chord_tolerance / err))))
             mult = self._mult(corr.ev, corr.x, st.mult.normal if st.mult.ok else None)
-            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor)), ""
+            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac), ""
         return None, "step size fell below min_step without a converged corrector"
 
     # -- layer 3: iterate --------------------------------------------------------------
@@ -213,13 +223,13 @@ class CurveTracer:
         d = np.asarray(direction, float)
         if float(t0[: d.size] @ d) < 0:
             t0 = -t0
-        t, t_out, cond, _ = self._frame(ev0, x0, t0)
+        t, t_out, cond, _, jac0 = self._frame(ev0, x0, t0)
         mult0 = self._mult(ev0, x0, None)
         line = _Polyline()
         line.add(ev0, mult0)
         if cond < 1e-10:
             return self._result(line, TraceEvent(CurveStatus.DEGENERATE, x0, reason="the curve's Jacobian has lost rank at its start"))
-        st = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step)
+        st = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step, jac0)
         far = 0.0
         for n_step in range(opts.max_steps):
             new, why = self.step(st)
@@ -252,7 +262,10 @@ class CurveTracer:
             line.add(new.ev, new.mult)
             return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="normal and multipliers undefined (constraint Jacobian rank lost)")
         if st.mult.ok:
-            crossed = [i for i in range(len(self.active)) if st.mult.lam[i] * new.mult.lam[i] < 0.0]
+            crossed = [
+                i for i in range(len(self.active))
+                if st.mult.lam[i] * new.mult.lam[i] < 0.0 and abs(st.mult.lam[i]) > 1e-9
+            ]
             if crossed:
                 loc = locate_sign_change(self, st.x, new.x, crossed, st.mult.normal)
                 if loc is not None:

@@ -31,6 +31,10 @@ SERIAL_LINKS = (4.0, 2.0, 1.0)
 SERIAL_LIMITS = ((-math.pi / 3.0,) * 3, (math.pi / 3.0,) * 3)
 
 
+_NO_W = np.zeros((2, 0))
+_NO_W.setflags(write=False)
+
+
 class Serial3R(SerialMechanism):
     """Planar 3R serial arm; inputs (t1, t2, t3), outputs (x, y), no intermediates.
 
@@ -79,6 +83,7 @@ class Serial3R(SerialMechanism):
             )
         self.links = lengths
         self.links.setflags(write=False)
+        self._links = tuple(float(x) for x in lengths)
         lo = SERIAL_LIMITS[0] if lo is None else lo
         hi = SERIAL_LIMITS[1] if hi is None else hi
         super().__init__(Limits(np.asarray(lo, float), np.asarray(hi, float), self.input_names, positive=False))
@@ -103,6 +108,18 @@ class Serial3R(SerialMechanism):
         sx = np.cumsum((self.links * np.cos(phi))[::-1])[::-1]
         sy = np.cumsum((self.links * np.sin(phi))[::-1])[::-1]
         return np.vstack([-sy, sx]), np.zeros((2, 0))
+
+    def outputs_with_jacobian(self, v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(u, du/dv, du/dw)`` in one pass (the tracer's hot path)."""
+        l1, l2, l3 = self._links
+        a1 = float(v[0])
+        a2 = a1 + float(v[1])
+        a3 = a2 + float(v[2])
+        x3, y3 = l3 * math.cos(a3), l3 * math.sin(a3)
+        x2, y2 = x3 + l2 * math.cos(a2), y3 + l2 * math.sin(a2)
+        x1, y1 = x2 + l1 * math.cos(a1), y2 + l1 * math.sin(a1)
+        jac = np.array([[-y1, -y2, -y3], [x1, x2, x3]])
+        return np.array([x1, y1]), jac, _NO_W
 
     def joints(self, v: np.ndarray) -> dict[str, np.ndarray]:
         """Positions of joints J1 (origin), J2, J3 and the working point P (for drawing).

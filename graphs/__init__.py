@@ -1,0 +1,55 @@
+"""graphs: a traced workspace map as a labeled networkx graph, its exports and plots.
+
+Data flows one way: :func:`build_graph` turns a
+:class:`tracer.result.WorkspaceMap` into a plain ``networkx.MultiGraph``;
+:mod:`graphs.io` writes and reads it (node-link JSON, GraphML);
+:mod:`graphs.plot` and :mod:`graphs.overlay` draw it without a display.
+
+Examples
+--------
+>>> from graphs import build_graph, graph_area, points_table, square_map
+>>> G = build_graph(square_map())
+>>> graph_area(G), [row["name"] for row in points_table(G)]
+(1.0, ['A', 'B', 'C', 'D', 'T1', 'T2'])
+"""
+
+from __future__ import annotations
+
+from .build import END_KIND, boundary_cycle, build_graph, points_table
+from .demo import square_map
+from .io import from_json_dict, read_graphml, read_json, to_json_dict, write_graphml, write_json
+from .labels import constant_inputs, curve_label, format_value, label_entries, point_label
+from .measures import boundary_polyline, graph_area, polyline_area
+from .naming import letters, naming_order, point_names, reverses_cycle
+from .overlay import FillMode, plot_workspaces
+from .plot import plot_workspace, save_plot
+
+__all__ = [
+    "END_KIND",
+    "FillMode",
+    "boundary_cycle",
+    "boundary_polyline",
+    "build_graph",
+    "constant_inputs",
+    "curve_label",
+    "format_value",
+    "from_json_dict",
+    "graph_area",
+    "label_entries",
+    "letters",
+    "naming_order",
+    "plot_workspace",
+    "plot_workspaces",
+    "point_label",
+    "point_names",
+    "points_table",
+    "polyline_area",
+    "read_graphml",
+    "read_json",
+    "reverses_cycle",
+    "save_plot",
+    "square_map",
+    "to_json_dict",
+    "write_graphml",
+    "write_json",
+]

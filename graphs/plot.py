@@ -1,0 +1,217 @@
+"""Plot a workspace graph in the manner of thesis Fig. 2.9 and 2.11.
+
+Boundary curves are thick dark lines, interior curves thinner dashed
+coloured lines; bifurcation points are dots labeled ``"A (1 1 1)"``,
+transition points hollow circles, degenerate and end points hollow squares,
+the radiating point a cross.  Figures are built on
+:class:`matplotlib.figure.Figure` with an Agg canvas: no display and no
+``pyplot`` are ever needed.
+
+Each plotted curve is one ``Line2D``; each non-empty group of points
+(bifurcation, transition, other) is one more, and so is the radiating point.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import networkx as nx
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from ._figure import BOUNDARY_COLOR, edge_points, new_axes, node_xy, output_names, short_label
+from .overlay import plot_workspaces
+
+__all__ = ["plot_workspace", "save_plot"]
+
+_POINT_STYLES: dict[str, dict[str, Any]] = {
+    "bifurcation": dict(marker="o", ms=5.5, color="k", mfc="k", label="bifurcation point"),
+    "transition": dict(marker="o", ms=6.5, color="k", mfc="white", label="transition point"),
+    "other": dict(marker="s", ms=6.0, color="tab:red", mfc="none", label="degenerate / end"),
+}
+
+
+def _group(kind: str) -> str:
+    return kind if kind in ("bifurcation", "transition") else "other"
+
+
+def _centre(G: nx.MultiGraph) -> np.ndarray:
+    rp = np.asarray(G.graph.get("radiating_point", []), dtype=float)
+    if rp.size >= 2:
+        return rp[:2]
+    xy = [p for _, d in G.nodes(data=True) if (p := node_xy(d)) is not None]
+    return np.mean(xy, axis=0) if xy else np.zeros(2)
+
+
+def _offset(direction: np.ndarray, dist: float) -> tuple[tuple[float, float], str, str]:
+    """Offset in points along ``direction`` and the matching text alignment."""
+    norm = float(np.hypot(*direction))
+    d = direction / norm if norm > 1e-12 else np.array([0.0, 1.0])
+    ha = "left" if d[0] > 0.3 else "right" if d[0] < -0.3 else "center"
+    va = "bottom" if d[1] > 0.3 else "top" if d[1] < -0.3 else "center"
+    return (float(d[0] * dist), float(d[1] * dist)), ha, va
+
+
+def _draw_curves(G: nx.MultiGraph, ax: Axes, show_labels: bool, fontsize: float) -> None:
+    interior_colors = [f"C{i}" for i in range(10)]
+    n_interior = 0
+    for u, v, key, d in sorted(G.edges(keys=True, data=True), key=lambda e: e[2]):
+        r = edge_points(d)
+        if not len(r):
+            continue
+        if d.get("on_boundary"):
+            color, style = BOUNDARY_COLOR, dict(lw=2.4, ls="-", zorder=3)
+        else:
+            color = interior_colors[n_interior % len(interior_colors)]
+            style = dict(lw=1.2, ls="--", zorder=2)
+            n_interior += 1
+        ax.plot(r[:, 0], r[:, 1], color=color, gid=f"curve-{key}", **style)
+        if not show_labels:
+            continue
+        text = " ".join(x for x in (d.get("name", ""), short_label(str(d.get("label", "")), G)) if x)
+        mid = len(r) // 2
+        normals = np.asarray(d.get("normals", []), dtype=float)
+        if d.get("on_boundary") and normals.ndim == 2 and normals.shape[0] == len(r) and normals.shape[1] >= 2:
+            xytext, ha, va = _offset(normals[mid, :2], 10.0)
+        else:
+            xytext, ha, va = (0.0, 0.0), "center", "center"
+        ax.annotate(
+            text, xy=tuple(r[mid]), xytext=xytext, textcoords="offset points", ha=ha, va=va,
+            fontsize=fontsize - 1, color=color, zorder=6,
+            bbox=None if d.get("on_boundary") else dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.7),
+        )
+
+
+def _draw_points(G: nx.MultiGraph, ax: Axes, show_labels: bool, fontsize: float) -> None:
+    centre = _centre(G)
+    groups: dict[str, list[np.ndarray]] = {g: [] for g in _POINT_STYLES}
+    all_xy = [p for _, d in G.nodes(data=True) if (p := node_xy(d)) is not None]
+    near = 0.03 * (float(np.max(np.ptp(all_xy, axis=0))) if all_xy else 1.0)
+    placed: list[np.ndarray] = []
+    for _, d in G.nodes(data=True):
+        xy = node_xy(d)
+        if xy is None:
+            continue
+        groups[_group(str(d.get("kind", "")))].append(xy)
+        text = " ".join(x for x in (d.get("name", ""), short_label(str(d.get("label", "")), G)) if x)
+        if show_labels and text:
+            xytext, ha, va = _offset(xy - centre, 7.0)
+            stack = sum(1 for q in placed if float(np.hypot(*(q - xy))) < near)  # (nearly) coincident points
+            placed.append(xy)
+            if stack:
+                step = (1.0 if xytext[1] > 0 else -1.0) * 1.4 * fontsize * stack
+                xytext, va = (xytext[0], xytext[1] + step), ("bottom" if step > 0 else "top")
+            ax.annotate(text, xy=tuple(xy), xytext=xytext, textcoords="offset points",
+                        ha=ha, va=va, fontsize=fontsize, zorder=7)
+    for g, pts in groups.items():
+        if pts:
+            a = np.asarray(pts)
+            style = {k: v for k, v in _POINT_STYLES[g].items() if k != "label"}
+            ax.plot(a[:, 0], a[:, 1], ls="none", zorder=5, gid=f"points-{g}", **style)
+
+
+def _legend_handles(G: nx.MultiGraph) -> list[Line2D]:
+    kinds = {_group(str(d.get("kind", ""))) for _, d in G.nodes(data=True)}
+    handles = [
+        Line2D([], [], color=BOUNDARY_COLOR, lw=2.4, label="boundary curve"),
+        Line2D([], [], color="C0", lw=1.2, ls="--", label="interior curve"),
+        Line2D([], [], ls="none", **_POINT_STYLES["bifurcation"]),
+        Line2D([], [], ls="none", **_POINT_STYLES["transition"]),
+    ]
+    if "other" in kinds:
+        handles.append(Line2D([], [], ls="none", **_POINT_STYLES["other"]))
+    if len(G.graph.get("radiating_point", [])) >= 2:
+        handles.append(Line2D([], [], ls="none", marker="x", color="tab:red", label="radiating point"))
+    return handles
+
+
+def _default_title(G: nx.MultiGraph) -> str:
+    """``"<mechanism>: <workspace><suffix>, area = <area>"``."""
+    area = float(G.graph.get("area", 0.0))
+    return f"{G.graph.get('mechanism', '')}: {G.graph.get('workspace', '')}{G.graph.get('label_suffix', '')}, area = {area:.5g}"
+
+
+def plot_workspace(
+    G: nx.MultiGraph,
+    ax: Axes | None = None,
+    *,
+    show_labels: bool = True,
+    title: str | None = None,
+    fontsize: float = 8.0,
+) -> Figure:
+    """Draw one workspace graph (2-D outputs): curves, points, labels, legend, title.
+
+    Parameters
+    ----------
+    G : networkx.MultiGraph
+        A graph from :func:`graphs.build_graph` (or loaded from a file).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into; a new Agg figure is made when omitted.
+    show_labels : bool, optional
+        Write point names and labels (``"A (1 1 1)"``) and curve labels
+        (``"AB [1 - 1]"``, boundary ones offset outwards along the normal).
+    title : str, optional
+        Defaults to mechanism, workspace with label suffix, and area.
+    fontsize : float, optional
+        Point label size; curve labels are one point smaller.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from graphs.build import build_graph
+    >>> from graphs.demo import square_map
+    >>> fig = plot_workspace(build_graph(square_map()))
+    >>> ax = fig.axes[0]
+    >>> len(ax.lines), ax.get_xlabel(), ax.get_title()
+    (8, 'x', 'square: accessible, area = 1')
+    """
+    fig, ax = new_axes(ax)
+    _draw_curves(G, ax, show_labels, fontsize)
+    _draw_points(G, ax, show_labels, fontsize)
+    rp = np.asarray(G.graph.get("radiating_point", []), dtype=float)
+    if rp.size >= 2:
+        ax.plot([rp[0]], [rp[1]], ls="none", marker="x", ms=8, mew=1.5, color="tab:red", zorder=5, gid="radiating-point")
+    xlabel, ylabel = output_names(G)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.margins(0.2)
+    ax.grid(alpha=0.25)
+    ax.legend(handles=_legend_handles(G), loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+              fontsize=fontsize, framealpha=0.85)
+    ax.set_title(_default_title(G) if title is None else title)
+    return fig
+
+
+def save_plot(
+    G: nx.MultiGraph | Sequence[nx.MultiGraph],
+    path: str | os.PathLike[str],
+    *,
+    dpi: float = 150.0,
+    **kw: Any,
+) -> Figure:
+    """Plot ``G`` (or, for a list, overlay the graphs with :func:`plot_workspaces`) and save it.
+
+    The format follows the file extension (``.png``, ``.svg``, ``.pdf``).
+    Keyword arguments go to the plotting function.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from graphs.build import build_graph
+    >>> from graphs.demo import square_map
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "square.png"
+    >>> _ = save_plot(build_graph(square_map()), path)
+    >>> path.read_bytes()[:4]
+    b'\\x89PNG'
+    """
+    fig = plot_workspaces(list(G), **kw) if isinstance(G, Sequence) else plot_workspace(G, **kw)
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    return fig
