@@ -23,6 +23,7 @@ from .measures import boundary_polyline, graph_area, polyline_area
 from .naming import letters, naming_order, point_names, reverses_cycle
 from .overlay import FillMode, plot_workspaces
 from .plot import plot_workspace, save_plot
+from .summary import summary
 
 __all__ = [
     "END_KIND",
@@ -49,6 +50,7 @@ __all__ = [
     "reverses_cycle",
     "save_plot",
     "square_map",
+    "summary",
     "to_json_dict",
     "write_graphml",
     "write_json",

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import re
 import sys
 import time
 from pathlib import Path
@@ -40,9 +41,7 @@ class _Progress(logging.Handler):
             text = f"  traced {self.count} curves (last: {msg})"
             if self.tty:
                 sys.stderr.write("\r" + text[:100].ljust(100))
-            else:
-                sys.stderr.write(text + "\n")
-            sys.stderr.flush()
+                sys.stderr.flush()
 
 
 def _floats(text: str, what: str) -> list[float]:
@@ -125,6 +124,9 @@ def _run_map(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``tracer`` command."""
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # negative numbers such as "-1.047,1.047" are values, not options
+    argv = [" " + a if re.match(r"^-[0-9.]", a) else a for a in argv]
     args = parser.parse_args(argv)
     if args.command == "list":
         for name in mechanism_names():

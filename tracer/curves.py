@@ -48,7 +48,7 @@ def null_vector(a: np.ndarray) -> tuple[np.ndarray, float]:
     orthogonal rows, 0 when the rows lose rank.
 
     >>> v, c = null_vector(np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]))
-    >>> v.tolist(), c
+    >>> (v + 0.0).tolist(), c
     ([0.0, 0.0, 1.0], 1.0)
     """
     rows, cols = a.shape

@@ -216,9 +216,8 @@ class Explorer:
                 return
             first = self._end_point(res)
             assert first is not None
-            d_in = res.r[-1] - res.r[-2]
-            back = -d_in / max(float(np.linalg.norm(d_in)), 1e-300)
-            self.consumed.append((first, seed_active.key(), back))
+            d_in = self._arrival(system, res)
+            self.consumed.append((first, seed_active.key(), -d_in))
         current = first
         self.points[current].on_boundary = True
         for _ in range(self.options.max_curves):
@@ -238,15 +237,23 @@ class Explorer:
                 return
             current = curve.end
             self.points[current].on_boundary = True
-            r = curve.trace.r
-            d_in = r[-1] - r[-2]
+            d_in = self._arrival(choice.system, curve.trace)
             if current == first:
-                self._unconsume_seed(first)
                 return
         self.boundary_status = "the boundary did not close within the curve budget"
 
-    def _unconsume_seed(self, first: int) -> None:
-        """The seed's partial curve is not a graph edge; its half-edge was traced in full."""
+    def _arrival(self, system: CurveSystem, res: TraceResult) -> np.ndarray:
+        """Unit output tangent at the end of a traced curve, in the direction of travel."""
+        chord = res.r[-1] - res.r[-2]
+        x = res.event.x
+        ev = self.form.evaluate(system.z_of(x))
+        t, cond = system.tangent(ev, x)
+        d = ev.dr @ system.z_of(t)
+        norm = float(np.linalg.norm(d))
+        if cond < 1e-10 or norm < 1e-12:
+            return chord / max(float(np.linalg.norm(chord)), 1e-300)
+        d = d / norm
+        return d if float(d @ chord) >= 0 else -d
 
     @staticmethod
     def _choose(deps: list[Departure], d_in: np.ndarray | None) -> Departure | None:
@@ -259,7 +266,7 @@ class Explorer:
         def turn(d: Departure) -> float:
             angle = math.atan2(d_in[0] * d.direction[1] - d_in[1] * d.direction[0], float(d_in @ d.direction))
             # a reversal (a cusp where two curves are tangent) is the sharpest left turn
-            return math.pi if angle <= -math.pi + 1e-6 else angle
+            return math.pi if angle <= -math.pi + 1e-2 else angle
 
         return min(cands, key=turn)
 

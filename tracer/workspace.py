@@ -52,7 +52,8 @@ def map_workspace(
     >>> wmap = map_workspace(PlanarStewart())
     >>> len(wmap.boundary), sum(p.on_boundary for p in wmap.points), len(wmap.points)
     (6, 6, 8)
-    >>> round(wmap.area(), 4)  # doctest: +SKIP
+    >>> round(wmap.area(), 4)
+    0.558
     """
     t0 = time.perf_counter()
     options = options or MapOptions()

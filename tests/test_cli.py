@@ -1,0 +1,79 @@
+"""The command line as a user runs it."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+import graphs
+from tracer.cli import main
+
+
+def test_map_writes_graph_plot_and_summary(tmp_path, capsys):
+    out_json, out_gml, out_png = tmp_path / "p.json", tmp_path / "p.graphml", tmp_path / "p.png"
+    rc = main(["map", "planar-stewart", "--json", str(out_json), "--graphml", str(out_gml), "--plot", str(out_png)])
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert "G (1 1 0)" in text and "H (0 0 1)" in text and "area 0.558" in text
+    data = json.loads(out_json.read_text())
+    assert data["graph"]["mechanism"] == "planar-stewart"
+    assert data["graph"]["workspace"] == "accessible"
+    assert data["graph"]["limits"]["min"] == pytest.approx([math.sqrt(2), math.sqrt(2), 1.0])
+    assert data["graph"]["radiating_point"] == pytest.approx([0.99996, 1.374791], abs=5e-6)
+    labels = sorted(n["label"] for n in data["nodes"])
+    assert labels == sorted(f"({a} {b} {c})" for a in (0, 1) for b in (0, 1) for c in (0, 1))
+    node = next(n for n in data["nodes"] if n["label"] == "(1 1 0)")
+    assert node["kind"] == "bifurcation" and node["on_boundary"] is False
+    assert node["u"] == pytest.approx([0.92857151, 1.3608971], abs=1e-7)
+    assert node["w"] == pytest.approx([-0.38025119], abs=1e-7)
+    assert len(node["v"]) == 3 and node["mode"] == "A+B-"
+    edges = data["edges"]
+    assert len(edges) == 12 and sum(e["on_boundary"] for e in edges) == 6
+    e = next(e for e in edges if e["label"] == "[1 1 -]")
+    assert len(e["u"]) == len(e["w"]) == len(e["v"]) > 10
+    G = graphs.read_graphml(out_gml)
+    assert G.graph["area"] == pytest.approx(data["graph"]["area"])
+    assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_modified_limits_from_the_command_line(tmp_path, capsys):
+    rc = main(["map", "planar-stewart", "--limits", "1.41421356,2", "1.41421356,2", "1,3", "--json", str(tmp_path / "m.json")])
+    assert rc == 0
+    data = json.loads((tmp_path / "m.json").read_text())
+    assert data["graph"]["limits"]["max"] == [2.0, 2.0, 3.0]
+    b = next(n for n in data["nodes"] if n["label"] == "(1 0 1)")
+    assert b["on_boundary"] is False
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["map", "planar-stewart", "--limits", "2,1", "1.4,2", "1,1.7"], "min 2 is greater than max 1"),
+        (["map", "planar-stewart", "--limits", "nan,2", "1.4,2", "1,1.7"], "NaN"),
+        (["map", "planar-stewart", "--limits", "-1,2", "1.4,2", "1,1.7"], "must be positive"),
+        (["map", "planar-stewart", "--limits", "1,2"], "expected 3 min,max pairs"),
+        (["map", "planar-stewart", "--radiating-point", "5,5"], "radiating point [5.0, 5.0] is not reachable"),
+        (["map", "hexapod"], "unknown mechanism 'hexapod'"),
+    ],
+)
+def test_bad_input_gives_clear_error(args, needle, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert needle in err
+    assert "Traceback" not in err
+
+
+def test_help_and_module_entry_point():
+    out = subprocess.run([sys.executable, "-m", "tracer", "--help"], capture_output=True, text=True, check=True).stdout
+    assert "map" in out and "workspace" in out
+    out = subprocess.run([sys.executable, "-m", "tracer", "map", "--help"], capture_output=True, text=True, check=True).stdout
+    assert "--limits" in out and "--graphml" in out
+
+
+def test_list(capsys):
+    assert main(["list"]) == 0
+    assert "planar-stewart" in capsys.readouterr().out.split()
