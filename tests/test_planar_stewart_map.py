@@ -64,7 +64,10 @@ def test_boundary_cycle_six_curves_labeled_as_fig_2_9(wmap):
     labels = [_curve_label(wmap.curves[b.curve].active) for b in wmap.boundary]
     assert sorted(labels) == sorted(["[1 - 1]", "[- 1 1]", "[0 1 -]", "[0 - 0]", "[- 0 0]", "[1 0 -]"])
     # consecutive pieces share a corner and the cycle closes
-    ends = [(wmap.curves[b.curve].start, wmap.curves[b.curve].end) for b in wmap.boundary]
+    ends = []
+    for b in wmap.boundary:
+        c = wmap.curves[b.curve]
+        ends.append((c.end, c.start) if b.reversed else (c.start, c.end))
     for (s0, e0), (s1, e1) in zip(ends, ends[1:] + ends[:1]):
         assert e0 == s1
     assert all(wmap.curves[b.curve].boundary_consistent for b in wmap.boundary)

@@ -73,7 +73,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="input limits, one MIN,MAX pair per input, e.g. --limits 1.41421356,2 1.41421356,2 1,1.7320508",
     )
     mp.add_argument("--radiating-point", metavar="X,Y", help="radiating point (default: mid-range configuration)")
-    mp.add_argument("--tolerance", type=float, default=1e-5, help="chord tolerance of the curves (default 1e-5)")
+    mp.add_argument(
+        "--tolerance", type=float, default=None,
+        help="chord tolerance of the curves in output units (default: 1e-5 times the workspace size)",
+    )
     mp.add_argument("--no-interior", action="store_true", help="trace the boundary only")
     mp.add_argument("--json", type=Path, help="write the graph as node-link JSON")
     mp.add_argument("--graphml", type=Path, help="write the graph as GraphML")

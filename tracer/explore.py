@@ -186,61 +186,39 @@ class Explorer:
         del z
         return self.add_point(res.z[-1], res.active, PointKind.DEGENERATE, f"{ev.status.value}: {ev.reason}")
 
-    # -- the boundary walk -----------------------------------------------------------
-    def walk_boundary(self, seed_z: np.ndarray, seed_active: ActiveSet, ray: np.ndarray) -> None:
-        """Trace the outer boundary counter-clockwise from the seed of the ray problem."""
+    # -- the seed --------------------------------------------------------------------
+    def trace_seed(self, seed_z: np.ndarray, seed_active: ActiveSet, ray: np.ndarray) -> tuple[int | None, np.ndarray | None]:
+        """Follow the seed's curve counter-clockwise to its first point.
+
+        Returns that point and the arrival direction, or ``(None, None)`` with
+        ``boundary_status`` set.  The partial seed curve is not kept: the whole
+        curve is traced again from its end points.  A smooth closed boundary
+        (no point at all) is kept as a closed curve.
+        """
         form = self.form
         if len(seed_active) + form.m == form.N:
-            first = self.add_point(seed_z, seed_active, PointKind.BIFURCATION)
-            d_in = None
-        else:
-            system = curve_system(form, seed_active)
-            ev = form.evaluate(seed_z)
-            mult = fold_multipliers(ev, seed_active) if system.kind == "fold" else system.multipliers_at(ev, seed_z)
-            if float(mult.normal @ ray) < 0:
-                mult = Multipliers(-mult.normal, -mult.lam, -mult.nu, mult.ok, mult.conditioning)
-            x0 = project(form, system, system.lift(seed_z, mult))
-            ev = form.evaluate(system.z_of(x0))
-            n = system.multipliers_at(ev, x0).normal
-            t, _ = system.tangent(ev, x0)
-            if float((ev.dr @ system.z_of(t)) @ np.array([-n[1], n[0]])) < 0:
-                t = -t
-            res = CurveTracer(form, seed_active, self.options.trace, system=system).trace(x0, t)
-            if res.status is CurveStatus.CLOSED:
-                start = self.add_point(seed_z, seed_active, PointKind.DEGENERATE, "smooth closed boundary: no corner")
-                self.curves.append(ExplorerCurve(res, start, start, True))
-                self.boundary.append((len(self.curves) - 1, False))
-                return
-            if res.status not in (CurveStatus.BOUND_REACHED, CurveStatus.TRANSITION):
-                self.boundary_status = f"the boundary from the seed ended with {res.status.value}: {res.event.reason}"
-                return
-            first = self._end_point(res)
-            assert first is not None
-            d_in = self._arrival(system, res)
-            self.consumed.append((first, seed_active.key(), -d_in))
-        current = first
-        self.points[current].on_boundary = True
-        for _ in range(self.options.max_curves):
-            deps = [d for d in self.departures(current) if not self._is_consumed(current, d.active, d.direction)]
-            choice = self._choose(deps, d_in)
-            if choice is None:
-                self.boundary_status = f"no boundary-consistent curve leaves point {self.points[current].active.key()}"
-                return
-            ci = self.trace_from(current, choice)
-            curve = self.curves[ci]
-            curve.on_boundary = True
-            self.boundary.append((ci, False))
-            if curve.end is None or curve.trace.status not in (CurveStatus.BOUND_REACHED, CurveStatus.TRANSITION):
-                self.boundary_status = f"boundary curve [{choice.active.key()}] ended with {curve.trace.status.value}: {curve.trace.event.reason}"
-                if curve.end is not None:
-                    self.points[curve.end].on_boundary = True
-                return
-            current = curve.end
-            self.points[current].on_boundary = True
-            d_in = self._arrival(choice.system, curve.trace)
-            if current == first:
-                return
-        self.boundary_status = "the boundary did not close within the curve budget"
+            return self.add_point(seed_z, seed_active, PointKind.BIFURCATION), None
+        system = curve_system(form, seed_active)
+        ev = form.evaluate(seed_z)
+        mult = fold_multipliers(ev, seed_active) if system.kind == "fold" else system.multipliers_at(ev, seed_z)
+        if float(mult.normal @ ray) < 0:
+            mult = Multipliers(-mult.normal, -mult.lam, -mult.nu, mult.ok, mult.conditioning)
+        x0 = project(form, system, system.lift(seed_z, mult))
+        ev = form.evaluate(system.z_of(x0))
+        n = system.multipliers_at(ev, x0).normal
+        t, _ = system.tangent(ev, x0)
+        if float((ev.dr @ system.z_of(t)) @ np.array([-n[1], n[0]])) < 0:
+            t = -t
+        res = CurveTracer(form, seed_active, self.options.trace, system=system).trace(x0, t)
+        if res.status is CurveStatus.CLOSED:
+            start = self.add_point(seed_z, seed_active, PointKind.DEGENERATE, "smooth closed boundary: no corner")
+            self.curves.append(ExplorerCurve(res, start, start, True))
+            return start, None
+        if res.status not in (CurveStatus.BOUND_REACHED, CurveStatus.TRANSITION):
+            self.boundary_status = f"the boundary from the seed ended with {res.status.value}: {res.event.reason}"
+            return None, None
+        first = self._end_point(res)
+        return first, self._arrival(system, res)
 
     def _arrival(self, system: CurveSystem, res: TraceResult) -> np.ndarray:
         """Unit output tangent at the end of a traced curve, in the direction of travel."""
@@ -255,25 +233,11 @@ class Explorer:
         d = d / norm
         return d if float(d @ chord) >= 0 else -d
 
-    @staticmethod
-    def _choose(deps: list[Departure], d_in: np.ndarray | None) -> Departure | None:
-        cands = [d for d in deps if d.consistent]
-        if not cands:
-            return None
-        if d_in is None:
-            return cands[0]
-
-        def turn(d: Departure) -> float:
-            angle = math.atan2(d_in[0] * d.direction[1] - d_in[1] * d.direction[0], float(d_in @ d.direction))
-            # a reversal (a cusp where two curves are tangent) is the sharpest left turn
-            return math.pi if angle <= -math.pi + 1e-2 else angle
-
-        return min(cands, key=turn)
-
     # -- everything else ------------------------------------------------------------
     def trace_interior(self) -> None:
         """Trace every untraced curve through every known corner and transition point."""
         queue = [i for i, p in enumerate(self.points) if p.kind in (PointKind.BIFURCATION, PointKind.TRANSITION)]
+        logger.debug("exploring from %d points", len(queue))
         seen = set(queue)
         while queue:
             idx = queue.pop(0)

@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from .errors import InvalidInputError
 
 __all__ = ["TraceOptions", "MapOptions"]
+
+
+def _positive(name: str, val: object) -> None:
+    if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
+        raise InvalidInputError(f"{name} = {val!r}; give a positive finite number")
 
 
 @dataclass(frozen=True)
@@ -16,9 +21,11 @@ class TraceOptions:
 
     Parameters
     ----------
-    chord_tolerance : float
+    chord_tolerance : float or None
         Largest distance, in output units, between the traced polyline and the
-        true curve (controls the step size through the curvature).
+        true curve (controls the step size through the curvature).  ``None``
+        (the default) means ``MapOptions.relative_tolerance`` times the size of
+        the workspace (the diameter of its corners and seed point).
     initial_step, min_step, max_step : float
         Step lengths in the standard-form variables z.
     max_steps : int
@@ -32,7 +39,7 @@ class TraceOptions:
         Accuracy to which event points (corners, transitions) are located.
     """
 
-    chord_tolerance: float = 1e-5
+    chord_tolerance: float | None = None
     initial_step: float = 0.01
     min_step: float = 1e-9
     max_step: float = 0.1
@@ -43,10 +50,10 @@ class TraceOptions:
     osqp_eps: float = 1e-9
 
     def __post_init__(self) -> None:
-        for name in ("chord_tolerance", "initial_step", "min_step", "max_step", "newton_tolerance", "event_tolerance"):
-            val = getattr(self, name)
-            if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
-                raise InvalidInputError(f"TraceOptions.{name} = {val!r}; give a positive finite number")
+        if self.chord_tolerance is not None:
+            _positive("chord_tolerance", self.chord_tolerance)
+        for name in ("initial_step", "min_step", "max_step", "newton_tolerance", "event_tolerance"):
+            _positive(name, getattr(self, name))
         if self.min_step > self.max_step:
             raise InvalidInputError(
                 f"TraceOptions.min_step {self.min_step:g} > max_step {self.max_step:g}; give min <= max"
@@ -67,6 +74,9 @@ class MapOptions:
         Direction of the seeding ray from the radiating point (theta = 0 in the thesis).
     interior : bool
         Also trace the interior curves through the corners (Fig. 2.11).
+    relative_tolerance : float
+        Chord tolerance relative to the workspace size, used when
+        ``trace.chord_tolerance`` is None.
     max_curves : int
         Budget of curves in one map.
     """
@@ -75,3 +85,14 @@ class MapOptions:
     seed_direction: tuple[float, ...] = (1.0, 0.0)
     interior: bool = True
     max_curves: int = 500
+    relative_tolerance: float = 1e-5
+
+    def __post_init__(self) -> None:
+        _positive("relative_tolerance", self.relative_tolerance)
+
+    def resolved(self, size: float) -> "MapOptions":
+        """These options with an absolute chord tolerance for a workspace of ``size``."""
+        if self.trace.chord_tolerance is not None:
+            return self
+        tol = self.relative_tolerance * max(size, 1e-12)
+        return replace(self, trace=replace(self.trace, chord_tolerance=tol))

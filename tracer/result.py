@@ -76,10 +76,23 @@ class MapCurve:
 
 @dataclass(frozen=True)
 class BoundaryPiece:
-    """One curve of the boundary cycle, with the direction it is walked in."""
+    """A stretch of one curve on the boundary cycle: polyline indices ``first`` to ``last``.
+
+    ``reversed`` is ``last < first``.  Most pieces are whole curves; a piece
+    that starts or ends where another curve coincides with it is partial.
+    """
 
     curve: int
     reversed: bool
+    first: int = 0
+    last: int = -1
+
+    def polyline(self, r: np.ndarray) -> np.ndarray:
+        """The piece's output points in walking order."""
+        last = self.last if self.last >= 0 else r.shape[0] - 1
+        if self.first <= last:
+            return r[self.first : last + 1]
+        return r[last : self.first + 1][::-1]
 
 
 @dataclass
@@ -111,8 +124,7 @@ class WorkspaceMap:
         """The closed outer boundary as one ``(n, k)`` array of outputs (CCW)."""
         parts = []
         for piece in self.boundary:
-            r = self.curves[piece.curve].r
-            parts.append(r[::-1] if piece.reversed else r)
+            parts.append(piece.polyline(self.curves[piece.curve].r))
         if not parts:
             return np.zeros((0, 2))
         return np.vstack([p[:-1] for p in parts] + [parts[0][:1]])

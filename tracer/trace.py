@@ -12,7 +12,7 @@ The same code follows edge curves (``X = z``) and fold curves
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -66,6 +66,8 @@ class TraceResult:
     normals: np.ndarray
     lam: np.ndarray
     event: TraceEvent
+    #: (n, k) unit output tangents in the direction of travel.
+    tangents: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     stats: dict[str, int] = field(default_factory=dict)
 
     @property
@@ -93,8 +95,10 @@ class _Polyline:
         self.g: list[np.ndarray] = []
         self.n: list[np.ndarray] = []
         self.lam: list[np.ndarray] = []
+        self.t: list[np.ndarray] = []
 
-    def add(self, ev: Evaluation, mult: Multipliers) -> None:
+    def add(self, ev: Evaluation, mult: Multipliers, t_out: np.ndarray) -> None:
+        self.t.append(np.asarray(t_out, float).copy())
         self.z.append(ev.z.copy())
         self.r.append(ev.r.copy())
         self.g.append(ev.g.copy())
@@ -124,7 +128,10 @@ class CurveTracer:
         self.form = form
         self.system = system or curve_system(form, active)
         self.active = active
-        self.options = options or TraceOptions()
+        options = options or TraceOptions()
+        if options.chord_tolerance is None:
+            options = replace(options, chord_tolerance=1e-5)
+        self.options = options
         if self.system.dimension != 1:
             raise ValueError(f"active set {active.key()} defines a {self.system.dimension}-dimensional set, not a curve")
         inactive = self.system.inactive
@@ -226,7 +233,7 @@ class CurveTracer:
         t, t_out, cond, _, jac0 = self._frame(ev0, x0, t0)
         mult0 = self._mult(ev0, x0, None)
         line = _Polyline()
-        line.add(ev0, mult0)
+        line.add(ev0, mult0, t_out)
         if cond < 1e-10:
             return self._result(line, TraceEvent(CurveStatus.DEGENERATE, x0, reason="the curve's Jacobian has lost rank at its start"))
         st = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step, jac0)
@@ -240,9 +247,9 @@ class CurveTracer:
                 return self._result(line, event)
             far = max(far, float(np.linalg.norm(new.x - x0)))
             if n_step >= 2 and far > 4.0 * opts.initial_step and _segment_distance(x0, st.x, new.x) < 0.25 * max(new.h, opts.initial_step):
-                line.add(ev0, self._mult(ev0, x0, new.mult.normal))
+                line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out)
                 return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))
-            line.add(new.ev, new.mult)
+            line.add(new.ev, new.mult, new.t_out)
             st = new
         return self._result(line, TraceEvent(CurveStatus.MAX_STEPS_REACHED, st.x, reason=f"no event within {opts.max_steps} steps"))
 
@@ -256,10 +263,10 @@ class CurveTracer:
                 return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="a limit was crossed but its corner could not be located")
             ev_e = form.evaluate(self.system.z_of(loc.x))
             mult = self._mult(ev_e, loc.x, st.mult.normal if st.mult.ok else None)
-            line.add(ev_e, mult)
+            line.add(ev_e, mult, self._frame(ev_e, loc.x, st.t)[1])
             return TraceEvent(CurveStatus.BOUND_REACHED, loc.x, loc.index, loc.side, mult=mult)
         if not new.mult.ok:
-            line.add(new.ev, new.mult)
+            line.add(new.ev, new.mult, new.t_out)
             return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="normal and multipliers undefined (constraint Jacobian rank lost)")
         if st.mult.ok:
             crossed = [
@@ -271,7 +278,7 @@ class CurveTracer:
                 if loc is not None:
                     ev_e = form.evaluate(self.system.z_of(loc.x))
                     mult = self._mult(ev_e, loc.x, st.mult.normal)
-                    line.add(ev_e, mult)
+                    line.add(ev_e, mult, self._frame(ev_e, loc.x, st.t)[1])
                     return TraceEvent(CurveStatus.TRANSITION, loc.x, self.active.indices[loc.index],
                                       self.active.sides[loc.index], mult=mult)
         return None
@@ -280,7 +287,7 @@ class CurveTracer:
         stats = {"points": len(line.z), "osqp_calls": self.qp.osqp_calls, "fast_calls": self.qp.fast_calls}
         return TraceResult(
             self.active, self.system.kind, np.array(line.z), np.array(line.r), np.array(line.g),
-            np.array(line.n), np.array(line.lam), event, stats,
+            np.array(line.n), np.array(line.lam), event, np.array(line.t), stats,
         )
 
 

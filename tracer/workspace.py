@@ -10,6 +10,7 @@ import numpy as np
 
 from .corners import all_corners
 from .errors import InvalidInputError
+from .boundary import walk_boundary
 from .explore import Explorer
 from .mechanism import Mechanism
 from .options import MapOptions
@@ -70,13 +71,29 @@ def map_workspace(
     mode = form.mode(rad.z)
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
     logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
+    corners = all_corners(form, rad.z, mode)
+    known = np.array([form.evaluate(z).r for _, z in corners] + [form.evaluate(seed.z).r, rad.r])
+    size = float(np.max(np.linalg.norm(known[:, None, :] - known[None, :, :], axis=2)))
+    options = options.resolved(size)
     explorer = Explorer(form, options)
-    explorer.walk_boundary(seed.z, seed.active, seed.direction)
-    t_boundary = time.perf_counter()
+    first, d_in = explorer.trace_seed(seed.z, seed.active, seed.direction)
     if options.interior:
-        for active, z in all_corners(form, rad.z, mode):
+        for active, z in corners:
             explorer.add_point(z, active, PointKind.BIFURCATION)
-        explorer.trace_interior()
+    explorer.trace_interior()
+    t_boundary = time.perf_counter()
+    if first is not None:
+        if d_in is None and explorer.curves and explorer.curves[-1].start == first and explorer.curves[-1].end == first:
+            explorer.boundary = [(len(explorer.curves) - 1, 0, explorer.curves[-1].trace.z.shape[0] - 1)]
+        else:
+            tol = 10.0 * options.trace.chord_tolerance + 1e-9
+            walk = walk_boundary(explorer.curves, explorer.points, first, d_in if d_in is not None else np.zeros(2), tol)
+            explorer.boundary = walk.pieces
+            explorer.boundary_status = walk.status
+            for v in walk.vertices:
+                explorer.points[v].on_boundary = True
+            for ci, _, _ in walk.pieces:
+                explorer.curves[ci].on_boundary = True
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
     wmap.stats.update(
@@ -85,6 +102,7 @@ def map_workspace(
             "boundary_seconds": t_boundary - t0,
             "curves": len(wmap.curves),
             "points_traced": int(sum(c.n_points for c in wmap.curves)),
+            "chord_tolerance": options.trace.chord_tolerance,
         }
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
@@ -130,7 +148,7 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
         mode=mode,
         points=points,
         curves=curves,
-        boundary=[BoundaryPiece(ci, rev) for ci, rev in ex.boundary],
+        boundary=[BoundaryPiece(ci, last < first, first, last) for ci, first, last in ex.boundary],
         boundary_status=ex.boundary_status,
         label_suffix=form.label_suffix,
     )

@@ -1,0 +1,144 @@
+"""The outer boundary as a counter-clockwise walk over the traced curves.
+
+After every curve through every known point has been traced, the boundary is
+walked in output space from the seed's first vertex.  At each vertex the
+candidates are the curves incident to it and the curves that pass through
+its output position in another configuration (coinciding curves, such as the
+serial arm's inner arc ``[- 1 1]`` over ``[- 0 0]``).  The walk takes the
+candidate that satisfies the boundary-sign test, keeps the outward normal on
+its right and turns least to the left.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .trace import TraceResult
+
+__all__ = ["Leg", "BoundaryWalk", "walk_boundary"]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class Leg:
+    """Leaving a vertex along traced curve ``curve`` from polyline index ``index``."""
+
+    curve: int
+    index: int
+    step: int  #: +1 along the polyline, -1 against it
+    direction: np.ndarray
+    consistent: bool
+    coincident: bool = False
+
+
+@dataclass
+class BoundaryWalk:
+    """The boundary pieces (curve, first index, last index) and why the walk stopped."""
+
+    pieces: list[tuple[int, int, int]]
+    vertices: list[int]
+    status: str
+
+
+def _sign_test(res: TraceResult, index: int, step: int, direction: np.ndarray) -> bool:
+    """Multipliers of one sign and the outward normal on the right of the walk."""
+    n_pts = res.z.shape[0]
+    probe = min(max(index + step, 0), n_pts - 1)
+    lam = res.lam[probe] if res.lam.ndim == 2 and res.lam.shape[1] else np.zeros(0)
+    if lam.size == 0:
+        return True
+    sl = res.active.signs() * lam
+    if np.all(sl >= -1e-12):
+        n_out = res.normals[probe]
+    elif np.all(sl <= 1e-12):
+        n_out = -res.normals[probe]
+    else:
+        return False
+    return float(direction[0] * n_out[1] - direction[1] * n_out[0]) < 0.0
+
+
+def _turn(d_in: np.ndarray, d: np.ndarray) -> float:
+    angle = math.atan2(d_in[0] * d[1] - d_in[1] * d[0], float(d_in @ d))
+    return math.pi if angle <= -math.pi + 1e-2 else angle
+
+
+def _legs_at(vertex: int, r_v: np.ndarray, curves: list, tol: float) -> list[Leg]:
+    legs: list[Leg] = []
+    for ci, c in enumerate(curves):
+        res: TraceResult = c.trace
+        n_pts = res.z.shape[0]
+        if n_pts < 2:
+            continue
+        incident = False
+        if c.start == vertex:
+            legs.append(Leg(ci, 0, 1, res.tangents[0], _sign_test(res, 0, 1, res.tangents[0])))
+            incident = True
+        if c.end == vertex:
+            d = -res.tangents[-1]
+            legs.append(Leg(ci, n_pts - 1, -1, d, _sign_test(res, n_pts - 1, -1, d)))
+            incident = True
+        if incident:
+            continue
+        # a curve through the vertex's output position in another configuration
+        a, b = res.r[:-1], res.r[1:]
+        ab = b - a
+        denom = np.einsum("ij,ij->i", ab, ab)
+        tau = np.clip(np.einsum("ij,ij->i", r_v - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
+        dist = np.linalg.norm(a + tau[:, None] * ab - r_v, axis=1)
+        k = int(np.argmin(dist))
+        if dist[k] > tol:
+            continue
+        fwd, back = res.tangents[min(k + 1, n_pts - 1)], -res.tangents[k]
+        if k + 1 <= n_pts - 1:
+            legs.append(Leg(ci, k + 1, 1, fwd, _sign_test(res, k + 1, 1, fwd), True))
+        legs.append(Leg(ci, k, -1, back, _sign_test(res, k, -1, back), True))
+    return legs
+
+
+def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol: float, budget: int = 200) -> BoundaryWalk:
+    """Walk counter-clockwise from vertex ``first``, arriving with direction ``d_in``.
+
+    ``curves`` are explorer curves (``trace``, ``start``, ``end``); ``points``
+    explorer points (``z``) with outputs ``r`` given by the traces.
+    """
+    r_of = {}
+    for c in curves:
+        if c.start is not None:
+            r_of[c.start] = c.trace.r[0]
+        if c.end is not None:
+            r_of[c.end] = c.trace.r[-1]
+    pieces: list[tuple[int, int, int]] = []
+    vertices = [first]
+    vertex = first
+    arrived: tuple[int, int] | None = None  # (curve, end index) we came in on
+    for _ in range(budget):
+        r_v = r_of.get(vertex)
+        if r_v is None:
+            return BoundaryWalk(pieces, vertices, f"vertex {vertex} has no traced curve")
+        legs = [
+            leg for leg in _legs_at(vertex, r_v, curves, tol)
+            if not (arrived is not None and leg.curve == arrived[0] and leg.index == arrived[1])
+        ]
+        good = [leg for leg in legs if leg.consistent]
+        if not good:
+            return BoundaryWalk(pieces, vertices, f"no boundary-consistent curve leaves point {vertex}")
+        leg = min(good, key=lambda g: _turn(d_in, g.direction))
+        c = curves[leg.curve]
+        n_pts = c.trace.z.shape[0]
+        last = n_pts - 1 if leg.step > 0 else 0
+        pieces.append((leg.curve, leg.index if not leg.coincident else leg.index - leg.step, last))
+        nxt = c.end if leg.step > 0 else c.start
+        if nxt is None:
+            return BoundaryWalk(pieces, vertices, f"boundary curve {leg.curve} ends without a point ({c.trace.status.value})")
+        d_in = c.trace.tangents[last] * (1.0 if leg.step > 0 else -1.0)
+        arrived = (leg.curve, last)
+        vertex = nxt
+        if vertex == first:
+            return BoundaryWalk(pieces, vertices, "")
+        vertices.append(vertex)
+    return BoundaryWalk(pieces, vertices, "the boundary did not close within the curve budget")
