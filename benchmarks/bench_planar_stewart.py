@@ -3,8 +3,9 @@
 One run times (median of ``--repeat`` runs after one warm-up run) and measures
 the boundary accuracy (once per method) of
 
-1. the tracer, full topology (boundary + interior curves), default tolerance;
-2. the tracer, boundary only;
+1. the tracer, full topology (boundary + interior curves), default tolerance
+   (the resolved chord tolerance, ``wmap.stats["chord_tolerance"]``, is shown);
+2. the tracer, boundary only (``MapOptions(interior=False)``);
 3. the tracer at a coarse chord tolerance (1e-3);
 4. the thesis's ray sweep (PLANSTEW), 72 rays at 5 degrees;
 5. the ray sweep with more rays (720; 288 with ``--quick``);
@@ -203,11 +204,16 @@ def tracer_row(name: str, lo, hi, options: MapOptions, repeat: int, cache: dict,
         row.extra["boundary_labels"] = sorted(corner_bits(p.v, wmap.lo, wmap.hi) for p in bif if p.on_boundary)
         row.extra["mode"] = wmap.mode
         row.extra["curves"] = len(wmap.curves)
+        tol = wmap.stats.get("chord_tolerance", options.trace.chord_tolerance)
+        if tol is not None:
+            row.name = row.name.replace("{tol}", f"chord {float(tol):.2g}")
         row.corners = f"{n_pts} pts, {n_bd} on bdry"
         if expected is not None:
-            want_pts = expected["points"] if options.interior else expected["on_boundary"]
-            ok = n_pts == want_pts and n_bd == expected["on_boundary"]
-            row.corners += " ok" if ok else f" MISMATCH (want {want_pts}/{expected['on_boundary']})"
+            # the full topology must have all corners; a boundary-only map must have the boundary ones
+            want_pts = expected["points"] if options.interior else None
+            ok = (want_pts is None or n_pts == want_pts) and n_bd == expected["on_boundary"]
+            want = f"{want_pts}/" if want_pts is not None else ""
+            row.corners += " ok" if ok else f" MISMATCH (want {want}{expected['on_boundary']} on bdry)"
         measure_into(row, wmap.boundary_polyline(), lo, hi, cache)
     except Exception as exc:
         row.error = f"{type(exc).__name__}: {exc}"[:90]
@@ -304,11 +310,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     cache: dict[bytes, Accuracy] = {}
     rows: list[Row] = []
-    full = tracer_row("tracer, full topology (chord 1e-5)", lo, hi, MapOptions(), repeat, cache, expected)
+    full = tracer_row("tracer, full topology ({tol}, default)", lo, hi, MapOptions(), repeat, cache, expected)
     rows.append(full)
-    rows.append(tracer_row("tracer, boundary only (chord 1e-5)", lo, hi, MapOptions(interior=False), repeat, cache,
-                           expected))
-    rows.append(tracer_row("tracer, full topology (chord 1e-3)", lo, hi,
+    rows.append(tracer_row("tracer, boundary only ({tol}, default)", lo, hi, MapOptions(interior=False), repeat,
+                           cache, expected))
+    rows.append(tracer_row("tracer, full topology ({tol})", lo, hi,
                            MapOptions(trace=TraceOptions(chord_tolerance=1e-3)), repeat, cache, expected))
     ref_labels = full.extra.get("boundary_labels")
     ray_rows: dict[int, Row] = {}

@@ -60,7 +60,10 @@ def _graph_attrs(wmap: WorkspaceMap) -> dict[str, Any]:
         "radiating_point": _vec(wmap.radiating_point),
         "area": float(wmap.area()),
         "mode": str(wmap.mode),
-        "boundary": [[int(wmap.curves[p.curve].index), bool(p.reversed)] for p in wmap.boundary],
+        "boundary": [
+            [int(wmap.curves[p.curve].index), bool(p.reversed), *p.indices(wmap.curves[p.curve].n_points)]
+            for p in wmap.boundary
+        ],
         "boundary_status": str(wmap.boundary_status),
         "label_suffix": str(wmap.label_suffix),
         "stats": plain(dict(wmap.stats)),
@@ -142,7 +145,7 @@ def build_graph(wmap: WorkspaceMap, *, clockwise_names: bool = True) -> nx.Multi
         Graph attributes: ``mechanism`` (name), ``mechanism_info``, ``workspace``,
         ``task``, ``input_names``, ``output_names``, ``label_indices``,
         ``limits`` (``{"min", "max"}`` of the inputs), ``radiating_point``,
-        ``area``, ``mode``, ``boundary`` (``[curve, reversed]`` pairs),
+        ``area``, ``mode``, ``boundary`` (``[curve, reversed, first, last]``: polyline indices walked),
         ``boundary_status``, ``label_suffix``, ``stats``.  Node attributes:
         ``label``, ``name``, ``kind``, ``active``, ``u``, ``w``, ``v``, ``z``,
         ``r``, ``on_boundary``, ``mode``, ``reason``, ``residual``.  Edge
@@ -214,7 +217,7 @@ def boundary_cycle(G: nx.MultiGraph) -> list[tuple[int, int, int]]:
     """
     ends = {key: (d["start"], d["end"]) for _, _, key, d in G.edges(keys=True, data=True)}
     out = []
-    for key, rev in G.graph.get("boundary", []):
+    for key, rev, *_ in G.graph.get("boundary", []):
         if key not in ends:
             raise KeyError(f"boundary curve {key} is not an edge of the graph")
         a, b = ends[key]

@@ -157,7 +157,7 @@ def read_graphml(path: PathLike) -> nx.MultiGraph:
     >>> write_graphml(build_graph(square_map()), path)
     >>> H = read_graphml(path)
     >>> sorted(H.edges(keys=True))[0], H.graph["boundary"][0], H.nodes[3]["on_boundary"]
-    ((0, 1, 3), [0, False], True)
+    ((0, 1, 3), [0, False, 0, 10], True)
     """
     H = nx.read_graphml(path, node_type=int, edge_key_type=int, force_multigraph=True)
     graph = dict(H.graph)

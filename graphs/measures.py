@@ -57,9 +57,11 @@ def boundary_polyline(G: nx.MultiGraph) -> np.ndarray:
     [[1.0, 1.0], [0.5, 1.0], [0.0, 1.0], [0.0, 0.5]]
     """
     parts = []
-    for (u, v, key), (_, rev) in zip(boundary_cycle(G), G.graph["boundary"]):
+    for (u, v, key), piece in zip(boundary_cycle(G), G.graph["boundary"]):
         r = np.asarray(G.edges[u, v, key]["r"], dtype=float)
-        parts.append(r[::-1] if rev else r)
+        rev = bool(piece[1])
+        first, last = (piece[2], piece[3]) if len(piece) >= 4 else ((len(r) - 1, 0) if rev else (0, len(r) - 1))
+        parts.append(r[first : last + 1] if first <= last else r[last : first + 1][::-1])
     parts = [p for p in parts if p.size]
     if not parts:
         return np.zeros((0, 2))

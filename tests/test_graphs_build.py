@@ -79,7 +79,7 @@ def test_graph_attributes() -> None:
     assert g["mechanism"] == "square" and g["workspace"] == "accessible" and g["task"] == {"workspace": "accessible"}
     assert g["limits"] == {"min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 1.0]}
     assert g["radiating_point"] == [0.5, 0.5] and g["area"] == 1.0 and g["mode"] == "default"
-    assert g["boundary"] == [[0, False], [1, False], [2, False], [3, False]]
+    assert [b[:2] for b in g["boundary"]] == [[0, False], [1, False], [2, False], [3, False]]
     assert g["boundary_status"] == "" and g["label_suffix"] == " phi = 0°"
     assert g["input_names"] == ["l1", "l2", "l3"] and g["output_names"] == ["x", "y"]
     assert g["label_indices"] == [0, 1, 2] and g["stats"] == {"curves": 5}
@@ -235,7 +235,7 @@ def test_curve_keys_are_curve_indices_not_positions() -> None:
     m.boundary = [BoundaryPiece(1, False), BoundaryPiece(2, False), BoundaryPiece(3, False), BoundaryPiece(0, False)]
     G = build_graph(m)
     assert sorted(k for *_, k in G.edges(keys=True)) == [100, 101, 102, 103, 104]
-    assert G.graph["boundary"] == [[101, False], [102, False], [103, False], [100, False]]
+    assert [b[:2] for b in G.graph["boundary"]] == [[101, False], [102, False], [103, False], [100, False]]
     assert boundary_cycle(G) == [(3, 2, 101), (2, 1, 102), (1, 0, 103), (0, 3, 100)]
     assert [G.nodes[n]["name"] for n in range(4)] == ["A", "B", "C", "D"]
     assert G.edges[3, 2, 101]["index"] == 101 and G.edges[3, 2, 101]["name"] == "CD"

@@ -82,7 +82,7 @@ def test_round_trip(how: str, tmp_path: Path) -> None:
     assert end == [6] and H.nodes[6]["residual"] is None
     assert H.edges[4, 6, 4]["reason"] == "degenerate: rank 1 < 2 of the 'fold' system"
     assert H.graph["stats"] == {"steps": 42, "time": 0.123456789, "nested": {"k": [1, 2.5, None, True]}}
-    assert H.graph["boundary"] == [[0, False], [1, False], [2, False], [3, False]]
+    assert [b[:2] for b in H.graph["boundary"]] == [[0, False], [1, False], [2, False], [3, False]]
 
 
 def test_round_trip_twice_is_stable(tmp_path: Path) -> None:

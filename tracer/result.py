@@ -84,15 +84,21 @@ class BoundaryPiece:
 
     curve: int
     reversed: bool
-    first: int = 0
-    last: int = -1
+    first: int | None = None
+    last: int | None = None
+
+    def indices(self, n_points: int) -> tuple[int, int]:
+        """``(first, last)`` polyline indices, resolving a whole-curve piece."""
+        if self.first is None or self.last is None:
+            return (n_points - 1, 0) if self.reversed else (0, n_points - 1)
+        return self.first, self.last
 
     def polyline(self, r: np.ndarray) -> np.ndarray:
         """The piece's output points in walking order."""
-        last = self.last if self.last >= 0 else r.shape[0] - 1
-        if self.first <= last:
-            return r[self.first : last + 1]
-        return r[last : self.first + 1][::-1]
+        first, last = self.indices(r.shape[0])
+        if first <= last:
+            return r[first : last + 1]
+        return r[last : first + 1][::-1]
 
 
 @dataclass
