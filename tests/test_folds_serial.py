@@ -1,0 +1,117 @@
+"""Fold curves and Case (ii): the serial 3R arm of thesis section 2.5 (Fig. 2.5-2.7)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import graphs
+import tracer
+from tracer.mechanisms import Serial3R
+from tracer.status import CurveKind, PointKind
+
+S3 = math.sqrt(3.0)
+S7 = math.sqrt(7.0)
+
+
+@pytest.fixture(scope="module")
+def wmap() -> tracer.WorkspaceMap:
+    return tracer.map_workspace(Serial3R())
+
+
+@pytest.fixture(scope="module")
+def graph(wmap):
+    return graphs.build_graph(wmap)
+
+
+def _edges(graph, label):
+    return [d for _, _, d in graph.edges(data=True) if d["label"] == label]
+
+
+def _radius(points, centre):
+    return np.linalg.norm(np.asarray(points) - np.asarray(centre), axis=1)
+
+
+def test_boundary_closes_both_halves(wmap):
+    assert wmap.boundary_status == ""
+    poly = wmap.boundary_polyline()
+    assert poly[:, 1].max() > 6.0 and poly[:, 1].min() < -6.0  # no symmetry assumed
+
+
+def test_corner_a_and_point_c(wmap):
+    a = next(p for p in wmap.points if p.kind is PointKind.BIFURCATION and p.active.sides == (1, 1, 1))
+    assert a.u == pytest.approx([0.0, 3 * S3], abs=1e-12) and a.on_boundary
+    c = next(p for p in wmap.points if p.kind is PointKind.TRANSITION and np.allclose(p.u, [3.5, 3.5 * S3], atol=1e-9))
+    assert c.v == pytest.approx([math.pi / 3, 0.0, 0.0], abs=1e-9) and c.on_boundary
+
+
+def test_outer_arc_radius_7_is_the_stretched_fold(graph):
+    (e,) = _edges(graph, "[- 0.0 0.0]")
+    assert e["kind"] == "fold" and e["on_boundary"]
+    assert np.max(np.abs(_radius(e["u"], (0, 0)) - 7.0)) < 1e-9
+    assert np.max(np.abs(np.asarray(e["v"])[:, 1:])) < 1e-9
+
+
+@pytest.mark.parametrize("label, centre, radius", [
+    ("[1 - 0.0]", (2.0, 2 * S3), 3.0), ("[0 - 0.0]", (2.0, -2 * S3), 3.0),
+    ("[1 1 -]", (1.0, 3 * S3), 1.0), ("[0 0 -]", (1.0, -3 * S3), 1.0),
+])
+def test_boundary_arcs_about_the_joints(graph, label, centre, radius):
+    on = [e for e in _edges(graph, label) if e["on_boundary"]]
+    assert on
+    for e in on:
+        assert np.max(np.abs(_radius(e["u"], centre) - radius)) < 1e-9
+
+
+def test_inner_boundary_two_coinciding_curves(graph):
+    for label in ("[- 1 1]", "[- 0 0]"):
+        (e,) = _edges(graph, label)
+        assert e["on_boundary"] and e["kind"] == "edge"
+        assert np.max(np.abs(_radius(e["u"], (0, 0)) - math.sqrt(27.0))) < 1e-9
+
+
+def test_four_interior_corners(wmap):
+    inside = sorted(p.active.sides for p in wmap.points if p.kind is PointKind.BIFURCATION and not p.on_boundary)
+    assert inside == [(0, 0, 1), (0, 1, 0), (1, 0, 1), (1, 1, 0)]
+    on = sorted(p.active.sides for p in wmap.points if p.kind is PointKind.BIFURCATION and p.on_boundary)
+    assert on == [(0, 0, 0), (0, 1, 1), (1, 0, 0), (1, 1, 1)]
+
+
+@pytest.mark.parametrize("label, radius, col, value", [
+    ("[- -0.3335 1]", 4 + S7, 1, -math.atan(S3 / 5)),
+    ("[- 0.3335 0]", 4 + S7, 1, math.atan(S3 / 5)),
+    ("[- 1 -0.7137]", 1 + 2 * S7, 2, -math.atan(S3 / 2)),
+    ("[- 0 0.7137]", 1 + 2 * S7, 2, math.atan(S3 / 2)),
+])
+def test_interior_arcs_closed_forms(graph, label, radius, col, value):
+    (e,) = _edges(graph, label)
+    assert e["kind"] == "fold" and not e["on_boundary"]
+    assert np.max(np.abs(_radius(e["u"], (0, 0)) - radius)) < 1e-8
+    v = np.asarray(e["v"])[:, col]
+    assert np.max(np.abs(v - value)) < 1e-8
+
+
+def test_fold_constants_are_the_closed_forms():
+    # |u|^2 = 21 + 16 cos t2 + 8 cos(t2 + t3) + 4 cos t3 does not depend on t1; its folds in t2 (t3 = pi/3)
+    # and t3 (t2 = pi/3) are at tan t2 = -sqrt3/5 and tan t3 = -sqrt3/2, radii 4 + sqrt7 and 1 + 2 sqrt7.
+    r2 = lambda t2, t3: 21 + 16 * math.cos(t2) + 8 * math.cos(t2 + t3) + 4 * math.cos(t3)
+    assert math.sqrt(r2(-math.atan(S3 / 5), math.pi / 3)) == pytest.approx(4 + S7, abs=1e-12)
+    assert math.sqrt(r2(math.pi / 3, -math.atan(S3 / 2))) == pytest.approx(1 + 2 * S7, abs=1e-12)
+
+
+def test_cg_interior_fold(graph):
+    interior = [e for e in _edges(graph, "[1 - 0.0]") if not e["on_boundary"]]
+    assert len(interior) == 1
+    assert np.max(np.abs(_radius(interior[0]["u"], (2.0, 2 * S3)) - 3.0)) < 1e-9
+
+
+def test_every_traced_point_satisfies_limits(wmap):
+    for c in wmap.curves:
+        idx = list(c.active.indices)
+        if idx:
+            assert np.max(np.abs(c.g[:, idx] - c.active.targets(wmap.lo, wmap.hi))) < 1e-9
+        assert np.all(c.g >= wmap.lo - 1e-9) and np.all(c.g <= wmap.hi + 1e-9)
+        fk = np.array([Serial3R().outputs(v, np.zeros(0)) for v in c.v])
+        assert np.max(np.abs(fk - c.u)) < 1e-12
