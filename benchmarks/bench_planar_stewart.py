@@ -269,14 +269,14 @@ def fmt_err(acc: Accuracy | None, robust: bool) -> str:
 
 
 def print_table(rows: list[Row], ref_time: float) -> None:
-    head = f"{'#':>2} {'method':<40} {'time [s]':>9} {'err(normal)':>12} {'err(robust)':>12} {'area':>9} {'t/t_full':>9}  corners"
+    head = f"{'#':>2} {'method':<46} {'time [s]':>9} {'err(normal)':>12} {'err(robust)':>12} {'area':>9} {'t/t_full':>9}  corners"
     print(head)
     print("-" * (len(head) + 14))
     for i, r in enumerate(rows, 1):
         t = f"{r.time:9.4f}" if r.times else f"{'FAILED':>9}"
         ratio = f"{r.time / ref_time:9.3f}" if r.times and ref_time == ref_time and ref_time > 0 else f"{'-':>9}"
         area = f"{r.area:9.5f}" if r.area == r.area else f"{'-':>9}"
-        print(f"{i:>2} {r.name:<40} {t} {fmt_err(r.acc, False):>12} {fmt_err(r.acc, True):>12} {area} {ratio}  "
+        print(f"{i:>2} {r.name:<46} {t} {fmt_err(r.acc, False):>12} {fmt_err(r.acc, True):>12} {area} {ratio}  "
               f"{r.corners}")
         if r.error:
             print(f"{'':>3} !! {r.error}")

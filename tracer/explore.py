@@ -9,6 +9,7 @@ until it ends at a corner or another event (the interior curves of Fig. 2.11).
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 from dataclasses import dataclass, field
@@ -18,6 +19,7 @@ import numpy as np
 from .active import ActiveSet
 from .curves import CurveSystem, Multipliers, curve_system, fold_multipliers
 from .events import project
+from .seed import active_set_of
 from .options import MapOptions
 from .standard_form import StandardForm
 from .status import CurveStatus, PointKind
@@ -79,8 +81,13 @@ class Explorer:
     # -- points ----------------------------------------------------------------------
     def add_point(self, z: np.ndarray, active: ActiveSet, kind: PointKind, reason: str = "",
                   released: int | None = None, mult: Multipliers | None = None) -> int:
+        if kind is PointKind.BIFURCATION:
+            # every function at a bound belongs to a corner (degenerate corners have more than N)
+            active = ActiveSet.of({**active.as_dict(), **active_set_of(self.form, self.form.evaluate(z).g, 1e-9).as_dict()})
         for i, p in enumerate(self.points):
             if p.kind == kind and float(np.linalg.norm(p.z - z)) < _SAME_POINT * (1 + float(np.linalg.norm(z))):
+                if kind is PointKind.BIFURCATION and len(active) > len(p.active):
+                    p.active = active
                 return i
         self.points.append(ExplorerPoint(np.array(z, float), active, kind, reason, False, released, mult))
         return len(self.points) - 1
@@ -111,17 +118,7 @@ class Explorer:
         ev = form.evaluate(p.z)
         out: list[Departure] = []
         if p.kind is PointKind.BIFURCATION:
-            for pos, i in enumerate(p.active.indices):
-                system = curve_system(form, p.active.minus(i))
-                x0 = system.lift(p.z, None)
-                t, cond = system.tangent(ev, x0)
-                rate = float(ev.dg[i] @ system.z_of(t))
-                if cond < 1e-10 or abs(rate) < 1e-12:
-                    continue
-                inward = -1.0 if p.active.sides[pos] == 1 else 1.0
-                dep = self._departure(system, x0, t if rate * inward > 0 else -t)
-                if dep is not None:
-                    out.append(dep)
+            out.extend(self._corner_departures(p, ev))
         elif p.kind is PointKind.TRANSITION and p.released is not None and p.mult is not None:
             big = curve_system(form, p.active)
             x_big = big.lift(p.z, p.mult)
@@ -144,6 +141,33 @@ class Explorer:
                 dep = self._departure(small, x_small, t if rate * inward > 0 else -t)
                 if dep is not None:
                     out.append(dep)
+        return out
+
+    def _corner_departures(self, p: ExplorerPoint, ev) -> list[Departure]:
+        """Edge curves out of a corner: keep N - m - 1 of its limits, leave the others inward.
+
+        A degenerate corner (more active limits than N - m, e.g. A'' of the
+        fixed-orientation platform) offers every subset whose curve has a
+        direction that moves all the released limits off their bounds.
+        """
+        form = self.form
+        keep = form.N - form.m - 1
+        out: list[Departure] = []
+        items = list(zip(p.active.indices, p.active.sides))
+        for kept in itertools.combinations(range(len(items)), keep):
+            sub = ActiveSet.of([items[k] for k in kept])
+            released = [items[k] for k in range(len(items)) if k not in kept]
+            system = curve_system(form, sub)
+            x0 = system.lift(p.z, None)
+            t, cond = system.tangent(ev, x0)
+            if cond < 1e-10:
+                continue
+            for sign in (1.0, -1.0):
+                rates = [sign * float(ev.dg[i] @ system.z_of(t)) * (-1.0 if side else 1.0) for i, side in released]
+                if all(rate > 1e-12 for rate in rates):
+                    dep = self._departure(system, x0, sign * t)
+                    if dep is not None:
+                        out.append(dep)
         return out
 
     # -- tracing ---------------------------------------------------------------------

@@ -94,6 +94,7 @@ def map_workspace(
                 explorer.points[v].on_boundary = True
             for ci, _, _ in walk.pieces:
                 explorer.curves[ci].on_boundary = True
+            _mark_points_on_boundary(explorer, tol)
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
     wmap.stats.update(
@@ -107,6 +108,28 @@ def map_workspace(
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
     return wmap
+
+
+def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:
+    """Points whose outputs lie on the walked boundary (e.g. a corner of a coinciding curve)."""
+    parts = []
+    for ci, first, last in ex.boundary:
+        r = ex.curves[ci].trace.r
+        parts.append(r[min(first, last) : max(first, last) + 1])
+    if not parts:
+        return
+    for p in ex.points:
+        if p.on_boundary:
+            continue
+        r_p = ex.form.evaluate(p.z).r
+        for poly in parts:
+            a, b = poly[:-1], poly[1:]
+            ab = b - a
+            denom = np.einsum("ij,ij->i", ab, ab)
+            tau = np.clip(np.einsum("ij,ij->i", r_p - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
+            if poly.shape[0] > 1 and float(np.min(np.linalg.norm(a + tau[:, None] * ab - r_p, axis=1))) <= tol:
+                p.on_boundary = True
+                break
 
 
 def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> WorkspaceMap:
