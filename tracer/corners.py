@@ -41,14 +41,14 @@ def solve_corner_by_continuation(
         def sq(ev: Evaluation, target: np.ndarray = target) -> tuple[np.ndarray, np.ndarray]:
             return np.concatenate([ev.g[idx] - target, ev.h]), np.vstack([ev.dg[idx], ev.dh])
 
-        out = newton(form, sq, z, tol=tol if t == 1.0 else 1e-10, max_iter=25, max_step=0.5)
+        out = newton(form, sq, z, tol=tol if t == 1.0 else 1e-8, max_iter=12, max_step=0.5)
         if out.converged:
             z = out.z
             t_done = t
             ts.pop(0)
             continue
         cuts += 1
-        if cuts > 12:
+        if cuts > 5:
             return None
         ts.insert(0, 0.5 * (t_done + t))
     return z

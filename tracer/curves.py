@@ -178,6 +178,9 @@ class EdgeSystem(CurveSystem):
         return self.residual(ev), self.jacobian(ev)
 
     def multipliers_at(self, ev: Evaluation, x: np.ndarray) -> Multipliers:
+        if self.form.k != 2:
+            # a line of a k >= 3 dimensional set has a cone of normals: not tracked
+            return Multipliers(np.zeros(self.form.k), np.zeros(len(self.active)), np.zeros(self.form.m), True, 1.0)
         return multipliers(ev, self.active)
 
 

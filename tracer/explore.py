@@ -52,6 +52,8 @@ class ExplorerCurve:
     start: int
     end: int | None
     on_boundary: bool = False
+    #: Active set for labels: the system's plus limits that stay at their bound along it.
+    label_active: ActiveSet | None = None
 
 
 @dataclass
@@ -64,6 +66,9 @@ class Departure:
     tangent: np.ndarray
     direction: np.ndarray
     consistent: bool
+    #: The system's active set plus limits that stay at their bound along the curve
+    #: (e.g. legs 2 and 5 of the 6-3 platform in its symmetry plane).
+    label_active: ActiveSet | None = None
 
 
 @dataclass
@@ -164,25 +169,52 @@ class Explorer:
                 continue
             for sign in (1.0, -1.0):
                 rates = [sign * float(ev.dg[i] @ system.z_of(t)) * (-1.0 if side else 1.0) for i, side in released]
-                if all(rate > 1e-12 for rate in rates):
-                    dep = self._departure(system, x0, sign * t)
-                    if dep is not None:
+                coactive = self._coactive(system, x0, sign * t, released, rates)
+                if coactive is None:
+                    continue
+                dep = self._departure(system, x0, sign * t)
+                if dep is not None:
+                    if coactive:
+                        dep.label_active = ActiveSet.of({**sub.as_dict(), **dict(coactive)})
+                    key = (dep.label_active or dep.active).key()
+                    if not any((o.label_active or o.active).key() == key and float(o.direction @ dep.direction) > 0.99
+                               for o in out):
                         out.append(dep)
         return out
+
+    def _coactive(self, system: CurveSystem, x0: np.ndarray, t: np.ndarray,
+                  released: list[tuple[int, int]], rates: list[float]) -> list[tuple[int, int]] | None:
+        """Released limits that stay at their bound along ``t``; None if one is violated."""
+        if all(rate > 1e-12 for rate in rates):
+            return []
+        probe = project(self.form, system, x0 + 1e-3 * t)
+        g = self.form.evaluate(system.z_of(probe)).g
+        stay = []
+        for (i, side), rate in zip(released, rates):
+            if rate > 1e-12:
+                continue
+            bound = self.form.hi[i] if side else self.form.lo[i]
+            gap = (bound - g[i]) if side else (g[i] - bound)
+            if abs(gap) <= 1e-9 * (1.0 + abs(bound)):
+                stay.append((i, side))
+            elif gap < 0 or rate < -1e-9:
+                return None
+        return stay
 
     # -- tracing ---------------------------------------------------------------------
     def trace_from(self, start: int, dep: Departure) -> int:
         """Trace a departure; record the curve, its end point and both half-edges."""
         tracer = CurveTracer(self.form, dep.active, self.options.trace, system=dep.system)
         res = tracer.trace(dep.x0, dep.tangent)
-        self.consumed.append((start, dep.active.key(), dep.direction))
+        key_set = dep.label_active or dep.active
+        self.consumed.append((start, key_set.key(), dep.direction))
         end = self._end_point(res)
         if end is not None and res.r.shape[0] >= 2:
             back = res.r[-2] - res.r[-1]
             nb = float(np.linalg.norm(back))
             if nb > 0:
-                self.consumed.append((end, dep.active.key(), back / nb))
-        self.curves.append(ExplorerCurve(res, start, end))
+                self.consumed.append((end, key_set.key(), back / nb))
+        self.curves.append(ExplorerCurve(res, start, end, label_active=dep.label_active))
         logger.info("curve %d %s [%s]: %s after %d points", len(self.curves) - 1, res.kind, dep.active.key(),
                     res.status.value, res.z.shape[0])
         return len(self.curves) - 1
@@ -220,7 +252,8 @@ class Explorer:
         (no point at all) is kept as a closed curve.
         """
         form = self.form
-        if len(seed_active) + form.m == form.N:
+        seed_active, coactive = self._independent(seed_z, seed_active)
+        if len(seed_active) + form.m >= form.N:
             return self.add_point(seed_z, seed_active, PointKind.BIFURCATION), None
         system = curve_system(form, seed_active)
         ev = form.evaluate(seed_z)
@@ -242,7 +275,25 @@ class Explorer:
             self.boundary_status = f"the boundary from the seed ended with {res.status.value}: {res.event.reason}"
             return None, None
         first = self._end_point(res)
+        if coactive:
+            logger.info("seed curve [%s] carries co-active limits %s", seed_active.key(), coactive)
         return first, self._arrival(system, res)
+
+    def _independent(self, z: np.ndarray, active: ActiveSet) -> tuple[ActiveSet, list[tuple[int, int]]]:
+        """Split an active set into limits with independent gradients and dependent (co-active) ones."""
+        ev = self.form.evaluate(z)
+        rows = [r for r in ev.dh]
+        keep: list[tuple[int, int]] = []
+        rest: list[tuple[int, int]] = []
+        for i, side in zip(active.indices, active.sides):
+            trial = np.array(rows + [ev.dg[i]])
+            sv = np.linalg.svd(trial, compute_uv=False)
+            if sv[-1] > 1e-9 * max(sv[0], 1.0):
+                rows.append(ev.dg[i])
+                keep.append((i, side))
+            else:
+                rest.append((i, side))
+        return ActiveSet.of(keep), rest
 
     def _arrival(self, system: CurveSystem, res: TraceResult) -> np.ndarray:
         """Unit output tangent at the end of a traced curve, in the direction of travel."""
@@ -266,7 +317,7 @@ class Explorer:
         while queue:
             idx = queue.pop(0)
             for dep in self.departures(idx):
-                if self._is_consumed(idx, dep.active, dep.direction):
+                if self._is_consumed(idx, dep.label_active or dep.active, dep.direction):
                     continue
                 if len(self.curves) >= self.options.max_curves:
                     logger.warning("curve budget %d reached; interior exploration stopped", self.options.max_curves)

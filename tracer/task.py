@@ -176,7 +176,7 @@ class FixedIntermediate(_MechanismTask):
                 parts.append(f"{math.degrees(val):g}°")
             else:
                 parts.append(f"{val:g}")
-        if len(parts) == 1:
+        if len(parts) == 1 and mech.n_intermediates == 1:
             return f"{mech.intermediate_names[next(iter(self.fixed))]} = {parts[0]}"
         return "[" + ", ".join(parts) + "]"
 

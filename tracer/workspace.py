@@ -71,9 +71,11 @@ def map_workspace(
     mode = form.mode(rad.z)
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
     logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
-    corners = all_corners(form, rad.z, mode)
-    known = np.array([form.evaluate(z).r for _, z in corners] + [form.evaluate(seed.z).r, rad.r])
-    size = float(np.max(np.linalg.norm(known[:, None, :] - known[None, :, :], axis=2)))
+    corners = all_corners(form, rad.z, mode) if options.interior else []
+    r_seed = form.evaluate(seed.z).r
+    known = np.array([form.evaluate(z).r for _, z in corners] + [r_seed, rad.r])
+    size = max(float(np.max(np.linalg.norm(known[:, None, :] - known[None, :, :], axis=2))),
+               2.0 * float(np.linalg.norm(r_seed - rad.r)))
     options = options.resolved(size)
     explorer = Explorer(form, options)
     first, d_in = explorer.trace_seed(seed.z, seed.active, seed.direction)
@@ -156,7 +158,7 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
         if sl.size and np.sum(sl) < 0:
             normals, lam = -normals, -lam
         mid = tr.z[tr.z.shape[0] // 2]
-        curves.append(MapCurve(i, CurveKind(tr.kind), tr.active, tr.z, tr.r, u, v, w, tr.g, normals, lam, tr.status,
+        curves.append(MapCurve(i, CurveKind(tr.kind), c.label_active or tr.active, tr.z, tr.r, u, v, w, tr.g, normals, lam, tr.status,
                                tr.event.reason, c.start, c.end, form.mode(mid), c.on_boundary, consistent))
     return WorkspaceMap(
         mechanism=mech.describe() if mech is not None else {"name": type(form).__name__},

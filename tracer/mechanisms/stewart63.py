@@ -137,11 +137,37 @@ class Stewart63(ParallelMechanism):
         self.platform = r * np.column_stack([np.cos(_PSI), np.sin(_PSI), np.zeros(3)])
         self.base.setflags(write=False)
         self.platform.setflags(write=False)
+        self._cache: dict[tuple[float, float, float], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def _frame(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per-leg platform offsets ``R p_k`` (6, 3), their base offsets, and ``dR/dw_j p_k`` (3, 6, 3); cached."""
+        key = (float(w[0]), float(w[1]), float(w[2]))
+        hit = self._cache.get(key)
+        if hit is not None:
+            return hit
+        (rx, drx), (ry, dry), (rz, drz) = _rx(w[0]), _ry(w[1]), _rz(w[2])
+        p = self.platform[_PLATFORM_OF_LEG]
+        rot = ry @ rx @ rz
+        offs = p @ rot.T - self.base
+        dps = np.stack([p @ m.T for m in (ry @ drx @ rz, dry @ rx @ rz, ry @ rx @ drz)])
+        if len(self._cache) > 64:
+            self._cache.clear()
+        self._cache[key] = (offs, dps, rot)
+        return offs, dps, rot
 
     def _legs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Leg vectors ``T_k - B_i``, shape ``(6, 3)``."""
-        tops = np.asarray(u, float) + self.platform @ rotation(w).T
-        return tops[_PLATFORM_OF_LEG] - self.base
+        offs, _, _ = self._frame(w)
+        return np.asarray(u, float) + offs
+
+    def inputs_with_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(v, dv/du, dv/dw)`` in one pass."""
+        offs, dps, _ = self._frame(w)
+        legs = np.asarray(u, float) + offs
+        length = np.sqrt(np.einsum("ij,ij->i", legs, legs))
+        unit = legs / length[:, None]
+        dv_dw = np.einsum("ij,kij->ik", unit, dps)
+        return length, unit, dv_dw
 
     def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Leg lengths ``l1..l6`` (eq. 3.3 with 3.4)."""
@@ -153,12 +179,7 @@ class Stewart63(ParallelMechanism):
         ``dl_i/du = L_i / l_i`` and ``dl_i/dw_j = L_i . (dR/dw_j p_k) / l_i``
         with ``L_i`` the leg vector.
         """
-        legs = self._legs(u, w)
-        unit = legs / np.linalg.norm(legs, axis=1)[:, None]
-        (rx, drx), (ry, dry), (rz, drz) = _rx(w[0]), _ry(w[1]), _rz(w[2])
-        dr = (ry @ drx @ rz, dry @ rx @ rz, ry @ rx @ drz)
-        p = self.platform[_PLATFORM_OF_LEG]
-        dv_dw = np.column_stack([np.einsum("ij,ij->i", unit, p @ m.T) for m in dr])
+        _, unit, dv_dw = self.inputs_with_jacobian(u, w)
         return unit, dv_dw
 
     def home(self) -> tuple[np.ndarray, np.ndarray]:
