@@ -10,7 +10,7 @@ Examples
 >>> from graphs import build_graph, graph_area, points_table, square_map
 >>> G = build_graph(square_map())
 >>> graph_area(G), [row["name"] for row in points_table(G)]
-(1.0, ['A', 'B', 'C', 'D', 'T1', 'T2'])
+(1.0, ['A', 'B', 'C', 'D', 'a', 'b'])
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Nodes are the map's points (key: ``MapPoint.index``), edges its curves (key:
 ``MapCurve.index``), inserted in naming order (see :mod:`graphs.naming`), so
-iterating ``G.nodes`` lists ``A, B, C, ...`` first.  Every attribute is plain
+iterating ``G.nodes`` lists ``A, B, C, ...`` first and ``a, b, ...`` last.  Every attribute is plain
 data (lists, dicts, ``str``, ``float``, ``int``, ``bool``, ``None``), ready for
 JSON and GraphML export.  A curve whose start or end point is missing gets an
 extra node of kind ``"end"`` at its first/last traced point, so no traced
@@ -17,10 +17,11 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
+from tracer.status import PointKind
 from tracer.result import MapCurve, MapPoint, WorkspaceMap
 
 from ._plain import plain
-from .labels import constant_inputs, curve_label, point_label
+from .labels import constant_inputs, curve_label, point_inputs, point_label
 from .naming import naming_order, point_names, reverses_cycle
 
 __all__ = ["END_KIND", "build_graph", "boundary_cycle", "points_table"]
@@ -71,9 +72,15 @@ def _graph_attrs(wmap: WorkspaceMap) -> dict[str, Any]:
 
 
 def _point_attrs(p: MapPoint, name: str, wmap: WorkspaceMap) -> dict[str, Any]:
-    li = wmap.label_indices
+    li = list(wmap.label_indices)
+    lo, hi = np.asarray(wmap.lo, float)[li], np.asarray(wmap.hi, float)[li]
+    if p.kind is PointKind.BIFURCATION:
+        # a corner names its limits; inputs that are free there print "-" as in (0 1 - - 1 0)
+        sides, consts = p.active, None
+    else:
+        sides, consts = point_inputs(p.active, li, p.v, lo, hi)
     return {
-        "label": point_label(p.active, li, len(li), suffix=wmap.label_suffix),
+        "label": point_label(sides, li, len(li), consts, suffix=wmap.label_suffix),
         "name": name,
         "kind": str(p.kind.value),
         "active": p.active.key(),
@@ -135,9 +142,12 @@ def build_graph(wmap: WorkspaceMap, *, clockwise_names: bool = True) -> nx.Multi
         ``None``) and ``BoundaryPiece.curve`` a position in ``wmap.curves``;
         ``MapPoint.index``/``MapCurve.index`` (the node/edge keys) must be unique.
     clockwise_names : bool, optional
-        Letter the boundary corners clockwise from the all-``1`` corner, as the
-        thesis does (see :mod:`graphs.naming`); boundary edges are named in that
-        walking direction (``"AB"``), other edges start to end.
+        Letter the boundary points clockwise from the all-``1`` corner, as the
+        thesis does for the planar platform (see :mod:`graphs.naming`;
+        ``False`` gives the serial arm's counter-clockwise letters); boundary
+        edges are named in that walking direction (``"AB"``), other edges
+        start to end.  Point labels show the values of the inputs that are
+        not active (see :func:`graphs.labels.point_inputs`).
 
     Returns
     -------
@@ -168,8 +178,8 @@ def build_graph(wmap: WorkspaceMap, *, clockwise_names: bool = True) -> nx.Multi
     (6, 5, 1.0)
     >>> G.nodes[1]["name"], G.nodes[1]["label"], G.edges[1, 0, 3]["name"], G.edges[1, 0, 3]["label"]
     ('B', '(1 0 1)', 'AB', '[1 - 1]')
-    >>> G.edges[4, 5, 4]["name"], G.edges[4, 5, 4]["label"]
-    ('T1T2', '[0.25 - -]')
+    >>> G.nodes[4]["name"], G.nodes[4]["label"], G.edges[4, 5, 4]["name"], G.edges[4, 5, 4]["label"]
+    ('a', '(0.25 0 1)', 'ab', '[0.25 - -]')
     """
     keys = [int(p.index) for p in wmap.points]
     if len(set(keys)) != len(keys):

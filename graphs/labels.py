@@ -3,8 +3,10 @@
 One entry per mechanism input, in input order: ``1`` when the input is at its
 maximum, ``0`` at its minimum, ``-`` when it is free, or a number when the
 input is free but constant along a curve at a value that is not a bound
-(design note, section 6; thesis sections 2.5.3 and 2.6.3).  A task's suffix,
-such as ``" phi = 0°"``, is appended verbatim.
+(design note, section 6; thesis sections 2.5.3 and 2.6.3).  A point shows the
+value of every input that is not active there (:func:`point_inputs`): the
+serial arm's point c is ``(1 0.0 0.0)``.  A task's suffix, such as
+``" phi = 0°"``, is appended verbatim.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 
 from tracer.active import ActiveSet
 
-__all__ = ["format_value", "label_entries", "point_label", "curve_label", "constant_inputs"]
+__all__ = ["format_value", "label_entries", "point_inputs", "point_label", "curve_label", "constant_inputs"]
 
 
 def format_value(value: float, digits: int = 4, zero_tol: float = 1e-9) -> str:
@@ -109,6 +111,72 @@ def label_entries(
         else:
             entries.append("-")
     return entries
+
+
+def point_inputs(
+    active: ActiveSet,
+    label_indices: Sequence[int],
+    v: np.ndarray | Sequence[float],
+    lo: np.ndarray | Sequence[float],
+    hi: np.ndarray | Sequence[float],
+    rel_tol: float = 1e-9,
+) -> tuple[ActiveSet, dict[int, float]]:
+    """What a point's label shows: the sides of its bound inputs and the values of the others.
+
+    An active input keeps its side.  An input that is not active is printed
+    as ``0``/``1`` when its value lies within ``rel_tol * (hi - lo)`` of a
+    bound, else as its value (thesis: point c of the serial arm is
+    ``(1 0.0 0.0)``).  Inputs without a finite value stay ``-``.
+
+    Parameters
+    ----------
+    active : ActiveSet
+        The point's active set (indices into ``g``).
+    label_indices : sequence of int
+        ``label_indices[i]`` is the position in ``g`` of input ``i``.
+    v : array_like, shape (n_inputs,)
+        The inputs at the point, in input order.
+    lo, hi : array_like, shape (n_inputs,)
+        The input limits, in input order.
+    rel_tol : float, optional
+        Tolerance relative to the input's range (absolute when the range is
+        zero or not finite).
+
+    Returns
+    -------
+    sides : ActiveSet
+        ``active`` plus the inputs found at a bound.
+    constants : dict of int to float
+        Input index -> value for the other free inputs; pass both to
+        :func:`point_label`.
+
+    Examples
+    --------
+    >>> import math
+    >>> lim = math.pi / 3
+    >>> sides, consts = point_inputs(ActiveSet.of({0: 1}), (0, 1, 2), [lim, -0.0, 0.5], [-lim] * 3, [lim] * 3)
+    >>> point_label(sides, (0, 1, 2), 3, consts)
+    '(1 0.0 0.5)'
+    >>> point_inputs(ActiveSet.of({0: 1}), (0, 1), [2.0, 1.0 + 1e-12], [1, 1], [2, 2])  # l2 at its minimum
+    (ActiveSet(indices=(0, 1), sides=(1, 0)), {})
+    """
+    values = np.asarray(v, dtype=float).ravel()
+    lo = np.asarray(lo, dtype=float).ravel()
+    hi = np.asarray(hi, dtype=float).ravel()
+    sides = active.as_dict()
+    constants: dict[int, float] = {}
+    for i, gi in enumerate(label_indices):
+        if int(gi) in sides or i >= min(len(values), len(lo), len(hi)) or not math.isfinite(values[i]):
+            continue
+        span = float(hi[i] - lo[i])
+        tol = rel_tol * span if math.isfinite(span) and span > 0 else rel_tol
+        if abs(values[i] - hi[i]) <= tol:
+            sides[int(gi)] = 1
+        elif abs(values[i] - lo[i]) <= tol:
+            sides[int(gi)] = 0
+        else:
+            constants[i] = float(values[i])
+    return ActiveSet.of(sides), constants
 
 
 def point_label(

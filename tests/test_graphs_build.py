@@ -33,12 +33,15 @@ def test_square_nodes_edges_and_keys() -> None:
         (0, 1, 3), (0, 3, 0), (1, 2, 2), (2, 3, 1), (4, 5, 4)
     ]
     names = {n: d["name"] for n, d in G.nodes(data=True)}
-    assert names == {0: "A", 1: "B", 2: "C", 3: "D", 4: "T1", 5: "T2"}
+    assert names == {0: "A", 1: "B", 2: "C", 3: "D", 4: "a", 5: "b"}
     labels = {d["name"]: d["label"] for _, d in G.nodes(data=True)}
-    assert labels == {"A": "(1 1 1)", "B": "(1 0 1)", "C": "(0 0 1)", "D": "(0 1 1)", "T1": "(- 0 1)", "T2": "(- 1 1)"}
+    # transition points show the value of their free input l1 = 0.25
+    assert labels == {
+        "A": "(1 1 1)", "B": "(1 0 1)", "C": "(0 0 1)", "D": "(0 1 1)", "a": "(0.25 0 1)", "b": "(0.25 1 1)"
+    }
     edges = {d["name"]: d["label"] for *_, d in G.edges(keys=True, data=True)}
     # thesis: AB [1 - 1] joins A (1 1 1) and B (1 0 1); boundary edges named clockwise
-    assert edges == {"AB": "[1 - 1]", "BC": "[- 0 1]", "CD": "[0 - 1]", "DA": "[- 1 1]", "T1T2": "[0.25 - -]"}
+    assert edges == {"AB": "[1 - 1]", "BC": "[- 0 1]", "CD": "[0 - 1]", "DA": "[- 1 1]", "ab": "[0.25 - -]"}
 
 
 def test_node_attributes() -> None:
@@ -102,7 +105,7 @@ def test_names_follow_boundary_cycle_from_all_ones_corner() -> None:
     by_name = {d["name"]: (n, d["label"]) for n, d in G.nodes(data=True)}
     assert by_name["A"] == (23, "(1 1 1)")
     assert [by_name[x][1] for x in "ABCD"] == ["(1 1 1)", "(1 0 1)", "(0 0 1)", "(0 1 1)"]
-    assert by_name["T1"] == (21, "(- 0 1)") and by_name["T2"] == (24, "(- 1 1)")
+    assert by_name["a"] == (21, "(0.25 0 1)") and by_name["b"] == (24, "(0.25 1 1)")
     assert [n for n in G.nodes][:4] == [23, 22, 20, 25]  # inserted in naming order
     assert G.edges[22, 23, 3]["name"] == "AB" and G.edges[23, 25, 0]["name"] == "DA"
 
@@ -121,7 +124,7 @@ def test_names_clockwise_cycle_given() -> None:
     assert [G.nodes[n]["name"] for n in range(4)] == ["A", "B", "C", "D"]
     assert boundary_cycle(G) == [(0, 1, 3), (1, 2, 2), (2, 3, 1), (3, 0, 0)]
     assert G.edges[1, 0, 3]["name"] == "AB" and G.edges[0, 3, 0]["name"] == "DA"
-    assert G.edges[4, 5, 4]["name"] == "T1T2"  # interior: start -> end of the traced curve
+    assert G.edges[4, 5, 4]["name"] == "ab"  # interior: start -> end of the traced curve
 
 
 def test_corner_without_all_ones_label_starts_at_first() -> None:
@@ -135,9 +138,9 @@ def test_corner_without_all_ones_label_starts_at_first() -> None:
 def test_given_names_kept_and_not_reused() -> None:
     m = square_map()
     m.points[1].name = "A"
-    m.points[5].name = "T1"
+    m.points[5].name = "a"
     G = build_graph(m)
-    assert [G.nodes[n]["name"] for n in range(6)] == ["B", "A", "C", "D", "T2", "T1"]
+    assert [G.nodes[n]["name"] for n in range(6)] == ["B", "A", "C", "D", "b", "a"]
 
 
 def test_interior_bifurcation_named_after_boundary_corners() -> None:
@@ -163,7 +166,7 @@ def test_open_curve_gets_end_node(caplog: pytest.LogCaptureFixture) -> None:
     assert d["r"] == [0.25, 1.0] and d["v"] == m.curves[4].v[-1].tolist()
     e = G.edges[4, 6, 4]
     assert e["status"] == "step_size_too_small" and e["name"] == "" and (e["start"], e["end"]) == (4, 6)
-    assert [r["name"] for r in points_table(G)] == ["A", "B", "C", "D", "T1", "T2"]
+    assert [r["name"] for r in points_table(G)] == ["A", "B", "C", "D", "a", "b"]
 
 
 def test_curve_without_both_ends_and_self_loop() -> None:
@@ -195,7 +198,7 @@ def test_boundary_cycle_and_points_table() -> None:
     G = build_graph(square_map())
     assert boundary_cycle(G) == [(0, 3, 0), (3, 2, 1), (2, 1, 2), (1, 0, 3)]
     rows = points_table(G)
-    assert [r["name"] for r in rows] == ["A", "B", "C", "D", "T1", "T2"]
+    assert [r["name"] for r in rows] == ["A", "B", "C", "D", "a", "b"]
     assert rows[3] == {
         "key": 3, "name": "D", "label": "(0 1 1)", "kind": "bifurcation",
         "u": [0.0, 1.0], "w": [1.0], "v": [0.0, 1.0, 1.0], "on_boundary": True,

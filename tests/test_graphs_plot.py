@@ -54,7 +54,7 @@ def test_plot_artists_and_text() -> None:
     assert curves["points-transition"].get_markerfacecolor() == "white"
     assert curves["radiating-point"].get_marker() == "x"
     texts = {t.get_text(): t for t in ax.texts}
-    assert {"A (1 1 1)", "B (1 0 1)", "T1 (- 0 1)", "AB [1 - 1]", "DA [- 1 1]", "T1T2 [0.25 - -]"} <= set(texts)
+    assert {"A (1 1 1)", "B (1 0 1)", "a (0.25 0 1)", "AB [1 - 1]", "DA [- 1 1]", "ab [0.25 - -]"} <= set(texts)
     assert len(ax.texts) == 6 + 5
     assert texts["DA [- 1 1]"].xyann == pytest.approx((0.0, 10.0))  # outward normal (0, 1)
     assert texts["AB [1 - 1]"].xyann == pytest.approx((10.0, 0.0))
@@ -139,10 +139,10 @@ def test_no_display_and_no_pyplot(tmp_path: Path) -> None:
 
 def test_coincident_point_labels_are_stacked() -> None:
     m = square_map()
-    m.points[5].r = m.points[4].r + 1e-3  # T2 almost on top of T1 (thesis: G and H)
+    m.points[5].r = m.points[4].r + [-1e-3, 1e-3]  # b almost on top of a (thesis: G and H)
     ax = plot_workspace(build_graph(m)).axes[0]
     texts = {t.get_text(): t for t in ax.texts}
-    y1, y2 = texts["T1 (- 0 1)"].xyann[1], texts["T2 (- 1 1)"].xyann[1]
+    y1, y2 = texts["a (0.25 0 1)"].xyann[1], texts["b (0.25 1 1)"].xyann[1]
     assert y1 == pytest.approx(-7.0 * 0.5 / np.hypot(0.25, 0.5))  # 7 points away from the centre (0.5, 0.5)
     assert y2 == pytest.approx(y1 - 1.4 * 8.0, abs=0.02)  # one line lower
-    assert texts["T2 (- 1 1)"].get_va() == "top"
+    assert texts["b (0.25 1 1)"].get_va() == "top"
