@@ -64,6 +64,8 @@ class MapCurve:
     #: Values of the active functions' multipliers agree with the outer-boundary signs.
     boundary_consistent: bool = False
     name: str = ""
+    #: (n, k) unit output tangents in the direction of the polyline (empty if unknown).
+    tangents: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     @property
     def n_points(self) -> int:
@@ -72,6 +74,28 @@ class MapCurve:
     def length(self) -> float:
         """Arc length of the output polyline."""
         return float(np.sum(np.linalg.norm(np.diff(self.r, axis=0), axis=1)))
+
+
+_GX, _GW = np.polynomial.legendre.leggauss(3)
+_GX = 0.5 * (_GX + 1.0)
+_GW = 0.5 * _GW
+
+
+def _hermite_green(r: np.ndarray, t: np.ndarray) -> float:
+    """``(1/2) \\int x dy - y dx`` along cubic Hermite segments through ``r`` with unit tangents ``t``."""
+    if r.shape[0] < 2:
+        return 0.0
+    p0, p1 = r[:-1], r[1:]
+    length = np.linalg.norm(p1 - p0, axis=1)[:, None]
+    m0, m1 = t[:-1] * length, t[1:] * length
+    total = 0.0
+    for s, wt in zip(_GX, _GW):
+        h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+        d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
+        pos = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
+        vel = d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1
+        total += wt * float(np.sum(pos[:, 0] * vel[:, 1] - pos[:, 1] * vel[:, 0]))
+    return 0.5 * total
 
 
 @dataclass(frozen=True)
@@ -136,9 +160,22 @@ class WorkspaceMap:
         return np.vstack([p[:-1] for p in parts] + [parts[0][:1]])
 
     def area(self) -> float:
-        """Area enclosed by the boundary cycle (shoelace on the traced polyline), 0 if open."""
+        """Area enclosed by the boundary cycle, 0 if open.
+
+        Each polyline segment is replaced by the cubic Hermite curve through
+        its end points with the traced tangents, and Green's formula is
+        integrated exactly on it (3-point Gauss), so the area is accurate to
+        far below the chord tolerance.  Without tangents: the shoelace formula.
+        """
         if self.boundary_status or not self.boundary:
             return 0.0
-        p = self.boundary_polyline()
-        x, y = p[:, 0], p[:, 1]
-        return float(0.5 * abs(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1])))
+        total = 0.0
+        for piece in self.boundary:
+            c = self.curves[piece.curve]
+            r = piece.polyline(c.r)
+            if c.tangents.shape[0] == c.n_points:
+                t = piece.polyline(c.tangents) * (-1.0 if piece.reversed else 1.0)
+                total += _hermite_green(r, t)
+            else:
+                total += 0.5 * float(np.dot(r[:-1, 0], r[1:, 1]) - np.dot(r[1:, 0], r[:-1, 1]))
+        return abs(total)

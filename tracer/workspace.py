@@ -159,7 +159,8 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
             normals, lam = -normals, -lam
         mid = tr.z[tr.z.shape[0] // 2]
         curves.append(MapCurve(i, CurveKind(tr.kind), c.label_active or tr.active, tr.z, tr.r, u, v, w, tr.g, normals, lam, tr.status,
-                               tr.event.reason, c.start, c.end, form.mode(mid), c.on_boundary, consistent))
+                               tr.event.reason, c.start, c.end, form.mode(mid), c.on_boundary, consistent,
+                               tangents=tr.tangents))
     return WorkspaceMap(
         mechanism=mech.describe() if mech is not None else {"name": type(form).__name__},
         workspace=form.workspace,

@@ -1,0 +1,234 @@
+"""Three-dimensional workspaces: points, lines and surfaces of a task with 3 outputs.
+
+For a task whose outputs are its variables (a fixed-orientation workspace:
+``R(z) = z``), every feasible point with a limit at its bound is on the
+boundary, so the topology is: bifurcation points (three or more limits at
+bounds), bifurcation lines (two limits at bounds, traced as 3-D curves by the
+same tracer) and boundary surfaces (one limit at a bound, each bounded by the
+lines that carry its limit).  The z range comes from a small optimization and
+the volume from horizontal slices, each mapped as a planar workspace.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+from scipy.optimize import minimize
+
+from .active import ActiveSet
+from .corners import all_corners
+from .errors import InvalidInputError
+from .explore import Explorer
+from .options import MapOptions, TraceOptions
+from .result import MapCurve, MapPoint
+from .seed import radiating_point
+from .slices import horizontal_slice
+from .standard_form import StandardForm
+from .status import CurveKind, PointKind
+from .workspace import map_workspace
+
+__all__ = ["Surface", "SpatialMap", "map_spatial", "z_range"]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class Surface:
+    """A boundary surface: one limit at one bound, with the lines and points on its rim."""
+
+    active: ActiveSet
+    lines: list[int]
+    points: list[int]
+
+
+@dataclass
+class SpatialMap:
+    """The topology, extent and volume of a 3-D workspace."""
+
+    mechanism: dict[str, Any]
+    workspace: str
+    task: dict[str, Any]
+    input_names: tuple[str, ...]
+    label_indices: tuple[int, ...]
+    lo: np.ndarray
+    hi: np.ndarray
+    radiating_point: np.ndarray
+    mode: str
+    label_suffix: str
+    points: list[MapPoint] = field(default_factory=list)
+    lines: list[MapCurve] = field(default_factory=list)
+    surfaces: list[Surface] = field(default_factory=list)
+    z_min: float = float("nan")
+    z_max: float = float("nan")
+    #: Configurations ``z`` where the z extremes are attained.
+    z_argmin: np.ndarray | None = None
+    z_argmax: np.ndarray | None = None
+    volume: float = float("nan")
+    #: ``(z, area)`` of the slices the volume was integrated from.
+    slices: list[tuple[float, float]] = field(default_factory=list)
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+def _extreme_z(form: StandardForm, starts: list[np.ndarray], sign: float) -> tuple[float, np.ndarray]:
+    """Minimize ``sign * z`` over the feasible set (SLSQP, several starts)."""
+    lo_mask, hi_mask = np.isfinite(form.lo), np.isfinite(form.hi)
+    cons = [{
+        "type": "ineq",
+        "fun": lambda z: np.concatenate([form.evaluate(z).g[lo_mask] - form.lo[lo_mask],
+                                         form.hi[hi_mask] - form.evaluate(z).g[hi_mask]]),
+        "jac": lambda z: np.vstack([form.evaluate(z).dg[lo_mask], -form.evaluate(z).dg[hi_mask]]),
+    }]
+    best_val, best_z = np.inf, starts[0]
+    for z0 in starts:
+        res = minimize(lambda z: sign * form.evaluate(z).r[2], z0, jac=lambda z: sign * form.evaluate(z).dr[2],
+                       constraints=cons, method="SLSQP", options={"maxiter": 200, "ftol": 1e-14})
+        ev = form.evaluate(res.x)
+        if form.violation(ev.g) <= 1e-9 and sign * ev.r[2] < best_val:
+            best_val, best_z = sign * float(ev.r[2]), res.x
+    return sign * best_val, best_z
+
+
+def z_range(form: StandardForm, starts: list[np.ndarray]) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """Lowest and highest output z of the whole set (not only on the axis)."""
+    lo, z_lo = _extreme_z(form, starts, 1.0)
+    hi, z_hi = _extreme_z(form, starts, -1.0)
+    return lo, hi, z_lo, z_hi
+
+
+def _gauss_volume(area: Callable[[float], float], breaks: list[float], nodes: int) -> tuple[float, list[tuple[float, float]]]:
+    x, wts = np.polynomial.legendre.leggauss(nodes)
+    total, samples = 0.0, []
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        if b - a <= 1e-12:
+            continue
+        for xi, wi in zip(x, wts):
+            z = 0.5 * (a + b) + 0.5 * (b - a) * xi
+            val = area(float(z))
+            samples.append((float(z), val))
+            total += 0.5 * (b - a) * wi * val
+    return total, samples
+
+
+def map_spatial(
+    form: StandardForm,
+    *,
+    options: MapOptions | None = None,
+    volume: bool = True,
+    gauss_nodes: int = 6,
+    slice_tolerance: float = 1e-4,
+    progress: Callable[[str], None] | None = None,
+) -> SpatialMap:
+    """Map a 3-D workspace: every bifurcation point, line and surface, its z range and volume.
+
+    Parameters
+    ----------
+    form : StandardForm
+        A task with three outputs (x, y, z), e.g. ``FixedIntermediate(Stewart63(), [0, 0, 0])``.
+    volume : bool
+        Integrate the volume from horizontal slices (composite Gauss-Legendre,
+        ``gauss_nodes`` per interval between the z values of points and line extremes).
+    slice_tolerance : float
+        Relative chord tolerance of the slices (their areas use the traced
+        tangents, so a coarse tolerance still gives accurate areas).
+    """
+    t0 = time.perf_counter()
+    if form.k != 3:
+        raise InvalidInputError(f"map_spatial needs a task with 3 outputs; this one has {form.k}")
+    options = options or MapOptions()
+    say = progress or (lambda msg: None)
+    rad = radiating_point(form)
+    mode = form.mode(rad.z)
+    corners = all_corners(form, rad.z, mode)
+    say(f"{len(corners)} corner solutions")
+    size = 2.0 * max((float(np.linalg.norm(form.evaluate(z).r - rad.r)) for _, z in corners), default=1.0)
+    options = options.resolved(size)
+    ex = Explorer(form, options)
+    for active, z in corners:
+        ex.add_point(z, active, PointKind.BIFURCATION)
+    ex.trace_interior()
+    say(f"{len(ex.curves)} lines traced")
+    points, lines = _points_and_lines(form, ex)
+    surfaces = _surfaces(points, lines)
+    starts = [rad.z] + [p.z for p in points]
+    z_lo, z_hi, arg_lo, arg_hi = z_range(form, starts)
+    out = SpatialMap(
+        mechanism=getattr(form, "mechanism").describe() if getattr(form, "mechanism", None) else {},
+        workspace=form.workspace, task=form.describe(),
+        input_names=tuple(form.g_names[i] for i in form.label_indices), label_indices=tuple(form.label_indices),
+        lo=form.lo.copy(), hi=form.hi.copy(), radiating_point=rad.r.copy(), mode=mode, label_suffix=form.label_suffix,
+        points=points, lines=lines, surfaces=surfaces, z_min=z_lo, z_max=z_hi, z_argmin=arg_lo, z_argmax=arg_hi,
+    )
+    t_topology = time.perf_counter()
+    if volume:
+        out.volume, out.slices = _volume(form, out, gauss_nodes, slice_tolerance, say)
+    out.stats = {"seconds": time.perf_counter() - t0, "topology_seconds": t_topology - t0,
+                 "points_traced": int(sum(c.n_points for c in lines)), "slices": len(out.slices)}
+    return out
+
+
+def _points_and_lines(form: StandardForm, ex: Explorer) -> tuple[list[MapPoint], list[MapCurve]]:
+    points = []
+    for i, p in enumerate(ex.points):
+        ev = form.evaluate(p.z)
+        u, v, w = form.coordinates(p.z)
+        idx = list(p.active.indices)
+        resid = float(np.max(np.abs(ev.g[idx] - p.active.targets(form.lo, form.hi)))) if idx else 0.0
+        points.append(MapPoint(i, p.kind, p.active, p.z.copy(), ev.r.copy(), u, v, w, ev.g.copy(), form.mode(p.z),
+                               True, resid, p.reason))
+    lines = []
+    for i, c in enumerate(ex.curves):
+        tr = c.trace
+        coords = [form.coordinates(z) for z in tr.z]
+        lines.append(MapCurve(
+            i, CurveKind(tr.kind), c.label_active or tr.active, tr.z, tr.r,
+            np.array([x[0] for x in coords]), np.array([x[1] for x in coords]), np.array([x[2] for x in coords]),
+            tr.g, tr.normals, tr.lam, tr.status, tr.event.reason, c.start, c.end,
+            form.mode(tr.z[tr.z.shape[0] // 2]), True, True,
+        ))
+    return points, lines
+
+
+def _surfaces(points: list[MapPoint], lines: list[MapCurve]) -> list[Surface]:
+    found: dict[tuple[int, int], Surface] = {}
+    for li, c in enumerate(lines):
+        for i, side in zip(c.active.indices, c.active.sides):
+            s = found.setdefault((i, side), Surface(ActiveSet.of({i: side}), [], []))
+            s.lines.append(li)
+    for pi, p in enumerate(points):
+        for i, side in zip(p.active.indices, p.active.sides):
+            if (i, side) in found:
+                found[(i, side)].points.append(pi)
+    return [found[key] for key in sorted(found)]
+
+
+def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, say: Callable[[str], None]):
+    """Integrate slice areas between the z values where the slice topology can change."""
+    breaks = {smap.z_min, smap.z_max}
+    breaks.update(float(p.r[2]) for p in smap.points)
+    for c in smap.lines:
+        breaks.update((float(c.r[:, 2].min()), float(c.r[:, 2].max())))
+    zs = sorted(z for z in breaks if smap.z_min - 1e-12 <= z <= smap.z_max + 1e-12)
+    merged = [zs[0]]
+    for z in zs[1:]:
+        if z - merged[-1] > 1e-6 * (smap.z_max - smap.z_min):
+            merged.append(z)
+    opts = MapOptions(trace=TraceOptions(), interior=False, relative_tolerance=rel_tol)
+    count = [0]
+
+    def area(z: float) -> float:
+        count[0] += 1
+        try:
+            wmap = map_workspace(horizontal_slice(form, z), options=opts)
+        except Exception as exc:  # a slice of zero area near an extreme: report and use 0
+            logger.warning("slice z = %.6g: %s", z, exc)
+            return 0.0
+        if wmap.boundary_status:
+            logger.warning("slice z = %.6g: %s", z, wmap.boundary_status)
+        say(f"slice {count[0]} at z = {z:.4f}: area {wmap.area():.6f}")
+        return wmap.area()
+
+    return _gauss_volume(area, merged, nodes)
