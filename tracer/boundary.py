@@ -67,7 +67,38 @@ def _turn(d_in: np.ndarray, d: np.ndarray) -> float:
     return math.pi if angle <= -math.pi + 1e-2 else angle
 
 
-def _legs_at(vertex: int, r_v: np.ndarray, curves: list, tol: float) -> list[Leg]:
+def _hermite(p0, p1, m0, m1, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cubic Hermite position, first and second derivative at ``s``."""
+    h = (2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2)
+    d = (6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s)
+    dd = (12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2)
+    return tuple(c[0] * p0 + c[1] * m0 + c[2] * p1 + c[3] * m1 for c in (h, d, dd))  # type: ignore[return-value]
+
+
+def _hermite_distance(res: TraceResult, k: int, r_v: np.ndarray) -> float:
+    """Distance from ``r_v`` to the cubic Hermite curve through the traced points near segment ``k``."""
+    n_pts = res.r.shape[0]
+    best = np.inf
+    for j in range(max(k - 1, 0), min(k + 2, n_pts - 1)):
+        p0, p1 = res.r[j], res.r[j + 1]
+        length = float(np.linalg.norm(p1 - p0))
+        if res.tangents.shape[0] == n_pts:
+            m0, m1 = res.tangents[j] * length, res.tangents[j + 1] * length
+        else:
+            m0 = m1 = p1 - p0
+        grid = np.linspace(0.0, 1.0, 21)
+        s = float(grid[np.argmin([np.linalg.norm(_hermite(p0, p1, m0, m1, g)[0] - r_v) for g in grid])])
+        for _ in range(8):  # Newton on (H(s) - r_v) . H'(s) = 0
+            pos, vel, acc = _hermite(p0, p1, m0, m1, s)
+            f, df = float((pos - r_v) @ vel), float(vel @ vel + (pos - r_v) @ acc)
+            if df <= 0:
+                break
+            s = min(1.0, max(0.0, s - f / df))
+        best = min(best, float(np.linalg.norm(_hermite(p0, p1, m0, m1, s)[0] - r_v)))
+    return best
+
+
+def _legs_at(vertex: int, r_v: np.ndarray, curves: list, tol: float, exact_tol: float) -> list[Leg]:
     legs: list[Leg] = []
     for ci, c in enumerate(curves):
         res: TraceResult = c.trace
@@ -91,7 +122,7 @@ def _legs_at(vertex: int, r_v: np.ndarray, curves: list, tol: float) -> list[Leg
         tau = np.clip(np.einsum("ij,ij->i", r_v - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
         dist = np.linalg.norm(a + tau[:, None] * ab - r_v, axis=1)
         k = int(np.argmin(dist))
-        if dist[k] > tol:
+        if dist[k] > tol or _hermite_distance(res, k, r_v) > exact_tol:
             continue
         fwd, back = res.tangents[min(k + 1, n_pts - 1)], -res.tangents[k]
         if k + 1 <= n_pts - 1:
@@ -116,18 +147,24 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
     vertices = [first]
     vertex = first
     arrived: tuple[int, int] | None = None  # (curve, end index) we came in on
+    scale = max((float(np.linalg.norm(r)) for r in r_of.values()), default=1.0)
+    exact_tol = 1e-7 * (1.0 + scale)
+    taken: set[tuple[int, int, int]] = set()
     for _ in range(budget):
         r_v = r_of.get(vertex)
         if r_v is None:
             return BoundaryWalk(pieces, vertices, f"vertex {vertex} has no traced curve")
         legs = [
-            leg for leg in _legs_at(vertex, r_v, curves, tol)
+            leg for leg in _legs_at(vertex, r_v, curves, tol, exact_tol)
             if not (arrived is not None and leg.curve == arrived[0] and leg.index == arrived[1])
         ]
         good = [leg for leg in legs if leg.consistent]
         if not good:
             return BoundaryWalk(pieces, vertices, f"no boundary-consistent curve leaves point {vertex}")
         leg = min(good, key=lambda g: _turn(d_in, g.direction))
+        if (leg.curve, leg.index, leg.step) in taken:
+            return BoundaryWalk(pieces, vertices, f"the boundary walk returned to curve {leg.curve} without closing")
+        taken.add((leg.curve, leg.index, leg.step))
         c = curves[leg.curve]
         n_pts = c.trace.z.shape[0]
         last = n_pts - 1 if leg.step > 0 else 0

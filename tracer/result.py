@@ -170,12 +170,17 @@ class WorkspaceMap:
         if self.boundary_status or not self.boundary:
             return 0.0
         total = 0.0
+        ends = []
         for piece in self.boundary:
             c = self.curves[piece.curve]
             r = piece.polyline(c.r)
+            ends.append((r[0], r[-1]))
             if c.tangents.shape[0] == c.n_points:
                 t = piece.polyline(c.tangents) * (-1.0 if piece.reversed else 1.0)
                 total += _hermite_green(r, t)
             else:
                 total += 0.5 * float(np.dot(r[:-1, 0], r[1:, 1]) - np.dot(r[1:, 0], r[:-1, 1]))
+        # straight closing segments where consecutive pieces meet only approximately
+        for (_, end), (start, _) in zip(ends, ends[1:] + ends[:1]):
+            total += 0.5 * float(end[0] * start[1] - start[0] * end[1])
         return abs(total)

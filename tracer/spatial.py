@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 import numpy as np
@@ -21,7 +21,7 @@ from scipy.optimize import minimize
 
 from .active import ActiveSet
 from .corners import all_corners
-from .errors import InvalidInputError
+from .errors import InvalidInputError, TracerError
 from .explore import Explorer
 from .options import MapOptions, TraceOptions
 from .result import MapCurve, MapPoint
@@ -70,6 +70,9 @@ class SpatialMap:
     volume: float = float("nan")
     #: ``(z, area)`` of the slices the volume was integrated from.
     slices: list[tuple[float, float]] = field(default_factory=list)
+    #: Boundary of each slice: ``(z, [(active set of the piece, (n, 2) polyline in x, y), ...])``;
+    #: the active set names the surface the piece lies on.
+    contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = field(default_factory=list)
     stats: dict[str, Any] = field(default_factory=dict)
 
 
@@ -164,7 +167,7 @@ def map_spatial(
     )
     t_topology = time.perf_counter()
     if volume:
-        out.volume, out.slices = _volume(form, out, gauss_nodes, slice_tolerance, say)
+        out.volume, out.slices, out.contours = _volume(form, out, gauss_nodes, slice_tolerance, say)
     out.stats = {"seconds": time.perf_counter() - t0, "topology_seconds": t_topology - t0,
                  "points_traced": int(sum(c.n_points for c in lines)), "slices": len(out.slices)}
     return out
@@ -214,21 +217,25 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
     zs = sorted(z for z in breaks if smap.z_min - 1e-12 <= z <= smap.z_max + 1e-12)
     merged = [zs[0]]
     for z in zs[1:]:
-        if z - merged[-1] > 1e-6 * (smap.z_max - smap.z_min):
+        if z - merged[-1] > 1e-3 * (smap.z_max - smap.z_min):
             merged.append(z)
     opts = MapOptions(trace=TraceOptions(), interior=False, relative_tolerance=rel_tol)
-    count = [0]
+    contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = []
 
     def area(z: float) -> float:
-        count[0] += 1
         try:
             wmap = map_workspace(horizontal_slice(form, z), options=opts)
-        except Exception as exc:  # a slice of zero area near an extreme: report and use 0
+            if wmap.boundary_status:  # small features: retry at a finer tolerance
+                wmap = map_workspace(horizontal_slice(form, z), options=replace(opts, relative_tolerance=rel_tol / 30))
+        except TracerError as exc:  # an empty slice at an extreme
             logger.warning("slice z = %.6g: %s", z, exc)
             return 0.0
         if wmap.boundary_status:
             logger.warning("slice z = %.6g: %s", z, wmap.boundary_status)
-        say(f"slice {count[0]} at z = {z:.4f}: area {wmap.area():.6f}")
+        pieces = [(wmap.curves[b.curve].active, b.polyline(wmap.curves[b.curve].r)) for b in wmap.boundary]
+        contours.append((z, pieces))
+        say(f"slice {len(contours)} at z = {z:.4f}: area {wmap.area():.6f}")
         return wmap.area()
 
-    return _gauss_volume(area, merged, nodes)
+    vol, samples = _gauss_volume(area, merged, nodes)
+    return vol, samples, contours
