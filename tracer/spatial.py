@@ -26,7 +26,11 @@ from .explore import Explorer
 from .options import MapOptions, TraceOptions
 from .result import MapCurve, MapPoint
 from .seed import radiating_point
-from .slices import horizontal_slice
+from .curves import curve_system
+from .seed import active_set_of
+from .slices import horizontal_slice, vertical_plane
+from .status import CurveStatus
+from .trace import CurveTracer
 from .standard_form import StandardForm
 from .status import CurveKind, PointKind
 from .workspace import map_workspace
@@ -145,18 +149,23 @@ def map_spatial(
     say = progress or (lambda msg: None)
     rad = radiating_point(form)
     mode = form.mode(rad.z)
-    corners = all_corners(form, rad.z, mode)
-    say(f"{len(corners)} corner solutions")
-    size = 2.0 * max((float(np.linalg.norm(form.evaluate(z).r - rad.r)) for _, z in corners), default=1.0)
+    z_lo, z_hi, arg_lo, arg_hi = z_range(form, [rad.z])
+    size = 2.0 * max(float(np.linalg.norm(form.evaluate(z).r - rad.r)) for z in (arg_lo, arg_hi))
     options = options.resolved(size)
     ex = Explorer(form, options)
-    for active, z in corners:
-        ex.add_point(z, active, PointKind.BIFURCATION)
+    for z_ext in (arg_hi, arg_lo):
+        for active, z in _corners_near(form, z_ext, options):
+            ex.add_point(z, active, PointKind.BIFURCATION)
+    if not ex.points:
+        # no corner reachable from the extremes: fall back to solving every combination
+        for active, z in all_corners(form, rad.z, mode):
+            ex.add_point(z, active, PointKind.BIFURCATION)
+    say(f"{len(ex.points)} seed corners")
     ex.trace_interior()
     say(f"{len(ex.curves)} lines traced")
     points, lines = _points_and_lines(form, ex)
     surfaces = _surfaces(points, lines)
-    starts = [rad.z] + [p.z for p in points]
+    starts = [rad.z, arg_lo, arg_hi] + [p.z for p in points]
     z_lo, z_hi, arg_lo, arg_hi = z_range(form, starts)
     out = SpatialMap(
         mechanism=getattr(form, "mechanism").describe() if getattr(form, "mechanism", None) else {},
@@ -171,6 +180,35 @@ def map_spatial(
     out.stats = {"seconds": time.perf_counter() - t0, "topology_seconds": t_topology - t0,
                  "points_traced": int(sum(c.n_points for c in lines)), "slices": len(out.slices)}
     return out
+
+
+def _corners_near(form: StandardForm, z0: np.ndarray, options: MapOptions) -> list[tuple[ActiveSet, np.ndarray]]:
+    """Corners reached from a boundary point: itself, or the ends of its line, or of a line
+    met by following its surface in a vertical plane."""
+    active = active_set_of(form, form.evaluate(z0).g, 1e-7)
+    if len(active) + form.m >= form.N:
+        return [(active, z0)]
+    if len(active) + form.m == form.N - 1:
+        out = []
+        system = curve_system(form, active)
+        ev = form.evaluate(z0)
+        t, _ = system.tangent(ev, z0)
+        for sign in (1.0, -1.0):
+            res = CurveTracer(form, active, options.trace, system=system).trace(z0, sign * t)
+            if res.status is CurveStatus.BOUND_REACHED and res.event.index is not None:
+                out.append((res.active.plus(res.event.index, res.event.side or 0), res.z[-1]))
+        return out
+    if len(active) + form.m == form.N - 2 and form.k == 3:
+        r = form.evaluate(z0).r
+        theta = float(np.arctan2(r[1], r[0])) if np.hypot(r[0], r[1]) > 1e-9 else 0.0
+        section = vertical_plane(form, theta)
+        system = curve_system(section, active)
+        ev = section.evaluate(z0)
+        t, _ = system.tangent(ev, z0)
+        res = CurveTracer(section, active, options.trace, system=system).trace(z0, t)
+        if res.status is CurveStatus.BOUND_REACHED and res.event.index is not None:
+            return _corners_near(form, res.z[-1], options)
+    return []
 
 
 def _points_and_lines(form: StandardForm, ex: Explorer) -> tuple[list[MapPoint], list[MapCurve]]:
