@@ -125,7 +125,7 @@ def map_spatial(
     *,
     options: MapOptions | None = None,
     volume: bool = True,
-    gauss_nodes: int = 6,
+    gauss_nodes: int = 4,
     slice_tolerance: float = 1e-4,
     progress: Callable[[str], None] | None = None,
 ) -> SpatialMap:
