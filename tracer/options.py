@@ -48,6 +48,9 @@ class TraceOptions:
     max_newton: int = 8
     event_tolerance: float = 1e-12
     osqp_eps: float = 1e-9
+    #: Steps are taken at this multiple of the chord tolerance; the polyline is then
+    #: densified (Hermite interpolation projected onto the curve) back to the tolerance.
+    coarsening: float = 25.0
 
     def __post_init__(self) -> None:
         if self.chord_tolerance is not None:

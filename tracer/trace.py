@@ -19,7 +19,7 @@ import numpy as np
 from .active import ActiveSet
 from .corrector import QPCorrector
 from .curves import CurveSystem, Multipliers, curve_system, null_vector
-from .events import locate_bound, locate_sign_change
+from .events import locate_bound, locate_sign_change, solve_on_system
 from .options import TraceOptions
 from .standard_form import Evaluation, StandardForm
 from .status import CurveStatus
@@ -96,8 +96,12 @@ class _Polyline:
         self.n: list[np.ndarray] = []
         self.lam: list[np.ndarray] = []
         self.t: list[np.ndarray] = []
+        self.x: list[np.ndarray] = []
+        self.tx: list[np.ndarray] = []
 
-    def add(self, ev: Evaluation, mult: Multipliers, t_out: np.ndarray) -> None:
+    def add(self, ev: Evaluation, mult: Multipliers, t_out: np.ndarray, x: np.ndarray, tx: np.ndarray) -> None:
+        self.x.append(np.asarray(x, float).copy())
+        self.tx.append(np.asarray(tx, float).copy())
         self.t.append(np.asarray(t_out, float).copy())
         self.z.append(ev.z.copy())
         self.r.append(ev.r.copy())
@@ -132,6 +136,7 @@ class CurveTracer:
         if options.chord_tolerance is None:
             options = replace(options, chord_tolerance=1e-5)
         self.options = options
+        self._step_tol = float(options.chord_tolerance) * float(options.coarsening)
         if self.system.dimension != 1:
             raise ValueError(f"active set {active.key()} defines a {self.system.dimension}-dimensional set, not a curve")
         inactive = self.system.inactive
@@ -209,10 +214,10 @@ class CurveTracer:
             chord = float(np.linalg.norm(corr.ev.r - st.ev.r))
             turn = float(np.linalg.norm(t_out - st.t_out)) if speed > 0 else 0.0
             err = chord * turn / 8.0
-            if err > opts.chord_tolerance or turn > 0.35:
+            if err > self._step_tol or turn > 0.35:
                 h *= 0.5
                 continue
-            factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * opts.chord_tolerance / err))))
+            factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * self._step_tol / err))))
             mult = self._mult(corr.ev, corr.x, st.mult.normal if st.mult.ok else None)
             return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac), ""
         return None, "step size fell below min_step without a converged corrector"
@@ -233,7 +238,7 @@ class CurveTracer:
         t, t_out, cond, _, jac0 = self._frame(ev0, x0, t0)
         mult0 = self._mult(ev0, x0, None)
         line = _Polyline()
-        line.add(ev0, mult0, t_out)
+        line.add(ev0, mult0, t_out, x0, t)
         if cond < 1e-10:
             return self._result(line, TraceEvent(CurveStatus.DEGENERATE, x0, reason="the curve's Jacobian has lost rank at its start"))
         st = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step, jac0)
@@ -247,9 +252,9 @@ class CurveTracer:
                 return self._result(line, event)
             far = max(far, float(np.linalg.norm(new.x - x0)))
             if n_step >= 2 and far > 4.0 * opts.initial_step and _segment_distance(x0, st.x, new.x) < 0.25 * max(new.h, opts.initial_step):
-                line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out)
+                line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)
                 return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))
-            line.add(new.ev, new.mult, new.t_out)
+            line.add(new.ev, new.mult, new.t_out, new.x, new.t)
             st = new
         return self._result(line, TraceEvent(CurveStatus.MAX_STEPS_REACHED, st.x, reason=f"no event within {opts.max_steps} steps"))
 
@@ -263,10 +268,11 @@ class CurveTracer:
                 return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="a limit was crossed but its corner could not be located")
             ev_e = form.evaluate(self.system.z_of(loc.x))
             mult = self._mult(ev_e, loc.x, st.mult.normal if st.mult.ok else None)
-            line.add(ev_e, mult, self._frame(ev_e, loc.x, st.t)[1])
+            fr = self._frame(ev_e, loc.x, st.t)
+            line.add(ev_e, mult, fr[1], loc.x, fr[0])
             return TraceEvent(CurveStatus.BOUND_REACHED, loc.x, loc.index, loc.side, mult=mult)
         if not new.mult.ok:
-            line.add(new.ev, new.mult, new.t_out)
+            line.add(new.ev, new.mult, new.t_out, new.x, new.t)
             return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="normal and multipliers undefined (constraint Jacobian rank lost)")
         if st.mult.ok:
             crossed = [
@@ -278,13 +284,54 @@ class CurveTracer:
                 if loc is not None:
                     ev_e = form.evaluate(self.system.z_of(loc.x))
                     mult = self._mult(ev_e, loc.x, st.mult.normal)
-                    line.add(ev_e, mult, self._frame(ev_e, loc.x, st.t)[1])
+                    fr = self._frame(ev_e, loc.x, st.t)
+                    line.add(ev_e, mult, fr[1], loc.x, fr[0])
                     return TraceEvent(CurveStatus.TRANSITION, loc.x, self.active.indices[loc.index],
                                       self.active.sides[loc.index], mult=mult)
         return None
 
+    def _densify(self, line: _Polyline) -> _Polyline:
+        """Insert points between the traced ones so the chord error meets the tolerance.
+
+        The steps were taken at ``coarsening`` times the chord tolerance; each
+        inserted point is the cubic Hermite interpolant in X (through the two
+        neighbours with their tangents) projected back onto the curve by Newton,
+        so it satisfies the curve's equations like a traced point.
+        """
+        tol = float(self.options.chord_tolerance)
+        if self.options.coarsening <= 1.0 or len(line.z) < 2:
+            return line
+        out = _Polyline()
+        form, sysm = self.form, self.system
+        n = len(line.z)
+        for i in range(n):
+            if i > 0:
+                chord = float(np.linalg.norm(line.r[i] - line.r[i - 1]))
+                err = chord * float(np.linalg.norm(line.t[i] - line.t[i - 1])) / 8.0
+                extra = min(64, int(np.ceil(np.sqrt(err / tol))) - 1) if err > tol else 0
+                x0, x1 = line.x[i - 1], line.x[i]
+                length = float(np.linalg.norm(x1 - x0))
+                m0, m1 = line.tx[i - 1] * length, line.tx[i] * length
+                for j in range(1, extra + 1):
+                    sj = j / (extra + 1)
+                    xh = ((2 * sj**3 - 3 * sj**2 + 1) * x0 + (sj**3 - 2 * sj**2 + sj) * m0
+                          + (-2 * sj**3 + 3 * sj**2) * x1 + (sj**3 - sj**2) * m1)
+                    xp, ok, _ = solve_on_system(form, sysm, xh, None, tol=self.options.newton_tolerance, max_iter=8)
+                    if not ok:
+                        continue
+                    ev = form.evaluate(sysm.z_of(xp))
+                    tx, t_out, _, _, _ = self._frame(ev, xp, line.tx[i - 1])
+                    mult = self._mult(ev, xp, line.n[i - 1] if np.any(line.n[i - 1]) else None)
+                    out.add(ev, mult, t_out, xp, tx)
+            out.z.append(line.z[i]); out.r.append(line.r[i]); out.g.append(line.g[i])
+            out.n.append(line.n[i]); out.lam.append(line.lam[i]); out.t.append(line.t[i])
+            out.x.append(line.x[i]); out.tx.append(line.tx[i])
+        return out
+
     def _result(self, line: _Polyline, event: TraceEvent) -> TraceResult:
-        stats = {"points": len(line.z), "osqp_calls": self.qp.osqp_calls, "fast_calls": self.qp.fast_calls}
+        traced = len(line.z)
+        line = self._densify(line)
+        stats = {"points": len(line.z), "traced": traced, "osqp_calls": self.qp.osqp_calls, "fast_calls": self.qp.fast_calls}
         return TraceResult(
             self.active, self.system.kind, np.array(line.z), np.array(line.r), np.array(line.g),
             np.array(line.n), np.array(line.lam), event, np.array(line.t), stats,
