@@ -50,7 +50,7 @@ class TraceOptions:
     osqp_eps: float = 1e-9
     #: Steps are taken at this multiple of the chord tolerance; the polyline is then
     #: densified (Hermite interpolation projected onto the curve) back to the tolerance.
-    coarsening: float = 25.0
+    coarsening: float = 1.0
 
     def __post_init__(self) -> None:
         if self.chord_tolerance is not None:
