@@ -32,6 +32,15 @@ def min_norm_step(jac: np.ndarray, res: np.ndarray) -> np.ndarray:
     rows, cols = jac.shape
     if rows == 0:
         return np.zeros(cols)
+    if rows == 2:
+        # J^T (J J^T)^{-1} (-F) with the 2x2 inverse written out
+        j0, j1 = jac[0], jac[1]
+        a, b, d = float(j0 @ j0), float(j0 @ j1), float(j1 @ j1)
+        det = a * d - b * b
+        if det > 1e-300 * max(a * d, 1.0):
+            f0, f1 = -float(res[0]), -float(res[1])
+            y0, y1 = (d * f0 - b * f1) / det, (a * f1 - b * f0) / det
+            return y0 * j0 + y1 * j1
     try:
         if rows == cols:
             return np.linalg.solve(jac, -res)

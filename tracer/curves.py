@@ -56,6 +56,10 @@ def null_vector(a: np.ndarray) -> tuple[np.ndarray, float]:
         raise ValueError(f"null_vector needs an (n-1, n) matrix, got {a.shape}")
     if rows == 0:
         return np.ones(1), 1.0
+    if rows == 2:
+        return _null_2x3(a)
+    if rows == 3:
+        return _null_3x4(a)
     keep = _minor_columns(cols)
     minors = np.transpose(a[:, keep], (1, 0, 2))
     vec = np.linalg.det(minors) * np.where(np.arange(cols) % 2 == 0, 1.0, -1.0)
@@ -64,6 +68,35 @@ def null_vector(a: np.ndarray) -> tuple[np.ndarray, float]:
     if size == 0.0 or scale == 0.0:
         return np.zeros(cols), 0.0
     return vec / size, size / scale
+
+
+def _null_2x3(a: np.ndarray) -> tuple[np.ndarray, float]:
+    """The cross product of the two rows (the common case N = 3), without numpy overhead."""
+    (a0, a1, a2), (b0, b1, b2) = a.tolist()
+    c = (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+    size = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) ** 0.5
+    scale = ((a0 * a0 + a1 * a1 + a2 * a2) * (b0 * b0 + b1 * b1 + b2 * b2)) ** 0.5
+    if size == 0.0 or scale == 0.0:
+        return np.zeros(3), 0.0
+    return np.array((c[0] / size, c[1] / size, c[2] / size)), size / scale
+
+
+def _det3(r0: list, r1: list, r2: list, cols: tuple[int, int, int]) -> float:
+    i, j, k = cols
+    return (r0[i] * (r1[j] * r2[k] - r1[k] * r2[j]) - r0[j] * (r1[i] * r2[k] - r1[k] * r2[i])
+            + r0[k] * (r1[i] * r2[j] - r1[j] * r2[i]))
+
+
+def _null_3x4(a: np.ndarray) -> tuple[np.ndarray, float]:
+    """Signed 3x3 minors of a (3, 4) matrix (the planar multiplier system)."""
+    r0, r1, r2 = a.tolist()
+    c = (_det3(r0, r1, r2, (1, 2, 3)), -_det3(r0, r1, r2, (0, 2, 3)),
+         _det3(r0, r1, r2, (0, 1, 3)), -_det3(r0, r1, r2, (0, 1, 2)))
+    size = (c[0] ** 2 + c[1] ** 2 + c[2] ** 2 + c[3] ** 2) ** 0.5
+    scale = (sum(x * x for x in r0) * sum(x * x for x in r1) * sum(x * x for x in r2)) ** 0.5
+    if size == 0.0 or scale == 0.0:
+        return np.zeros(4), 0.0
+    return np.array(c) / size, size / scale
 
 
 _MINOR_COLUMNS: dict[int, np.ndarray] = {}
@@ -169,9 +202,13 @@ class EdgeSystem(CurveSystem):
         return len(self.active) + self.form.m
 
     def residual(self, ev: Evaluation, x: np.ndarray | None = None) -> np.ndarray:
+        if not ev.h.size:
+            return ev.g[self.idx] - self.targets
         return np.concatenate([ev.g[self.idx] - self.targets, ev.h])
 
     def jacobian(self, ev: Evaluation) -> np.ndarray:
+        if not ev.h.size:
+            return ev.dg[self.idx]
         return np.vstack([ev.dg[self.idx], ev.dh])
 
     def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
