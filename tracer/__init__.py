@@ -19,6 +19,9 @@ from .status import CurveKind, CurveStatus, PointKind, Side
 from .task import Accessible, FixedIntermediate
 from .options import MapOptions, TraceOptions
 from .workspace import map_workspace
+from .dextrous import DextrousResult, map_dextrous
+from .dextrous_pieces import DextrousPiece
+from .envelope import EnvelopeTask
 
 __all__ = [
     "Accessible",
@@ -27,7 +30,10 @@ __all__ = [
     "Case",
     "CurveKind",
     "CurveStatus",
+    "DextrousPiece",
+    "DextrousResult",
     "EmptyWorkspaceError",
+    "EnvelopeTask",
     "Evaluation",
     "FixedIntermediate",
     "InvalidInputError",
@@ -48,5 +54,6 @@ __all__ = [
     "MapOptions",
     "TraceOptions",
     "map_workspace",
+    "map_dextrous",
 ]
 __version__ = "0.1.0"

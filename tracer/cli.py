@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import re
 import sys
 import time
@@ -19,6 +20,7 @@ from .errors import InvalidInputError, TracerError
 from .limits import parse_limit_pairs
 from .mechanisms import get_mechanism, mechanism_names
 from .options import MapOptions, TraceOptions
+from .task import FixedIntermediate
 from .workspace import map_workspace
 
 __all__ = ["main", "build_parser"]
@@ -62,7 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
             "Map the workspace of a manipulator exactly: boundary and interior curves, "
             "bifurcation points and their (X1 ... Xn) / [X1 ... Xn] labels, as a graph."
         ),
-        epilog="Example: tracer map planar-stewart --json out.json --graphml out.graphml --plot out.png",
+        epilog="Examples: tracer map planar-stewart --json out.json --graphml out.graphml --plot out.png; "
+               "tracer map planar-stewart --orientation 0; tracer map planar-stewart --dextrous -10:10 --plot d.png",
     )
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="list the built-in mechanisms")
@@ -78,6 +81,23 @@ def build_parser() -> argparse.ArgumentParser:
         help="chord tolerance of the curves in output units (default: 1e-5 times the workspace size)",
     )
     mp.add_argument("--no-interior", action="store_true", help="trace the boundary only")
+    which = mp.add_mutually_exclusive_group()
+    which.add_argument(
+        "--orientation", metavar="W[,W...]",
+        help="map the fixed-orientation workspace A[w] (one value per intermediate; degrees for angles), e.g. --orientation 0",
+    )
+    which.add_argument(
+        "--dextrous", metavar="MIN:MAX",
+        help="map the dextrous workspace A[MIN - MAX] of the first intermediate (degrees for angles), "
+             "e.g. --dextrous -10:10; prints the areas of A[MIN] ∩ A[MAX] (eq. 2.30) and of the exact set",
+    )
+    mp.add_argument(
+        "--plane", type=float, metavar="THETA",
+        help="with a 3-D task (stewart-6-3 --orientation a,b,c): map the vertical section at THETA degrees "
+             "from the x axis instead of the whole volume, e.g. --plane 30",
+    )
+    mp.add_argument("--no-volume", action="store_true",
+                    help="3-D workspaces: skip the volume (horizontal slices); points, lines, surfaces and z range only")
     mp.add_argument("--json", type=Path, help="write the graph as node-link JSON")
     mp.add_argument("--graphml", type=Path, help="write the graph as GraphML")
     mp.add_argument("--plot", type=Path, help="write a plot (PNG, PDF or SVG by extension)")
@@ -95,14 +115,142 @@ def _mechanism(args: argparse.Namespace):
     return get_mechanism(args.mechanism, **kwargs)
 
 
+def _intermediates(mech, text: str, what: str) -> list[float]:
+    """Values of the intermediates from the command line: degrees -> radians for angles."""
+    vals = _floats(text, what)
+    if len(vals) != mech.n_intermediates:
+        raise InvalidInputError(
+            f"{what} {text!r}: give {mech.n_intermediates} value(s), one per intermediate {list(mech.intermediate_names)}"
+        )
+    return [math.radians(v) if n in mech.angle_names else v for v, n in zip(vals, mech.intermediate_names)]
+
+
+def _run_dextrous(args: argparse.Namespace, mech, options: MapOptions) -> int:
+    import graphs
+    from .dextrous import map_dextrous
+
+    parts = args.dextrous.strip().split(":")
+    if len(parts) != 2:
+        raise InvalidInputError(f"dextrous range {args.dextrous.strip()!r} must be MIN:MAX, e.g. -10:10")
+    lo, hi = (_floats(p, "dextrous range bound")[0] for p in parts)
+    name = mech.intermediate_names[0] if mech.n_intermediates else "w"
+    if lo > hi:
+        raise InvalidInputError(f"dextrous range {args.dextrous.strip()!r}: min {lo:g} is greater than max {hi:g}")
+    scale = math.radians if name in mech.angle_names else float
+    res = map_dextrous(mech, (scale(lo), scale(hi)), options=options)
+    G = graphs.build_graph(res.to_workspace_map())
+    written = _write_outputs(args, G, res)
+    if not args.quiet:
+        if sys.stderr.isatty():
+            sys.stderr.write("\n")
+        print(graphs.summary(G, elapsed=res.stats.get("seconds")))
+        unit = "°" if name in mech.angle_names else ""
+        print(f"A[{lo:g}{unit}] ∩ A[{hi:g}{unit}] (eq. 2.30): area {res.area_intersection:.6f}")
+        print(f"exact dextrous set (every {name} in range): area {res.area_exact:.6f}")
+        print(f"difference: area {res.difference_area:.3g}, Hausdorff distance {res.hausdorff:.3g}"
+              + (" (the exact set differs from eq. 2.30)" if res.differs else " (eq. 2.30 holds)"))
+        print(f"check (2.31) at {name} = {(lo + hi) / 2:g}{unit}: the intersection leaves A[mid] by {res.check_2_31:.3g}")
+        if res.note:
+            print(f"note: {res.note}")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _write_outputs(args: argparse.Namespace, G, res) -> list[str]:
+    import graphs
+    from graphs.dextrous_plot import plot_dextrous
+
+    written = []
+    for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            writer(G, path)
+            written.append(str(path))
+    if args.plot is not None:
+        args.plot.parent.mkdir(parents=True, exist_ok=True)
+        fixed = [graphs.build_graph(res.fixed[k]) for k in ("min", "max") if k in res.fixed]
+        plot_dextrous(G, fixed).savefig(args.plot, dpi=150, bbox_inches="tight")
+        written.append(str(args.plot))
+    return written
+
+
+def _spatial_section(args: argparse.Namespace, target):
+    """``--plane``: the vertical section of a 3-D task (the target itself otherwise)."""
+    if args.plane is None:
+        return target
+    if getattr(target, "k", 2) != 3:
+        raise InvalidInputError(
+            f"--plane needs a workspace with 3 outputs, e.g. 'tracer map stewart-6-3 --orientation 0,0,0 --plane 30'; "
+            f"{args.mechanism} gives {getattr(target, 'k', 2)}"
+        )
+    if not math.isfinite(args.plane):
+        raise InvalidInputError(f"plane angle {args.plane!r} must be finite")
+    from .slices import vertical_plane
+
+    return vertical_plane(target, math.radians(args.plane))
+
+
+def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
+    """A 3-D (fixed-orientation) workspace: points, lines, surfaces, z range and volume."""
+    import graphs
+    from graphs.plot3d import save_spatial_plot
+    from graphs.spatial import build_spatial_graph, spatial_summary
+
+    from .spatial import map_spatial
+
+    if args.radiating_point:
+        raise InvalidInputError("--radiating-point is not used for 3-D workspaces (the tracer finds the corners itself)")
+    tty = sys.stderr.isatty()
+
+    def progress(msg: str) -> None:
+        if args.quiet:
+            return
+        if args.verbose:
+            sys.stderr.write(f"  {msg}\n")
+        elif tty:
+            sys.stderr.write("\r" + f"  {msg}"[:100].ljust(100))
+        sys.stderr.flush()
+
+    t0 = time.perf_counter()
+    smap = map_spatial(form, options=options, volume=not args.no_volume, progress=progress)
+    elapsed = time.perf_counter() - t0
+    G = build_spatial_graph(smap)
+    written = []
+    for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            writer(G, path)
+            written.append(str(path))
+    if args.plot is not None:
+        args.plot.parent.mkdir(parents=True, exist_ok=True)
+        save_spatial_plot(G, args.plot)
+        written.append(str(args.plot))
+    if not args.quiet:
+        if tty:
+            sys.stderr.write("\n")
+        print(spatial_summary(G, elapsed=elapsed))
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
 def _run_map(args: argparse.Namespace) -> int:
     import graphs  # the CLI is where tracer and graphs meet
 
     mech = _mechanism(args)
     options = MapOptions(trace=TraceOptions(chord_tolerance=args.tolerance), interior=not args.no_interior)
+    if args.dextrous is not None:
+        return _run_dextrous(args, mech, options)
     rp = _floats(args.radiating_point, "radiating point") if args.radiating_point else None
+    target = mech
+    if args.orientation is not None:
+        target = FixedIntermediate(mech, _intermediates(mech, args.orientation.strip(), "orientation"))
+    target = _spatial_section(args, target)
+    if getattr(target, "k", 2) == 3:
+        return _run_spatial(args, target, options)
     t0 = time.perf_counter()
-    wmap = map_workspace(mech, radiating_point_at=rp, options=options)
+    wmap = map_workspace(target, radiating_point_at=rp, options=options)
     elapsed = time.perf_counter() - t0
     G = graphs.build_graph(wmap)
     written = []

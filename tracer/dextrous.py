@@ -216,7 +216,7 @@ def map_dextrous(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
     >>> from tracer.mechanisms import PlanarStewart
     >>> res = map_dextrous(PlanarStewart(), (math.radians(-10), math.radians(10)))
     >>> round(res.area_exact, 4), round(res.area_intersection, 4), res.check_2_31, len(res.pieces)
-    (0.0981, 0.0981, 0.0, 4)
+    (0.0986, 0.0986, 0.0, 5)
     """
     t0 = time.perf_counter()
     if not isinstance(mechanism, ParallelMechanism):
@@ -274,7 +274,7 @@ def map_dextrous(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
         res.exact = region
         res.area_exact = float(region.area)
         res.difference_area = float(inter.symmetric_difference(region).area)
-        res.hausdorff = boundary_hausdorff(inter, region, 1e-4 * size)
+        res.hausdorff = boundary_hausdorff(inter, region, 1e-9 * size)
     poly = largest_polygon(region)
     if poly is not None:
         res.pieces = build_pieces(res, ring_ccw(poly), sources, tol)

@@ -69,23 +69,27 @@ def _w_along(src: Source, u: np.ndarray) -> np.ndarray:
 
 
 def _refine_corner(res: "DextrousResult", s1: Source, s2: Source, u0: np.ndarray, w1: float, w2: float,
-                   tol: float) -> np.ndarray:
-    """The corner of two sources to full accuracy (``u0`` when Newton does not settle close by)."""
+                   tol: float) -> tuple[np.ndarray, float, float]:
+    """The corner of two sources and their intermediates there, to full accuracy.
+
+    Returns ``(u0, w1, w2)`` unchanged when Newton does not settle within ``100 tol``.
+    """
     mech, (a, b) = res.mechanism, res.w_range
+    keep = (u0, w1, w2)
     if s1.input_index < 0 or s2.input_index < 0:
-        return u0
+        return keep
     others = {j: res.w_base[j] for j in range(res.w_base.size) if j != res.index}
     t1 = EnvelopeTask(mech, s1.input_index, s1.side, a, b, res.index, others)
     t2 = EnvelopeTask(mech, s2.input_index, s2.side, a, b, res.index, others)
     if (s1.input_index, s1.side) == (s2.input_index, s2.side) and "envelope" in (s1.kind, s2.kind):
         fixed = s1 if s1.kind != "envelope" else s2  # tangential join: the envelope's seed
         if fixed.kind == "envelope":
-            return u0
-        u = t1.solve_on_level(u0, float(fixed.w[0]))
-        return u if u is not None and np.linalg.norm(u - u0) <= 100 * tol else u0
+            return keep
+        w0 = float(fixed.w[0])
+        u = t1.solve_on_level(u0, w0)
+        return (u, w0, w0) if u is not None and np.linalg.norm(u - u0) <= 100 * tol else keep
     nu = u0.size
     env = [k for k, s in enumerate((s1, s2)) if s.kind == "envelope"]
-    x = np.concatenate([u0, [w1, w2][k] for k in env]) if env else u0.copy()
     x = np.concatenate([u0, [[w1, w2][k] for k in env]]) if env else u0.copy()
     for _ in range(30):
         rows, jac = [], []
@@ -110,8 +114,11 @@ def _refine_corner(res: "DextrousResult", s1: Source, s2: Source, u0: np.ndarray
             break
         x = x + np.linalg.lstsq(np.asarray(jac), -f, rcond=None)[0]
     else:
-        return u0
-    return x[:nu] if np.linalg.norm(x[:nu] - u0) <= 100 * tol else u0
+        return keep
+    if np.linalg.norm(x[:nu] - u0) > 100 * tol:
+        return keep
+    ws = [float(x[nu + env.index(k)]) if k in env else float(s.w[0]) for k, s in enumerate((s1, s2))]
+    return x[:nu], ws[0], ws[1]
 
 
 def _piece_label(res: "DextrousResult", src: Source, w: np.ndarray) -> str:
@@ -137,11 +144,12 @@ def build_pieces(res: "DextrousResult", ring: np.ndarray, sources: list[Source],
         by_key = {s.key: s for s in sources}
         for k, piece in enumerate(pieces):
             prev = pieces[k - 1]
-            u = _refine_corner(res, by_key[prev.key], by_key[piece.key], piece.u[0], float(prev.w[-1]),
-                               float(piece.w[0]), tol)
+            u, w_prev, w_next = _refine_corner(res, by_key[prev.key], by_key[piece.key], piece.u[0],
+                                               float(prev.w[-1]), float(piece.w[0]), tol)
             prev.u[-1] = piece.u[0] = u
-    for piece in pieces:
-        piece.label = _piece_label(res, next(s for s in sources if s.key == piece.key), piece.w)
+            prev.w[-1], piece.w[0] = w_prev, w_next
+        for piece in pieces:
+            piece.label = _piece_label(res, by_key[piece.key], piece.w)
     return pieces
 
 

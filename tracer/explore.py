@@ -80,8 +80,9 @@ class Explorer:
     points: list[ExplorerPoint] = field(default_factory=list)
     curves: list[ExplorerCurve] = field(default_factory=list)
     consumed: list[tuple[int, str, np.ndarray]] = field(default_factory=list)
-    boundary: list[tuple[int, bool]] = field(default_factory=list)
+    boundary: list[tuple[int, int, int]] = field(default_factory=list)
     boundary_status: str = ""
+    extra_cycles: list[list[tuple[int, int, int]]] = field(default_factory=list)
 
     # -- points ----------------------------------------------------------------------
     def add_point(self, z: np.ndarray, active: ActiveSet, kind: PointKind, reason: str = "",

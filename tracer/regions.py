@@ -91,10 +91,10 @@ def faces(polylines: list[np.ndarray]) -> list[Polygon]:
     return [f for f in polygonize(unary_union(lines)) if f.area > 0.0]
 
 
-def _boundary_points(geom: BaseGeometry, step: float) -> np.ndarray:
+def _boundary_points(geom: BaseGeometry, step: float, boundary: bool = True) -> np.ndarray:
     if geom.is_empty:
         return np.zeros((0, 2))
-    dense = shapely.segmentize(geom.boundary, max(step, 1e-12))
+    dense = shapely.segmentize(geom.boundary if boundary else geom, max(step, 1e-12))
     return shapely.get_coordinates(dense)
 
 
@@ -108,16 +108,55 @@ def directed_distance(geom: BaseGeometry, region: BaseGeometry, step: float) -> 
     return float(np.max(shapely.distance(shapely.points(pts), region)))
 
 
-def boundary_hausdorff(a: BaseGeometry, b: BaseGeometry, step: float) -> float:
-    """Hausdorff distance between the boundaries of two regions (densified to ``step``)."""
+def _segment_distances(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances ``(m, k)`` of the points ``p`` (m, 2) to the segments ``[a_j, b_j]`` (k, 2)."""
+    ab = b - a
+    den = np.einsum("ij,ij->i", ab, ab)
+    ap = p[:, None, :] - a[None, :, :]
+    tau = np.clip(np.einsum("mkj,kj->mk", ap, ab) / np.where(den > 0, den, 1.0), 0.0, 1.0)
+    return np.linalg.norm(ap - tau[:, :, None] * ab[None, :, :], axis=2)
+
+
+def _directed_hausdorff(x: np.ndarray, ya: np.ndarray, yb: np.ndarray, tol: float) -> float:
+    """``max over the polyline x of the distance to the segments [ya, yb]``, by branch and bound.
+
+    Along a segment ``[a, b]`` of x the distance to one segment of y is convex,
+    so the distance to y is at most ``min_j max(d(a, y_j), d(b, y_j))``; pieces
+    of x whose bound beats the best value found by more than ``tol`` are halved.
+    """
+    a, b = x[:-1], x[1:]
+    da, db = _segment_distances(a, ya, yb), _segment_distances(b, ya, yb)
+    best = float(max(da.min(axis=1).max(), db.min(axis=1).max()))
+    for _ in range(80):
+        keep = np.min(np.maximum(da, db), axis=1) > best + tol
+        if not keep.any():
+            break
+        a, b, da, db = a[keep], b[keep], da[keep], db[keep]
+        m = 0.5 * (a + b)
+        dm = _segment_distances(m, ya, yb)
+        best = max(best, float(dm.min(axis=1).max()))
+        a, b = np.vstack([a, m]), np.vstack([m, b])
+        da, db = np.vstack([da, dm]), np.vstack([dm, db])
+    return best
+
+
+def _rings(geom: BaseGeometry) -> list[np.ndarray]:
+    return [np.asarray(line.coords, float)[:, :2] for line in getattr(geom.boundary, "geoms", [geom.boundary])]
+
+
+def boundary_hausdorff(a: BaseGeometry, b: BaseGeometry, tol: float) -> float:
+    """Hausdorff distance between the boundaries of two regions, to within ``tol``."""
     if a.is_empty and b.is_empty:
         return 0.0
     if a.is_empty or b.is_empty:
         return float("inf")
-    pa, pb = _boundary_points(a, step), _boundary_points(b, step)
-    da = shapely.distance(shapely.points(pa), b.boundary)
-    db = shapely.distance(shapely.points(pb), a.boundary)
-    return float(max(np.max(da), np.max(db)))
+    out = 0.0
+    for x, y in ((a, b), (b, a)):
+        ys = _rings(y)
+        ya, yb = np.vstack([r[:-1] for r in ys]), np.vstack([r[1:] for r in ys])
+        for ring in _rings(x):
+            out = max(out, _directed_hausdorff(ring, ya, yb, tol))
+    return out
 
 
 def largest_polygon(geom: BaseGeometry) -> Polygon | None:

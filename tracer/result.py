@@ -146,6 +146,8 @@ class WorkspaceMap:
     boundary: list[BoundaryPiece] = field(default_factory=list)
     #: ``""`` when the boundary closed, else why it did not.
     boundary_status: str = ""
+    #: Closed boundaries of further components (``all_components=True``), counted in the area.
+    extra_cycles: list[list[BoundaryPiece]] = field(default_factory=list)
     #: Label suffix of the task, e.g. ``" phi = 0°"``.
     label_suffix: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
@@ -169,9 +171,12 @@ class WorkspaceMap:
         """
         if self.boundary_status or not self.boundary:
             return 0.0
+        return sum(abs(self._cycle_area(c)) for c in [self.boundary, *self.extra_cycles])
+
+    def _cycle_area(self, cycle: list[BoundaryPiece]) -> float:
         total = 0.0
         ends = []
-        for piece in self.boundary:
+        for piece in cycle:
             c = self.curves[piece.curve]
             r = piece.polyline(c.r)
             ends.append((r[0], r[-1]))
@@ -183,4 +188,4 @@ class WorkspaceMap:
         # straight closing segments where consecutive pieces meet only approximately
         for (_, end), (start, _) in zip(ends, ends[1:] + ends[:1]):
             total += 0.5 * float(end[0] * start[1] - start[0] * end[1])
-        return abs(total)
+        return total

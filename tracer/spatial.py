@@ -33,7 +33,9 @@ from .status import CurveStatus
 from .trace import CurveTracer
 from .standard_form import StandardForm
 from .status import CurveKind, PointKind
-from .workspace import map_workspace
+from .boundary import walk_boundary
+from .newton import newton
+from .workspace import _to_map as workspace_to_map
 
 __all__ = ["Surface", "SpatialMap", "map_spatial", "z_range"]
 
@@ -125,7 +127,7 @@ def map_spatial(
     *,
     options: MapOptions | None = None,
     volume: bool = True,
-    gauss_nodes: int = 4,
+    gauss_nodes: int = 6,
     slice_tolerance: float = 1e-4,
     progress: Callable[[str], None] | None = None,
 ) -> SpatialMap:
@@ -246,6 +248,53 @@ def _surfaces(points: list[MapPoint], lines: list[MapCurve]) -> list[Surface]:
     return [found[key] for key in sorted(found)]
 
 
+def _crossings(section: StandardForm, lines: list[MapCurve], height: float) -> list[np.ndarray]:
+    """Where the 3-D lines cross the plane: the corners of the slice, solved exactly."""
+    out = []
+    for c in lines:
+        dz = c.r[:, 2] - height
+        for k in np.nonzero(dz[:-1] * dz[1:] <= 0.0)[0]:
+            if dz[k] == dz[k + 1]:
+                continue
+            tau = dz[k] / (dz[k] - dz[k + 1])
+            z0 = c.z[k] + tau * (c.z[k + 1] - c.z[k])
+            idx = list(c.active.indices)
+            targets = c.active.targets(section.lo, section.hi)
+
+            def sq(ev, idx=idx, targets=targets):
+                return np.concatenate([ev.g[idx] - targets, ev.h]), np.vstack([ev.dg[idx], ev.dh])
+
+            res = newton(section, sq, z0, tol=1e-12, max_iter=20)
+            if res.converged and section.violation(res.ev.g) <= 1e-9:
+                out.append(res.z)
+    return out
+
+
+def _slice_map(section: StandardForm, corners: list[np.ndarray], opts: MapOptions):
+    """Map a slice from its known corners: trace its curves and walk every component."""
+    if not corners:
+        return None
+    ex = Explorer(section, opts)
+    for z in corners:
+        ex.add_point(z, active_set_of(section, section.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
+    ex.trace_interior()
+    tol = 10.0 * float(opts.trace.chord_tolerance) + 1e-9
+    cycles = []
+    for index, p in enumerate(ex.points):
+        if p.on_boundary or p.kind is not PointKind.BIFURCATION:
+            continue
+        walk = walk_boundary(ex.curves, ex.points, index, np.zeros(2), tol)
+        if walk.status or not walk.pieces:
+            continue
+        cycles.append(walk.pieces)
+        for v in walk.vertices:
+            ex.points[v].on_boundary = True
+    if not cycles:
+        return None
+    ex.boundary, ex.extra_cycles = cycles[0], cycles[1:]
+    return workspace_to_map(section, ex, np.zeros(2), section.mode(corners[0]))
+
+
 def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, say: Callable[[str], None]):
     """Integrate slice areas between the z values where the slice topology can change."""
     breaks = {smap.z_min, smap.z_max}
@@ -257,20 +306,18 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
     for z in zs[1:]:
         if z - merged[-1] > 1e-3 * (smap.z_max - smap.z_min):
             merged.append(z)
-    opts = MapOptions(trace=TraceOptions(), interior=False, relative_tolerance=rel_tol)
+    size = 2.0 * max(float(np.linalg.norm(p.r[:2])) for p in smap.points) if smap.points else 1.0
+    opts = MapOptions(trace=TraceOptions(), interior=False, relative_tolerance=rel_tol).resolved(size)
     contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = []
 
     def area(z: float) -> float:
-        try:
-            wmap = map_workspace(horizontal_slice(form, z), options=opts)
-            if wmap.boundary_status:  # small features: retry at a finer tolerance
-                wmap = map_workspace(horizontal_slice(form, z), options=replace(opts, relative_tolerance=rel_tol / 30))
-        except TracerError as exc:  # an empty slice at an extreme
-            logger.warning("slice z = %.6g: %s", z, exc)
+        section = horizontal_slice(form, z)
+        wmap = _slice_map(section, _crossings(section, smap.lines, z), opts)
+        if wmap is None or wmap.boundary_status:
+            logger.warning("slice z = %.6g: %s", z, "no corner" if wmap is None else wmap.boundary_status)
             return 0.0
-        if wmap.boundary_status:
-            logger.warning("slice z = %.6g: %s", z, wmap.boundary_status)
-        pieces = [(wmap.curves[b.curve].active, b.polyline(wmap.curves[b.curve].r)) for b in wmap.boundary]
+        pieces = [(wmap.curves[b.curve].active, b.polyline(wmap.curves[b.curve].r))
+                  for cycle in [wmap.boundary, *wmap.extra_cycles] for b in cycle]
         contours.append((z, pieces))
         say(f"slice {len(contours)} at z = {z:.4f}: area {wmap.area():.6f}")
         return wmap.area()

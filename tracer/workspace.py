@@ -15,7 +15,7 @@ from .explore import Explorer
 from .mechanism import Mechanism
 from .options import MapOptions
 from .result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
-from .seed import locate_point, radiating_point, seed_boundary
+from .seed import active_set_of, locate_point, radiating_point, seed_boundary
 from .standard_form import StandardForm
 from .status import CurveKind, PointKind
 from .task import Accessible
@@ -30,6 +30,8 @@ def map_workspace(
     *,
     radiating_point_at: Sequence[float] | None = None,
     options: MapOptions | None = None,
+    corners: Sequence[np.ndarray] = (),
+    all_components: bool = False,
 ) -> WorkspaceMap:
     """Map a workspace: seed a boundary point, walk the boundary, trace the interior curves.
 
@@ -42,6 +44,12 @@ def map_workspace(
         The radiating point in output coordinates; by default the outputs of the
         mid-range configuration (eq. 2.10-2.11).
     options : MapOptions, optional
+    corners : sequence of arrays, optional
+        Extra known corners (variables z), e.g. where a spatial map's lines cross a slice.
+    all_components : bool
+        Also walk the boundaries of other components reached through known
+        corners (a slice that falls apart into several regions); their cycles
+        are in ``WorkspaceMap.extra_cycles`` and count in the area.
 
     Returns
     -------
@@ -71,6 +79,7 @@ def map_workspace(
     mode = form.mode(rad.z)
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
     logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
+    extra = [np.asarray(z, float) for z in corners]
     corners = all_corners(form, rad.z, mode) if options.interior else []
     r_seed = form.evaluate(seed.z).r
     known = np.array([form.evaluate(z).r for _, z in corners] + [r_seed, rad.r])
@@ -79,6 +88,8 @@ def map_workspace(
     options = options.resolved(size)
     explorer = Explorer(form, options)
     first, d_in = explorer.trace_seed(seed.z, seed.active, seed.direction)
+    for z in extra:
+        explorer.add_point(z, active_set_of(form, form.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
     if options.interior:
         for active, z in corners:
             explorer.add_point(z, active, PointKind.BIFURCATION)
@@ -97,6 +108,8 @@ def map_workspace(
             for ci, _, _ in walk.pieces:
                 explorer.curves[ci].on_boundary = True
             _mark_points_on_boundary(explorer, tol)
+            if all_components:
+                _walk_other_components(explorer, tol)
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
     wmap.stats.update(
@@ -110,6 +123,22 @@ def map_workspace(
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
     return wmap
+
+
+def _walk_other_components(ex: Explorer, tol: float) -> None:
+    """Walk from corners that no cycle has visited (another region of the same set)."""
+    ex.extra_cycles = []
+    for index, p in enumerate(ex.points):
+        if p.on_boundary or p.kind is not PointKind.BIFURCATION:
+            continue
+        walk = walk_boundary(ex.curves, ex.points, index, np.zeros(2), tol)
+        if walk.status or not walk.pieces:
+            continue
+        ex.extra_cycles.append(walk.pieces)
+        for v in walk.vertices:
+            ex.points[v].on_boundary = True
+        for ci, _, _ in walk.pieces:
+            ex.curves[ci].on_boundary = True
 
 
 def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:
@@ -175,6 +204,8 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
         points=points,
         curves=curves,
         boundary=[BoundaryPiece(ci, last < first, first, last) for ci, first, last in ex.boundary],
+        extra_cycles=[[BoundaryPiece(ci, last < first, first, last) for ci, first, last in cyc]
+                      for cyc in getattr(ex, "extra_cycles", [])],
         boundary_status=ex.boundary_status,
         label_suffix=form.label_suffix,
     )

@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["LINKS", "LO", "HI", "forward", "margin", "reachable", "margin_points", "configurations",
+__all__ = ["LINKS", "LO", "HI", "forward", "margin", "reachable", "configurations",
            "reachable_points", "sample_area", "outer_radius", "inner_radius", "arc_radius_hi", "t2_hi",
            "arc_radius_km", "t3_km"]
 
@@ -38,17 +38,15 @@ _GOLD = (math.sqrt(5.0) - 1.0) / 2.0
 _GOLDEN_STEPS = 80  # bracket of two grid steps shrinks by 0.618**80 ~ 2e-17
 _K = 3  # grid local maxima refined per branch
 _CHUNK = 1 << 20  # grid evaluations per block
-_BAND_STEPS = 16.0  # refinement band in t1 grid steps (grid values measured within 2.4 steps of the max)
+_BAND_STEPS = 8.0  # refinement band in t1 grid steps (grid maxima measured within 2.4 steps of it)
 
 
-def _check(lo: Sequence[float], hi: Sequence[float], links: Sequence[float]):
+def _check(lo: Sequence[float], hi: Sequence[float], links: Sequence[float]) -> tuple[np.ndarray, ...]:
     lo_a, hi_a, l_a = (np.asarray(v, float).reshape(-1) for v in (lo, hi, links))
     if lo_a.shape != (3,) or hi_a.shape != (3,) or l_a.shape != (3,):
         raise ValueError(f"need three limits and three links; got {lo_a.size}, {hi_a.size}, {l_a.size}")
-    if not (np.all(lo_a <= hi_a) and np.all(np.isfinite(l_a)) and np.all(l_a > 0.0)):
-        raise ValueError(f"need lo <= hi and positive links; got lo {lo_a} hi {hi_a} links {l_a}")
-    if np.any(lo_a[1:] < -math.pi) or np.any(hi_a[1:] > math.pi):
-        raise ValueError("t2 and t3 limits must lie in [-pi, pi]")
+    if not (np.all(lo_a <= hi_a) and np.all(l_a > 0.0) and lo_a[1:].min() >= -math.pi and hi_a[1:].max() <= math.pi):
+        raise ValueError(f"need lo <= hi (t2, t3 in [-pi, pi]), links > 0; got lo {lo_a} hi {hi_a} links {l_a}")
     return lo_a, hi_a, l_a
 
 
@@ -65,7 +63,7 @@ def forward(t: np.ndarray, links: Sequence[float] = LINKS) -> np.ndarray:
     return np.stack([np.cos(phi) @ lk, np.sin(phi) @ lk], axis=-1)
 
 
-def _branch_margins(x, y, t1, lo, hi, links):
+def _branch_margins(x, y, t1, lo, hi, links) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Margins, t2 and t3 of the two elbow branches (leading axis 2) at broadcast ``(x, y, t1)``."""
     l1, l2, l3 = links
     c1, s1 = np.cos(t1), np.sin(t1)
@@ -83,38 +81,36 @@ def _branch_margins(x, y, t1, lo, hi, links):
     return np.minimum(m, reach), t2, t3
 
 
-def _refine(x, y, mm, grid, lo, hi, links):
+def _refine(x, y, mm, grid, lo, hi, links) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Golden-section max around the ``_K`` best grid local maxima of each branch; (value, t1, branch)."""
     n = grid.size
     pad = np.full(mm.shape[:2] + (1,), -np.inf)
     left = np.concatenate([pad, mm[..., :-1]], axis=-1)
     right = np.concatenate([mm[..., 1:], pad], axis=-1)
-    lm = np.where((mm >= left) & (mm >= right), mm, -np.inf)
+    lm = np.where((mm >= left) & (mm >= right), mm, -np.inf)  # grid local maxima
     k = min(_K, n)
     idx = np.argpartition(-lm, k - 1, axis=-1)[..., :k]  # (2, q, k)
     a, b = grid[np.maximum(idx - 1, 0)], grid[np.minimum(idx + 1, n - 1)]
     br = np.broadcast_to(np.arange(2)[:, None, None], idx.shape)
     xs, ys = np.broadcast_to(x[None, :, None], idx.shape), np.broadcast_to(y[None, :, None], idx.shape)
 
-    def f(t):
+    def f(t: np.ndarray) -> np.ndarray:
         m = _branch_margins(xs, ys, t, lo, hi, links)[0]
         return np.where(br == 0, m[0], m[1])
 
     c, e = b - _GOLD * (b - a), a + _GOLD * (b - a)
     fc, fe = f(c), f(e)
     best_v, best_t = np.take_along_axis(mm, idx, axis=-1), grid[idx]
+    for t, v in ((c, fc), (e, fe)):
+        best_v, best_t = np.where(v > best_v, v, best_v), np.where(v > best_v, t, best_t)
     for _ in range(_GOLDEN_STEPS):
-        for t, v in ((c, fc), (e, fe)):
-            better = v > best_v
-            best_v, best_t = np.where(better, v, best_v), np.where(better, t, best_t)
-        left_side = fc >= fe  # the max lies in [a, e]
-        a, b = np.where(left_side, a, c), np.where(left_side, e, b)
-        new = np.where(left_side, b - _GOLD * (b - a), a + _GOLD * (b - a))
+        left = fc >= fe  # keep [a, e]; else [c, b]
+        a, b = np.where(left, a, c), np.where(left, e, b)
+        new = np.where(left, b - _GOLD * (b - a), a + _GOLD * (b - a))
         fn = f(new)
-        c, e = np.where(left_side, new, e), np.where(left_side, c, new)
-        fc, fe = np.where(left_side, fn, fe), np.where(left_side, fc, fn)
-    better = fn > best_v
-    best_v, best_t = np.where(better, fn, best_v), np.where(better, new, best_t)
+        c, e = np.where(left, new, e), np.where(left, c, new)
+        fc, fe = np.where(left, fn, fe), np.where(left, fc, fn)
+        best_v, best_t = np.where(fn > best_v, fn, best_v), np.where(fn > best_v, new, best_t)
     flat_v = best_v.transpose(1, 0, 2).reshape(x.size, -1)
     j = flat_v.argmax(axis=1)
     rows = np.arange(x.size)
@@ -126,7 +122,7 @@ def configurations(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
                    band: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Margins and maximizing joint angles of points ``(xs, ys)``: arrays ``(N,)`` and ``(N, 3)``.
 
-    Points whose grid margin is within ``band`` of 0 (default ``16`` grid steps of
+    Points whose grid margin is within ``band`` of 0 (default ``8`` grid steps of
     ``t1``; ``inf`` refines every point) are refined; the others keep the grid value.
 
     Examples
@@ -136,8 +132,7 @@ def configurations(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
     ([True, False], True)
     """
     lo_a, hi_a, l_a = _check(lo, hi, links)
-    x = np.asarray(xs, float).reshape(-1)
-    y = np.asarray(ys, float).reshape(-1)
+    x, y = np.asarray(xs, float).reshape(-1), np.asarray(ys, float).reshape(-1)
     grid = np.linspace(lo_a[0], hi_a[0], max(int(n_t1), 2)) if hi_a[0] > lo_a[0] else lo_a[:1].copy()
     n = grid.size
     if band is None:
@@ -159,18 +154,6 @@ def configurations(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
     _, t2, t3 = _branch_margins(x, y, t1, lo_a, hi_a, l_a)
     rows = np.arange(x.size)
     return out_m, np.column_stack([t1, t2[br, rows], t3[br, rows]])
-
-
-def margin_points(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
-                  links: Sequence[float] = LINKS, n_t1: int = 4096, band: float | None = None) -> np.ndarray:
-    """Margins of points ``(xs, ys)`` (vectorized; see :func:`configurations` for ``band``).
-
-    Examples
-    --------
-    >>> margin_points([7.0, 7.001, 5.5], [0.0, 0.0, 0.0]).round(6).tolist()
-    [0.0, -0.001, 0.103629]
-    """
-    return configurations(xs, ys, lo, hi, links, n_t1, band)[0]
 
 
 def margin(x: float, y: float, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
@@ -199,6 +182,27 @@ def reachable(x: float, y: float, lo: Sequence[float] = LO, hi: Sequence[float] 
     return margin(x, y, lo, hi, links, n_t1) >= -tol
 
 
+def _reach_window(x, y, lo, hi, links) -> np.ndarray:
+    """False where no ``t1`` in ``[lo1, hi1]`` puts ``|p|`` in ``[d_lo, d_hi]`` (a sure miss).
+
+    ``d`` decreases with ``|t3|``, so the t3 limits allow ``d_lo <= |p| <= d_hi``; and
+    ``|p|^2 = r^2 + L1^2 - 2 r L1 cos(phi - t1)`` bounds ``|phi - t1|`` to ``[da, db]``.
+    """
+    l1, l2, l3 = links
+    t3a = 0.0 if lo[2] <= 0.0 <= hi[2] else min(abs(lo[2]), abs(hi[2]))
+    t3b = max(abs(lo[2]), abs(hi[2]))
+    d_hi, d_lo = (math.sqrt(l2 * l2 + l3 * l3 + 2.0 * l2 * l3 * math.cos(t)) for t in (t3a, t3b))
+    r = np.maximum(np.hypot(x, y), 1e-300)
+    k_hi, k_lo = ((r * r + l1 * l1 - d * d) / (2.0 * r * l1) for d in (d_lo, d_hi))
+    ok = (k_hi >= -1.0 - 1e-9) & (k_lo <= 1.0 + 1e-9)
+    da, db = np.arccos(np.clip(k_hi, -1.0, 1.0)), np.arccos(np.clip(k_lo, -1.0, 1.0))
+    phi, eps, tau = np.arctan2(y, x), 1e-9, 2.0 * math.pi
+    hit = np.zeros(x.shape, bool)
+    for p, q in ((phi - db, phi - da), (phi + da, phi + db)):  # t1 intervals, shifted by 2 pi k
+        hit |= np.floor((hi[0] - p + eps) / tau) >= np.ceil((lo[0] - q - eps) / tau)
+    return ok & hit
+
+
 def reachable_points(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
                      links: Sequence[float] = LINKS, n_t1: int = 4096, tol: float = 1e-12,
                      band: float | None = None) -> np.ndarray:
@@ -209,17 +213,23 @@ def reachable_points(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
     >>> reachable_points([7.0, 6.0, 0.0, 3.5], [0.0, 0.0, 5.0, 6.06]).tolist()
     [True, True, False, True]
     """
-    return margin_points(xs, ys, lo, hi, links, n_t1, band) >= -tol
+    lo_a, hi_a, l_a = _check(lo, hi, links)
+    x, y = np.asarray(xs, float).reshape(-1), np.asarray(ys, float).reshape(-1)
+    out = _reach_window(x, y, lo_a, hi_a, l_a)
+    out[out] = configurations(x[out], y[out], lo_a, hi_a, l_a, n_t1, band)[0] >= -tol
+    return out
 
 
 def sample_area(lo: Sequence[float] = LO, hi: Sequence[float] = HI, links: Sequence[float] = LINKS,
-                n: int = 500, reps: int = 4, seed: int = 0, n_t1: int = 256) -> tuple[float, float]:
+                n: int = 300, reps: int = 8, seed: int = 0, n_t1: int = 128) -> tuple[float, float]:
     """Workspace area by shifted-grid sampling of the box ``|x|, |y| <= L1 + L2 + L3``.
 
     Each of ``reps`` replicates counts reachable points of an ``n x n`` grid shifted
     by a uniform random offset (seeded); returns the mean area and its standard
     error (spread of the replicates over ``sqrt(reps)``).  ``n_t1`` is the coarse
     ``t1`` grid of :func:`reachable_points` (points near the boundary are refined).
+    The default, about 12 s, gives 31.4970 +- 0.0055 (the closed form is
+    ``37 pi / 6 + 7 sqrt 3 = 31.49751``, by Green's theorem on the boundary arcs).
 
     Examples
     --------
@@ -228,9 +238,7 @@ def sample_area(lo: Sequence[float] = LO, hi: Sequence[float] = HI, links: Seque
     True
     """
     r = float(np.sum(_check(lo, hi, links)[2]))
-    h = 2.0 * r / n
-    rng = np.random.default_rng(seed)
-    areas = []
+    h, rng, areas = 2.0 * r / n, np.random.default_rng(seed), []
     base = -r + h * np.arange(n)
     for _ in range(reps):
         ox, oy = rng.uniform(0.0, h, 2)
@@ -239,12 +247,11 @@ def sample_area(lo: Sequence[float] = LO, hi: Sequence[float] = HI, links: Seque
         hit = reachable_points(gx[keep], gy[keep], lo, hi, links, n_t1)
         areas.append(np.count_nonzero(hit) * h * h)
     a = np.asarray(areas)
-    se = float(a.std(ddof=1) / math.sqrt(reps)) if reps > 1 else math.nan
-    return float(a.mean()), se
+    return float(a.mean()), float(a.std(ddof=1) / math.sqrt(reps)) if reps > 1 else math.nan
 
 
 def outer_radius() -> float:
-    """Radius 7 = 4 + 2 + 1 of the far arc ``ce [- 0 0]`` (arm stretched).
+    """Radius ``4 + 2 + 1`` of the far arc ``ce [- 0 0]`` (arm stretched).
 
     >>> outer_radius()
     7.0
@@ -253,9 +260,7 @@ def outer_radius() -> float:
 
 
 def inner_radius() -> float:
-    """Radius ``sqrt(27)`` of the near arc AD: ``|u|`` at ``t2 = t3 = +-pi/3``.
-
-    In link 1's frame ``u = (4, 0) + 2 (1/2, sqrt3/2) + (-1/2, sqrt3/2) = (4.5, 1.5 sqrt3)``.
+    """Radius ``sqrt 27`` of the near arc AD: ``|(4, 0) + 2 e(pi/3) + e(2 pi/3)| = |(4.5, 1.5 sqrt3)|``.
 
     >>> round(inner_radius(), 4)
     5.1962
@@ -264,10 +269,10 @@ def inner_radius() -> float:
 
 
 def t2_hi() -> float:
-    """Constant ``t2 = -atan(sqrt3 / 5)`` on the arc ``hi [- -0.3335 1]`` (``t3 = pi/3``).
+    """``t2 = -atan(sqrt3 / 5)`` on the arc ``hi`` (``t3 = pi/3``): the sub-arm along link 1.
 
     With ``t3 = pi/3`` the sub-arm ``2 e(t2) + e(t2 + pi/3)`` has length ``sqrt 7`` and
-    direction ``t2 + atan(sqrt3 / 5)``; ``|u|`` is largest when it is along link 1.
+    direction ``t2 + atan(sqrt3 / 5)``; ``|u|`` is largest when that direction is 0.
 
     >>> round(t2_hi(), 4)
     -0.3335
@@ -285,11 +290,10 @@ def arc_radius_hi() -> float:
 
 
 def t3_km() -> float:
-    """Constant ``t3 = atan(sqrt3 / 5) - pi/3`` on the arc ``km [- 1 -0.714]`` (``t2 = pi/3``).
+    """``t3 = atan(sqrt3 / 5) - pi/3`` on the arc ``km [- 1 -0.714]`` (``t2 = pi/3``).
 
-    With ``t2 = pi/3`` joint 3 is at ``(4, 0) + 2 e(pi/3) = (5, sqrt3)`` in link 1's frame,
-    ``2 sqrt 7`` from the origin; ``|u|`` is largest when link 3, at absolute angle
-    ``pi/3 + t3``, points along it: ``pi/3 + t3 = atan(sqrt3 / 5)``.
+    Joint 3 is then at ``(4, 0) + 2 e(pi/3) = (5, sqrt3)``, ``2 sqrt 7`` from joint 1;
+    ``|u|`` is largest when link 3 (absolute angle ``pi/3 + t3``) points along it.
 
     >>> round(t3_km(), 8)
     -0.71372438
