@@ -171,7 +171,7 @@ class WorkspaceMap:
         """
         if self.boundary_status or not self.boundary:
             return 0.0
-        return sum(abs(self._cycle_area(c)) for c in [self.boundary, *self.extra_cycles])
+        return float(sum(abs(self._cycle_area(c)) for c in [self.boundary, *self.extra_cycles]))
 
     def _cycle_area(self, cycle: list[BoundaryPiece]) -> float:
         total = 0.0
