@@ -17,12 +17,15 @@ from __future__ import annotations
 
 from .build import END_KIND, boundary_cycle, build_graph, points_table
 from .demo import square_map
+from .dextrous_plot import plot_dextrous, plot_dextrous_family, plot_fixed_in_accessible, set_name
 from .io import from_json_dict, read_graphml, read_json, to_json_dict, write_graphml, write_json
 from .labels import constant_inputs, curve_label, format_value, label_entries, point_label
 from .measures import boundary_polyline, graph_area, polyline_area
 from .naming import letters, naming_order, point_names, reverses_cycle
 from .overlay import FillMode, plot_workspaces
 from .plot import plot_workspace, save_plot
+from .plot3d import plot_spatial, save_spatial_plot
+from .spatial import build_spatial_graph, spatial_summary
 from .summary import summary
 
 __all__ = [
@@ -31,6 +34,7 @@ __all__ = [
     "boundary_cycle",
     "boundary_polyline",
     "build_graph",
+    "build_spatial_graph",
     "constant_inputs",
     "curve_label",
     "format_value",
@@ -39,6 +43,10 @@ __all__ = [
     "label_entries",
     "letters",
     "naming_order",
+    "plot_dextrous",
+    "plot_dextrous_family",
+    "plot_fixed_in_accessible",
+    "plot_spatial",
     "plot_workspace",
     "plot_workspaces",
     "point_label",
@@ -49,6 +57,9 @@ __all__ = [
     "read_json",
     "reverses_cycle",
     "save_plot",
+    "save_spatial_plot",
+    "set_name",
+    "spatial_summary",
     "square_map",
     "summary",
     "to_json_dict",

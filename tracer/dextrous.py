@@ -98,12 +98,15 @@ def _check_range(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
     name = mechanism.intermediate_names[index] if 0 <= index < mechanism.n_intermediates else f"w[{index}]"
     if math.isnan(a) or math.isnan(b) or math.isinf(a) or math.isinf(b):
         raise InvalidInputError(f"range of {name} ({a!r}, {b!r}) holds NaN or infinity; give finite numbers")
+    def show(x: float) -> str:
+        return f"{x:g} rad ({math.degrees(x):.4g}°)" if name in mechanism.angle_names else f"{x:g}"
+
     if a > b:
-        raise InvalidInputError(f"range of {name}: min {a:g} is greater than max {b:g}; give min <= max")
+        raise InvalidInputError(f"range of {name}: min {show(a)} is greater than max {show(b)}; give min <= max")
     lim = mechanism.intermediate_limits
     if a < lim.lo[index] or b > lim.hi[index]:
         raise InvalidInputError(
-            f"range of {name} [{a:g}, {b:g}] leaves the mechanism's limits [{lim.lo[index]:g}, {lim.hi[index]:g}]"
+            f"range of {name} [{show(a)}, {show(b)}] leaves the mechanism's limits [{lim.lo[index]:g}, {lim.hi[index]:g}]"
         )
     return a, b
 
@@ -132,8 +135,8 @@ def _entries(pairs: Mapping[int, int], nv: int) -> str:
     return "[" + " ".join("1" if pairs.get(i) == 1 else "0" if pairs.get(i) == 0 else "-" for i in range(nv)) + "]"
 
 
-def _fixed_sources(wmap: WorkspaceMap, which: str, w0: float) -> tuple[list[Source], np.ndarray]:
-    """The boundary pieces of a fixed map as sources sharing their ends exactly, and the ring."""
+def _fixed_sources(wmap: WorkspaceMap, which: str, w0: float) -> list[Source]:
+    """The boundary pieces of a fixed map as sources sharing their ends exactly."""
     ring = wmap.boundary_polyline()
     sources, start = [], 0
     nv = len(wmap.label_indices)
@@ -147,7 +150,7 @@ def _fixed_sources(wmap: WorkspaceMap, which: str, w0: float) -> tuple[list[Sour
         sources.append(Source(f"{which}:{c.index}", "fixed-orientation", i, side, u, np.full(len(u), w0),
                               _entries(pairs, nv) + wmap.label_suffix, which, c.index))
         start = end
-    return sources, ring
+    return sources
 
 
 def _snap(sources: list[Source], p: np.ndarray, w_p: float, tol: float) -> None:
@@ -163,7 +166,9 @@ def _snap(sources: list[Source], p: np.ndarray, w_p: float, tol: float) -> None:
         best.u, best.w = insert_point(best.u, best.w, p, w_p)
 
 
-def _envelopes(mechanism, index, w_base, a, b, maps, sources, options, tol) -> list[Envelope]:
+def _envelopes(mechanism: ParallelMechanism, index: int, w_base: np.ndarray, a: float, b: float,
+               maps: dict[str, WorkspaceMap], sources: list[Source], options: MapOptions, tol: float) -> list[Envelope]:
+    """Trace every envelope seeded on A[a] or A[b]; snap its ends into the fixed-orientation sources."""
     out: list[Envelope] = []
     chord = options.trace
     for i in range(mechanism.n_inputs):
@@ -240,20 +245,19 @@ def map_dextrous(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
     tol = 20.0 * chord
     size = max((float(np.ptp(m.boundary_polyline(), axis=0).max()) for m in maps.values()), default=1.0)
     res = DextrousResult(mechanism, index, (a, b), w_base, maps, EMPTY, EMPTY if exact else None,
-                         0.0, 0.0 if exact else float("nan"), 0.0, 0.0, 0.0)
+                         0.0, *((0.0, 0.0, 0.0) if exact else (float("nan"),) * 3), 0.0)
     res.stats.update({"chord_tolerance": chord, "map_seconds": t_maps - t0})
     if "min" not in maps or "max" not in maps:
         res.note = f"{' and '.join(empty)} empty: no position reaches the whole range"
         res.stats["seconds"] = time.perf_counter() - t0
         return res
-    src_a, ring_a = _fixed_sources(maps["min"], "min", a)
-    src_b, ring_b = _fixed_sources(maps["max"], "max", b)
+    src_a, src_b = _fixed_sources(maps["min"], "min", a), _fixed_sources(maps["max"], "max", b)
     sources = src_a + src_b
     envs: list[Envelope] = []
     if exact and b > a:
         envs = _envelopes(mechanism, index, w_base, a, b, maps, sources, options.resolved(size), tol)
-    rings = {w: np.vstack([s.u[:-1] for s in group] + [group[0].u[:1]]) for w, group in (("min", src_a), ("max", src_b))}
-    inter = ring_polygon(rings["min"]).intersection(ring_polygon(rings["max"]))
+    ring_a, ring_b = (np.vstack([s.u[:-1] for s in group] + [group[0].u[:1]]) for group in (src_a, src_b))
+    inter = ring_polygon(ring_a).intersection(ring_polygon(ring_b))
     res.intersection = inter
     res.area_intersection = float(inter.area)
     step = 1e-3 * size

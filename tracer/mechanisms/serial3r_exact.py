@@ -131,12 +131,17 @@ def configurations(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
     >>> (m >= -1e-12).tolist(), bool(abs(t[0]).max() < 1e-6)
     ([True, False], True)
     """
-    lo_a, hi_a, l_a = _check(lo, hi, links)
-    x, y = np.asarray(xs, float).reshape(-1), np.asarray(ys, float).reshape(-1)
+    return _solve(np.asarray(xs, float).reshape(-1), np.asarray(ys, float).reshape(-1),
+                  *_check(lo, hi, links), n_t1, band, None)
+
+
+def _solve(x, y, lo_a, hi_a, l_a, n_t1, band, upper) -> tuple[np.ndarray, np.ndarray]:
+    """Core of :func:`configurations`: refine points with grid margin in ``[-band, upper]``."""
     grid = np.linspace(lo_a[0], hi_a[0], max(int(n_t1), 2)) if hi_a[0] > lo_a[0] else lo_a[:1].copy()
     n = grid.size
     if band is None:
         band = _BAND_STEPS * (grid[1] - grid[0]) if n > 1 else 0.0
+    upper = band if upper is None else upper
     out_m, t1, br = np.empty(x.size), np.empty(x.size), np.empty(x.size, int)
     step = max(1, _CHUNK // n)
     for s in range(0, x.size, step):
@@ -145,7 +150,7 @@ def configurations(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
         flat = mm.transpose(1, 0, 2).reshape(mm.shape[1], -1)
         j = flat.argmax(axis=1)
         out_m[sl], t1[sl], br[sl] = flat[np.arange(flat.shape[0]), j], grid[j % n], j // n
-        sel = np.flatnonzero(np.abs(out_m[sl]) <= band) if math.isfinite(band) else np.arange(flat.shape[0])
+        sel = np.flatnonzero((out_m[sl] >= -band) & (out_m[sl] <= upper))
         if sel.size:
             v, t, b = _refine(x[sl][sel], y[sl][sel], mm[:, sel], grid, lo_a, hi_a, l_a)
             better = v > out_m[sl][sel]
@@ -216,7 +221,8 @@ def reachable_points(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
     lo_a, hi_a, l_a = _check(lo, hi, links)
     x, y = np.asarray(xs, float).reshape(-1), np.asarray(ys, float).reshape(-1)
     out = _reach_window(x, y, lo_a, hi_a, l_a)
-    out[out] = configurations(x[out], y[out], lo_a, hi_a, l_a, n_t1, band)[0] >= -tol
+    # a grid margin >= -tol is already a witness: refine only those in [-band, -tol)
+    out[out] = _solve(x[out], y[out], lo_a, hi_a, l_a, n_t1, band, -tol)[0] >= -tol
     return out
 
 
