@@ -270,29 +270,45 @@ def _crossings(section: StandardForm, lines: list[MapCurve], height: float) -> l
     return out
 
 
-def _slice_map(section: StandardForm, corners: list[np.ndarray], opts: MapOptions):
-    """Map a slice from its known corners: trace its curves and walk every component."""
+def _slice_map(section: StandardForm, corners: list[np.ndarray], opts: MapOptions, retries: int = 2):
+    """Map a slice from its known corners: trace its curves and walk every component.
+
+    A walk that fails (features finer than the chord tolerance, e.g. islands
+    1e-4 wide beside the main piece) is retried at a 30 times finer tolerance.
+    """
     if not corners:
         return None
+    wmap, failed = _slice_once(section, corners, opts)
+    if failed and retries > 0:
+        finer = replace(opts, trace=replace(opts.trace, chord_tolerance=opts.trace.chord_tolerance / 30.0))
+        return _slice_map(section, corners, finer, retries - 1)
+    if wmap is not None and failed:
+        wmap.boundary_status = failed
+    return wmap
+
+
+def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptions):
     ex = Explorer(section, opts)
     for z in corners:
         ex.add_point(z, active_set_of(section, section.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
     ex.trace_interior()
     tol = 10.0 * float(opts.trace.chord_tolerance) + 1e-9
     cycles = []
+    failed = ""
     for index, p in enumerate(ex.points):
         if p.on_boundary or p.kind is not PointKind.BIFURCATION:
             continue
         walk = walk_boundary(ex.curves, ex.points, index, np.zeros(2), tol)
         if walk.status or not walk.pieces:
+            failed = failed or walk.status or "empty walk"
             continue
         cycles.append(walk.pieces)
         for v in walk.vertices:
             ex.points[v].on_boundary = True
     if not cycles:
-        return None
+        return None, failed or "no cycle"
     ex.boundary, ex.extra_cycles = cycles[0], cycles[1:]
-    return workspace_to_map(section, ex, np.zeros(2), section.mode(corners[0]))
+    return workspace_to_map(section, ex, np.zeros(2), section.mode(corners[0])), failed
 
 
 def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, say: Callable[[str], None]):

@@ -14,7 +14,8 @@ negative where ``p`` is out of reach).  ``u`` is reachable iff the max of ``m``
 over ``t1`` in ``[lo1, hi1]`` and both branches is ``>= 0``.  The max is found by
 a scan of ``t1`` on a grid (every grid value is a lower bound: a ``t1`` with
 ``m >= 0`` is a witness), then a vectorized golden-section search on the bracket
-of each of the best grid local maxima per branch, to about 1e-15 in ``t1``.
+of each of the best grid local maxima per branch, to about 1e-15 in ``t1`` (a bounded
+Brent search, e.g. scipy's, stops at ~1.5e-8 relative in ``t1``, too coarse at a kink).
 
 This module uses numpy only and none of the tracer's code; it exists to verify it.
 """
@@ -26,9 +27,8 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["LINKS", "LO", "HI", "forward", "margin", "reachable", "configurations",
-           "reachable_points", "sample_area", "outer_radius", "inner_radius", "arc_radius_hi", "t2_hi",
-           "arc_radius_km", "t3_km"]
+__all__ = ["LINKS", "LO", "HI", "margin", "reachable", "configurations", "reachable_points", "sample_area",
+           "outer_radius", "inner_radius", "arc_radius_hi", "t2_hi", "arc_radius_km", "t3_km"]
 
 #: Link lengths and joint limits of thesis section 2.5 (eq. 2.13), restated here.
 LINKS = (4.0, 2.0, 1.0)
@@ -50,19 +50,6 @@ def _check(lo: Sequence[float], hi: Sequence[float], links: Sequence[float]) -> 
     return lo_a, hi_a, l_a
 
 
-def forward(t: np.ndarray, links: Sequence[float] = LINKS) -> np.ndarray:
-    """Working point(s) of joint angles ``t`` (shape ``(..., 3)``), eq. (2.16); shape ``(..., 2)``.
-
-    Examples
-    --------
-    >>> forward(np.full(3, math.pi / 3)).round(4).tolist()
-    [0.0, 5.1962]
-    """
-    phi = np.cumsum(np.asarray(t, float), axis=-1)
-    lk = np.asarray(links, float)
-    return np.stack([np.cos(phi) @ lk, np.sin(phi) @ lk], axis=-1)
-
-
 def _branch_margins(x, y, t1, lo, hi, links) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Margins, t2 and t3 of the two elbow branches (leading axis 2) at broadcast ``(x, y, t1)``."""
     l1, l2, l3 = links
@@ -74,8 +61,7 @@ def _branch_margins(x, y, t1, lo, hi, links) -> tuple[np.ndarray, np.ndarray, np
     beta = np.arctan2(l3 * np.sqrt(1.0 - cc * cc), l2 + l3 * cc)
     ang = np.arctan2(py, px)
     t2 = math.pi - np.mod(math.pi - np.stack([ang - beta, ang + beta]), 2.0 * math.pi)
-    t3a = np.arccos(cc)
-    t3 = np.stack([t3a, -t3a])
+    t3 = np.stack([t3a := np.arccos(cc), -t3a])
     reach = np.minimum(l2 + l3 - d, d - abs(l2 - l3))
     m = np.minimum(np.minimum(t2 - lo[1], hi[1] - t2), np.minimum(t3 - lo[2], hi[2] - t3))
     return np.minimum(m, reach), t2, t3
@@ -85,9 +71,8 @@ def _refine(x, y, mm, grid, lo, hi, links) -> tuple[np.ndarray, np.ndarray, np.n
     """Golden-section max around the ``_K`` best grid local maxima of each branch; (value, t1, branch)."""
     n = grid.size
     pad = np.full(mm.shape[:2] + (1,), -np.inf)
-    left = np.concatenate([pad, mm[..., :-1]], axis=-1)
-    right = np.concatenate([mm[..., 1:], pad], axis=-1)
-    lm = np.where((mm >= left) & (mm >= right), mm, -np.inf)  # grid local maxima
+    lft, rgt = np.concatenate([pad, mm[..., :-1]], axis=-1), np.concatenate([mm[..., 1:], pad], axis=-1)
+    lm = np.where((mm >= lft) & (mm >= rgt), mm, -np.inf)  # grid local maxima
     k = min(_K, n)
     idx = np.argpartition(-lm, k - 1, axis=-1)[..., :k]  # (2, q, k)
     a, b = grid[np.maximum(idx - 1, 0)], grid[np.minimum(idx + 1, n - 1)]
@@ -194,8 +179,7 @@ def _reach_window(x, y, lo, hi, links) -> np.ndarray:
     ``|p|^2 = r^2 + L1^2 - 2 r L1 cos(phi - t1)`` bounds ``|phi - t1|`` to ``[da, db]``.
     """
     l1, l2, l3 = links
-    t3a = 0.0 if lo[2] <= 0.0 <= hi[2] else min(abs(lo[2]), abs(hi[2]))
-    t3b = max(abs(lo[2]), abs(hi[2]))
+    t3a, t3b = (0.0 if lo[2] <= 0.0 <= hi[2] else min(abs(lo[2]), abs(hi[2]))), max(abs(lo[2]), abs(hi[2]))
     d_hi, d_lo = (math.sqrt(l2 * l2 + l3 * l3 + 2.0 * l2 * l3 * math.cos(t)) for t in (t3a, t3b))
     r = np.maximum(np.hypot(x, y), 1e-300)
     k_hi, k_lo = ((r * r + l1 * l1 - d * d) / (2.0 * r * l1) for d in (d_lo, d_hi))
@@ -211,7 +195,7 @@ def _reach_window(x, y, lo, hi, links) -> np.ndarray:
 def reachable_points(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
                      links: Sequence[float] = LINKS, n_t1: int = 4096, tol: float = 1e-12,
                      band: float | None = None) -> np.ndarray:
-    """Vectorized :func:`reachable` (refinement only within ``band`` of 0); bool array.
+    """Vectorized :func:`reachable`; bool array (only grid margins in ``[-band, -tol)`` are refined).
 
     Examples
     --------
@@ -227,7 +211,7 @@ def reachable_points(xs, ys, lo: Sequence[float] = LO, hi: Sequence[float] = HI,
 
 
 def sample_area(lo: Sequence[float] = LO, hi: Sequence[float] = HI, links: Sequence[float] = LINKS,
-                n: int = 300, reps: int = 8, seed: int = 0, n_t1: int = 128) -> tuple[float, float]:
+                n: int = 250, reps: int = 12, seed: int = 0, n_t1: int = 128) -> tuple[float, float]:
     """Workspace area by shifted-grid sampling of the box ``|x|, |y| <= L1 + L2 + L3``.
 
     Each of ``reps`` replicates counts reachable points of an ``n x n`` grid shifted
@@ -250,8 +234,7 @@ def sample_area(lo: Sequence[float] = LO, hi: Sequence[float] = HI, links: Seque
         ox, oy = rng.uniform(0.0, h, 2)
         gx, gy = np.meshgrid(base + ox, base + oy)
         keep = np.hypot(gx, gy) <= r  # nothing outside the disc of radius L1 + L2 + L3 is reachable
-        hit = reachable_points(gx[keep], gy[keep], lo, hi, links, n_t1)
-        areas.append(np.count_nonzero(hit) * h * h)
+        areas.append(np.count_nonzero(reachable_points(gx[keep], gy[keep], lo, hi, links, n_t1)) * h * h)
     a = np.asarray(areas)
     return float(a.mean()), float(a.std(ddof=1) / math.sqrt(reps)) if reps > 1 else math.nan
 
