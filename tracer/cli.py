@@ -91,6 +91,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="map the dextrous workspace A[MIN - MAX] of the first intermediate (degrees for angles), "
              "e.g. --dextrous -10:10; prints the areas of A[MIN] ∩ A[MAX] (eq. 2.30) and of the exact set",
     )
+    for angle in ("alpha", "beta", "gamma"):
+        mp.add_argument(
+            f"--dextrous-{angle}", metavar="MIN:MAX", dest=f"dextrous_{angle}",
+            help=(f"3-D mechanisms: the dextrous workspace with {angle} over MIN:MAX degrees and the other angles "
+                  "from --orientation (default 0), e.g. --dextrous-gamma -30:30") if angle == "gamma" else argparse.SUPPRESS,
+        )
     mp.add_argument(
         "--plane", type=float, metavar="THETA",
         help="with a 3-D task (stewart-6-3 --orientation a,b,c): map the vertical section at THETA degrees "
@@ -235,6 +241,49 @@ def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
     return 0
 
 
+def _run_spatial_dextrous(args: argparse.Namespace, mech, index: int, text: str, options: MapOptions) -> int:
+    """``--dextrous-gamma -30:30``: the intersection of the extreme orientations, checked."""
+    import graphs
+    from graphs.plot3d import save_spatial_plot
+    from graphs.spatial import build_spatial_graph, spatial_summary
+
+    from .spatial_dextrous import map_spatial_dextrous
+
+    if mech.n_intermediates != 3:
+        raise InvalidInputError(f"--dextrous-{mech.intermediate_names[index] if index < mech.n_intermediates else 'gamma'} "
+                                f"needs a mechanism with three orientation angles; {mech.name} has {mech.n_intermediates}")
+    parts = text.strip().split(":")
+    if len(parts) != 2:
+        raise InvalidInputError(f"dextrous range {text.strip()!r} must be MIN:MAX in degrees, e.g. -30:30")
+    lo, hi = (_floats(p, "dextrous range bound")[0] for p in parts)
+    fixed = _intermediates(mech, args.orientation.strip(), "orientation") if args.orientation else [0.0] * 3
+    t0 = time.perf_counter()
+    res = map_spatial_dextrous(mech, fixed, index, (math.radians(lo), math.radians(hi)), options=options,
+                               volume=not args.no_volume)
+    G = build_spatial_graph(res.result)
+    G.graph["mid_violation"] = res.mid_violation
+    G.graph["exact_violation"] = res.exact_violation
+    written = []
+    for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            writer(G, path)
+            written.append(str(path))
+    if args.plot is not None:
+        args.plot.parent.mkdir(parents=True, exist_ok=True)
+        save_spatial_plot(G, args.plot)
+        written.append(str(args.plot))
+    if not args.quiet:
+        print(spatial_summary(G, elapsed=time.perf_counter() - t0))
+        print(f"check (2.31) at the mid angle: the intersection leaves A[mid] by {res.mid_violation:.3g}")
+        print(f"exact set (every angle of the range, {res.samples} points just inside the boundary): "
+              f"largest limit violation {res.exact_violation:.3g} at {100 * res.exact_fraction:.0f}% of the points"
+              + (" -> the exact set is slightly smaller than the intersection" if res.exact_violation > 1e-7 else ""))
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
 def _run_map(args: argparse.Namespace) -> int:
     import graphs  # the CLI is where tracer and graphs meet
 
@@ -242,6 +291,10 @@ def _run_map(args: argparse.Namespace) -> int:
     options = MapOptions(trace=TraceOptions(chord_tolerance=args.tolerance), interior=not args.no_interior)
     if args.dextrous is not None:
         return _run_dextrous(args, mech, options)
+    for index, angle in enumerate(("alpha", "beta", "gamma")):
+        text = getattr(args, f"dextrous_{angle}")
+        if text is not None:
+            return _run_spatial_dextrous(args, mech, index, text, options)
     rp = _floats(args.radiating_point, "radiating point") if args.radiating_point else None
     target = mech
     if args.orientation is not None:

@@ -95,7 +95,8 @@ def map_spatial_dextrous(
     form = Intersection(ends, " [" + ", ".join(labels) + "]", shown)
     smap = map_spatial(form, options=options, volume=volume, progress=progress)
     smap.workspace = "dextrous"
-    smap.task = {"workspace": "dextrous", "fixed": base, "index": index, "range": [a, b],
+    smap.task = {"workspace": "dextrous", "fixed": {names[j]: base[j] for j in range(nw) if j != index},
+                 "index": index, "range": [a, b],
                  "range_deg": [math.degrees(a), math.degrees(b)], "angle": names[index]}
     mid = FixedIntermediate(mechanism, at(0.5 * (a + b)))
     boundary = [p.z for p in smap.points] + [z for c in smap.lines for z in c.z]
