@@ -115,3 +115,15 @@ def test_every_traced_point_satisfies_limits(wmap):
         assert np.all(c.g >= wmap.lo - 1e-9) and np.all(c.g <= wmap.hi + 1e-9)
         fk = np.array([Serial3R().outputs(v, np.zeros(0)) for v in c.v])
         assert np.max(np.abs(fk - c.u)) < 1e-12
+
+
+def test_area_closed_form(wmap):
+    # Green's formula on the exact arcs (radii 7, 3, 1 and sqrt 27): 37 pi / 6 + 7 sqrt 3
+    assert wmap.area() == pytest.approx(37 * math.pi / 6 + 7 * S3, abs=1e-5)
+
+
+@pytest.mark.parametrize("relative", [1e-4, 1e-3])
+def test_coarse_tolerances_still_close_the_boundary(relative):
+    coarse = tracer.map_workspace(Serial3R(), options=tracer.MapOptions(relative_tolerance=relative))
+    assert coarse.boundary_status == ""
+    assert coarse.area() == pytest.approx(37 * math.pi / 6 + 7 * S3, rel=1e-4)

@@ -148,7 +148,9 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
     vertex = first
     arrived: tuple[int, int] | None = None  # (curve, end index) we came in on
     scale = max((float(np.linalg.norm(r)) for r in r_of.values()), default=1.0)
-    exact_tol = 1e-7 * (1.0 + scale)
+    # the Hermite curve through the traced points is within ~chord_tol^2 / R of the true curve
+    chord = tol / 10.0
+    exact_tol = max(1e-7 * (1.0 + scale), chord * chord)
     taken: set[tuple[int, int, int]] = set()
     for _ in range(budget):
         r_v = r_of.get(vertex)
