@@ -218,8 +218,8 @@ def sample_area(lo: Sequence[float] = LO, hi: Sequence[float] = HI, links: Seque
     by a uniform random offset (seeded); returns the mean area and its standard
     error (spread of the replicates over ``sqrt(reps)``).  ``n_t1`` is the coarse
     ``t1`` grid of :func:`reachable_points` (points near the boundary are refined).
-    The default, about 12 s, gives 31.4970 +- 0.0055 (the closed form is
-    ``37 pi / 6 + 7 sqrt 3 = 31.49751``, by Green's theorem on the boundary arcs).
+    The default (about 10 s) gives 31.4998 +- 0.0061; the closed form is
+    ``37 pi / 6 + 7 sqrt 3 = 31.49751`` (Green's theorem on the boundary arcs).
 
     Examples
     --------
