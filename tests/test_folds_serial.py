@@ -127,3 +127,25 @@ def test_coarse_tolerances_still_close_the_boundary(relative):
     coarse = tracer.map_workspace(Serial3R(), options=tracer.MapOptions(relative_tolerance=relative))
     assert coarse.boundary_status == ""
     assert coarse.area() == pytest.approx(37 * math.pi / 6 + 7 * S3, rel=1e-4)
+
+
+def test_normal_steps_leave_and_enter_the_set(wmap):
+    """Exact membership (closed-form 2R sub-arm over a refined scan of t1) across the boundary."""
+    from tracer.mechanisms import serial3r_exact as exact
+
+    delta, checked = 1e-4, 0
+    for b in wmap.boundary:
+        c = wmap.curves[b.curve]
+        first, last = sorted(b.indices(c.n_points))
+        for k in range(first + 1, last, 9):
+            p, n = c.u[k], c.normals[k]
+            if min(np.linalg.norm(p - c.u[first]), np.linalg.norm(p - c.u[last])) < 2e-2:
+                continue  # corners: a normal step can leave through the neighbouring curve
+            out = exact.margin(*(p + delta * n))
+            inside = exact.margin(*(p - delta * n))
+            if c.active.indices:  # edges and folds with a limit carry an outward normal
+                assert out < 0 < inside
+            else:  # the stretched-arm fold has no multiplier to orient its normal
+                assert min(out, inside) < 0 < max(out, inside)
+            checked += 1
+    assert checked > 40
