@@ -131,12 +131,70 @@ def _legs_at(vertex: int, r_v: np.ndarray, curves: list, tol: float, exact_tol: 
     return legs
 
 
-def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol: float, budget: int = 200) -> BoundaryWalk:
+def _segment_crossings(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, float]]:
+    """Proper crossings of polylines ``a`` and ``b``: (segment of a, segment of b, parameter on a's segment)."""
+    if a.shape[0] < 2 or b.shape[0] < 2:
+        return []
+    lo_a, hi_a = a.min(axis=0), a.max(axis=0)
+    lo_b, hi_b = b.min(axis=0), b.max(axis=0)
+    if np.any(hi_a < lo_b) or np.any(hi_b < lo_a):
+        return []
+    p, r = a[:-1], a[1:] - a[:-1]
+    q, sv = b[:-1], b[1:] - b[:-1]
+    cross = r[:, None, 0] * sv[None, :, 1] - r[:, None, 1] * sv[None, :, 0]
+    qp = q[None, :, :] - p[:, None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[..., 0] * sv[None, :, 1] - qp[..., 1] * sv[None, :, 0]) / cross
+        u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / cross
+    hit = (np.abs(cross) > 1e-300) & (t > 1e-9) & (t < 1 - 1e-9) & (u > 1e-9) & (u < 1 - 1e-9)
+    ii, jj = np.nonzero(hit)
+    return [(int(i), int(j), float(t[i, j])) for i, j in zip(ii, jj)]
+
+
+def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set) -> tuple | None:
+    """The first crossing along curve ``ci`` (from ``start`` in direction ``step``) where another
+    boundary-consistent curve turns further right (outward); ``None`` if there is none."""
+    res: TraceResult = curves[ci].trace
+    n_pts = res.r.shape[0]
+    order = np.arange(start, n_pts) if step > 0 else np.arange(start, -1, -1)
+    path = res.r[order]
+    hits = []
+    for oc, c in enumerate(curves):
+        if oc == ci or c.trace.r.shape[0] < 2:
+            continue
+        for k, j, t in _segment_crossings(path, c.trace.r):
+            hits.append((k + t, k, oc, j, t))
+    for _, k, oc, j, t in sorted(hits):
+        if k == 0 and t < 1e-6:
+            continue
+        i_here = int(order[k])
+        d_here = res.tangents[i_here] * (1.0 if step > 0 else -1.0)
+        other: TraceResult = curves[oc].trace
+        best = None
+        for jj, st in ((j + 1, 1), (j, -1)):
+            d = other.tangents[jj] * (1.0 if st > 0 else -1.0)
+            if (oc, jj, st) in taken or not _sign_test(other, jj, st, d):
+                continue
+            turn = _turn(d_here, d)
+            if turn < -1e-6 and (best is None or turn < best[0]):
+                best = (turn, jj, st, d)
+        if best is not None:
+            point = path[k] + t * (path[k + 1] - path[k])
+            return int(order[k]), oc, best[1], best[2], best[3], point
+    return None
+
+
+def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol: float, budget: int = 200,
+                  crossings: bool = False) -> BoundaryWalk:
     """Walk counter-clockwise from vertex ``first``, arriving with direction ``d_in``.
 
     ``curves`` are explorer curves (``trace``, ``start``, ``end``); ``points``
-    explorer points (``z``) with outputs ``r`` given by the traces.
+    explorer points (``z``) with outputs ``r`` given by the traces.  With
+    ``crossings`` the walk also leaves a curve where another curve crosses it
+    and turns outward: the boundary of a projection changes sheet there
+    (the 6-3 platform's free-orientation sections).
     """
+
     r_of = {}
     for c in curves:
         if c.start is not None:
@@ -170,7 +228,21 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
         c = curves[leg.curve]
         n_pts = c.trace.z.shape[0]
         last = n_pts - 1 if leg.step > 0 else 0
-        pieces.append((leg.curve, leg.index if not leg.coincident else leg.index - leg.step, last))
+        begin = leg.index if not leg.coincident else leg.index - leg.step
+        switch = _switch_at_crossing(curves, leg.curve, begin, leg.step, taken) if crossings else None
+        while switch is not None:
+            i_cross, oc, j_start, st, d_new, _ = switch
+            pieces.append((leg.curve, begin, i_cross))
+            taken.add((oc, j_start, st))
+            leg = Leg(oc, j_start, st, d_new, True)
+            c = curves[oc]
+            n_pts = c.trace.z.shape[0]
+            last = n_pts - 1 if st > 0 else 0
+            begin = j_start
+            switch = _switch_at_crossing(curves, oc, begin, st, taken)
+            if len(pieces) > budget:
+                return BoundaryWalk(pieces, vertices, "the boundary did not close within the curve budget")
+        pieces.append((leg.curve, begin, last))
         nxt = c.end if leg.step > 0 else c.start
         if nxt is None:
             return BoundaryWalk(pieces, vertices, f"boundary curve {leg.curve} ends without a point ({c.trace.status.value})")

@@ -100,7 +100,12 @@ def map_workspace(
             explorer.boundary = [(len(explorer.curves) - 1, 0, explorer.curves[-1].trace.z.shape[0] - 1)]
         else:
             tol = 10.0 * options.trace.chord_tolerance + 1e-9
-            walk = walk_boundary(explorer.curves, explorer.points, first, d_in if d_in is not None else np.zeros(2), tol)
+            start_dir = d_in if d_in is not None else np.zeros(2)
+            walk = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol)
+            if walk.status:  # the boundary may change sheet where curves cross: walk again seeing crossings
+                again = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol, crossings=True)
+                if not again.status:
+                    walk = again
             explorer.boundary = walk.pieces
             explorer.boundary_status = walk.status
             for v in walk.vertices:
