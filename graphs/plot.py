@@ -63,13 +63,19 @@ def _draw_curves(G: nx.MultiGraph, ax: Axes, show_labels: bool, fontsize: float)
         r = edge_points(d)
         if not len(r):
             continue
-        if d.get("on_boundary"):
+        spans = [(min(b[2], b[3]), max(b[2], b[3])) for b in G.graph.get("boundary", []) if b[0] == key and len(b) >= 4]
+        whole = d.get("on_boundary") and (not spans or any(lo <= 0 and hi >= len(r) - 1 for lo, hi in spans))
+        if whole:
             color, style = BOUNDARY_COLOR, dict(lw=2.4, ls="-", zorder=3)
         else:
             color = interior_colors[n_interior % len(interior_colors)]
             style = dict(lw=1.2, ls="--", zorder=2)
             n_interior += 1
         ax.plot(r[:, 0], r[:, 1], color=color, gid=f"curve-{key}", **style)
+        if d.get("on_boundary") and not whole:
+            # only part of this curve is on the boundary (a coinciding curve, a change of sheet)
+            for lo, hi in spans:
+                ax.plot(r[lo : hi + 1, 0], r[lo : hi + 1, 1], color=BOUNDARY_COLOR, lw=2.4, ls="-", zorder=3)
         if not show_labels:
             continue
         text = " ".join(x for x in (d.get("name", ""), short_label(str(d.get("label", "")), G)) if x)

@@ -16,11 +16,12 @@ from typing import Sequence
 
 import numpy as np
 
+from .mechanism import Mechanism
 from .errors import InvalidInputError, TracerError
 from .limits import parse_limit_pairs
 from .mechanisms import get_mechanism, mechanism_names
 from .options import MapOptions, TraceOptions
-from .task import FixedIntermediate
+from .task import Accessible, FixedIntermediate
 from .workspace import map_workspace
 
 __all__ = ["main", "build_parser"]
@@ -101,6 +102,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--plane", type=float, metavar="THETA",
         help="with a 3-D task (stewart-6-3 --orientation a,b,c): map the vertical section at THETA degrees "
              "from the x axis instead of the whole volume, e.g. --plane 30",
+    )
+    mp.add_argument(
+        "--reading", choices=("thesis", "free"), default="thesis",
+        help="with --plane and no --orientation: 'thesis' keeps alpha = gamma = 0 (the thesis's optimizer did), "
+             "'free' leaves all three angles free (experimental: slow, the boundary may not close)",
     )
     mp.add_argument("--no-volume", action="store_true",
                     help="3-D workspaces: skip the volume (horizontal slices); points, lines, surfaces and z range only")
@@ -185,6 +191,16 @@ def _spatial_section(args: argparse.Namespace, target):
     """``--plane``: the vertical section of a 3-D task (the target itself otherwise)."""
     if args.plane is None:
         return target
+    reading = None
+    if isinstance(target, Mechanism) and target.n_outputs == 3:
+        # free orientation: the thesis's reading keeps the first and last angle at 0 (alpha = gamma = 0)
+        reading = args.reading
+        if reading == "thesis":
+            if target.n_intermediates != 3:
+                raise InvalidInputError(f"--reading thesis needs three orientation angles; {target.name} has {target.n_intermediates}")
+            target = FixedIntermediate(target, [0.0, 0.0], indices=[0, 2])
+        else:
+            target = Accessible(target)
     if getattr(target, "k", 2) != 3:
         raise InvalidInputError(
             f"--plane needs a workspace with 3 outputs, e.g. 'tracer map stewart-6-3 --orientation 0,0,0 --plane 30'; "
@@ -192,9 +208,16 @@ def _spatial_section(args: argparse.Namespace, target):
         )
     if not math.isfinite(args.plane):
         raise InvalidInputError(f"plane angle {args.plane!r} must be finite")
+    from .dedup import Deduplicated
     from .slices import vertical_plane
 
-    return vertical_plane(target, math.radians(args.plane))
+    section = vertical_plane(target, math.radians(args.plane))
+    if reading is None:
+        return section
+    merged = Deduplicated(section)
+    merged.workspace = "reachable"
+    merged.reading = "thesis: alpha = gamma = 0" if reading == "thesis" else "free: alpha, beta, gamma free"
+    return merged
 
 
 def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:

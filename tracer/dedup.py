@@ -101,4 +101,7 @@ class Deduplicated(StandardForm):
     def describe(self) -> dict[str, Any]:
         out = dict(self.base.describe())
         out["coinciding_limits"] = [list(map(int, g)) for g in self.groups if len(g) > 1]
+        out["workspace"] = self.workspace
+        if getattr(self, "reading", None):
+            out["reading"] = self.reading
         return out
