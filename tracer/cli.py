@@ -299,9 +299,13 @@ def _run_spatial_dextrous(args: argparse.Namespace, mech, index: int, text: str,
     if not args.quiet:
         print(spatial_summary(G, elapsed=time.perf_counter() - t0))
         print(f"check (2.31) at the mid angle: the intersection leaves A[mid] by {res.mid_violation:.3g}")
-        print(f"exact set (every angle of the range, {res.samples} points just inside the boundary): "
-              f"largest limit violation {res.exact_violation:.3g} at {100 * res.exact_fraction:.0f}% of the points"
-              + (" -> the exact set is slightly smaller than the intersection" if res.exact_violation > 1e-7 else ""))
+        print(f"lines of the intersection, every angle of the range ({res.samples} points): "
+              f"largest limit violation {res.exact_violation:.3g}")
+        for z, a_int, a_exact, haus in res.exact_slices:
+            print(f"exact dextrous slice z = {z:.4f}: area {a_exact:.6f} vs intersection {a_int:.6f}, "
+                  f"Hausdorff distance {haus:.3g}")
+        print("the exact set equals the intersection on the checked slices" if res.exact_difference < 1e-9
+              else f"the exact set is smaller than the intersection by up to {res.exact_difference:.3g}")
         for path in written:
             print(f"wrote {path}")
     return 0

@@ -16,7 +16,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .errors import InvalidInputError
+from .errors import InvalidInputError, TracerError
 from .intersection import Intersection
 from .mechanism import Mechanism
 from .options import MapOptions
@@ -40,7 +40,15 @@ class SpatialDextrous:
     #: Share of the sampled points where some angle of the range is infeasible.
     exact_fraction: float
     samples: int
+    #: Per checked height: ``(z, area of the intersection, area of the exact set, Hausdorff distance)``;
+    #: each slice's exact dextrous set is mapped with :func:`tracer.dextrous.map_dextrous`.
+    exact_slices: list[tuple[float, float, float, float]] = field(default_factory=list)
     stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def exact_difference(self) -> float:
+        """Largest Hausdorff distance between the exact slices and the intersection's (0 = the same)."""
+        return max((h for *_, h in self.exact_slices), default=0.0)
 
 
 def _angles(values: Sequence[float], names: Sequence[str], angle_names: Sequence[str]) -> str:
@@ -56,6 +64,7 @@ def map_spatial_dextrous(
     options: MapOptions | None = None,
     volume: bool = True,
     angle_samples: int = 361,
+    exact_heights: int = 3,
     progress: Callable[[str], None] | None = None,
 ) -> SpatialDextrous:
     """Map ``A[w]`` with ``w[index]`` ranging over ``w_range`` (radians) and the other angles fixed.
@@ -64,9 +73,10 @@ def map_spatial_dextrous(
     --------
     >>> import math
     >>> from tracer.mechanisms import Stewart63
-    >>> d = map_spatial_dextrous(Stewart63(), [0, 0, 0], 2, (math.radians(-30), math.radians(30)), volume=False)
-    >>> len(d.result.points), len(d.result.lines), len(d.result.surfaces), d.mid_violation
-    (8, 18, 12, 0.0)
+    >>> d = map_spatial_dextrous(Stewart63(), [0, 0, 0], 2, (math.radians(-30), math.radians(30)),
+    ...                          volume=False, exact_heights=1)
+    >>> len(d.result.points), len(d.result.lines), len(d.result.surfaces), d.mid_violation, d.exact_difference
+    (8, 18, 12, 0.0, 0.0)
     """
     a, b = (float(x) for x in w_range)
     nw = mechanism.n_intermediates
@@ -102,19 +112,34 @@ def map_spatial_dextrous(
     boundary = [p.z for p in smap.points] + [z for c in smap.lines for z in c.z]
     mid_violation = max((mid.violation(mid.evaluate(z).g) for z in boundary), default=0.0)
     exact_violation, fraction, count = _probe_exact(mechanism, smap, form, at, a, b, angle_samples)
-    return SpatialDextrous(smap, (a, b), index, float(mid_violation), exact_violation, fraction, count)
+    out = SpatialDextrous(smap, (a, b), index, float(mid_violation), exact_violation, fraction, count)
+    if exact_heights > 0 and mechanism.n_outputs == 3 and smap.z_max > smap.z_min:
+        out.exact_slices = _exact_slices(mechanism, base, index, (a, b), smap, exact_heights)
+    return out
+
+
+def _exact_slices(mechanism: Mechanism, base: list[float], index: int, w_range: tuple[float, float],
+                  smap: SpatialMap, count: int) -> list[tuple[float, float, float, float]]:
+    """The exact dextrous set of a few horizontal slices against the intersection's."""
+    from .dextrous import map_dextrous
+    from .output_slice import OutputSlice
+
+    out = []
+    for k in range(1, count + 1):
+        z = smap.z_min + (smap.z_max - smap.z_min) * k / (count + 1)
+        fixed = {j: base[j] for j in range(len(base)) if j != index}
+        try:
+            res = map_dextrous(OutputSlice(mechanism, 2, z), w_range, index=index, fixed=fixed)  # type: ignore[arg-type]
+        except TracerError:
+            continue
+        out.append((float(z), float(res.area_intersection), float(res.area_exact or 0.0), float(res.hausdorff or 0.0)))
+    return out
 
 
 def _probe_exact(mechanism: Mechanism, smap: SpatialMap, form: Intersection, at, a: float, b: float,
                  n_angles: int) -> tuple[float, float, int]:
     """Dense angle sampling at points a little inside the intersection's boundary."""
     pts = []
-    centre = np.array([0.0, 0.0])
-    for z, pieces in smap.contours:
-        for _, poly in pieces:
-            centre = np.mean(poly, axis=0) if poly.size else centre
-            for q in poly[:: max(1, len(poly) // 8)]:
-                pts.append(np.array([*(q + 1e-4 * (centre - q) / max(np.linalg.norm(centre - q), 1e-12)), z]))
     for c in smap.lines:
         pts.extend(c.r[:: max(1, c.n_points // 8)])
     if not pts:
