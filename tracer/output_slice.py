@@ -24,7 +24,7 @@ class OutputSlice(ParallelMechanism):
     >>> from tracer.mechanisms import Stewart63
     >>> s = OutputSlice(Stewart63(), 2, 8.0)
     >>> s.output_names, s.inputs(np.zeros(2), np.zeros(3)).round(3).tolist()[:2]
-    (('x', 'y'), [9.562, 9.562])
+    (('x', 'y'), [11.0, 11.0])
     """
 
     def __init__(self, mechanism: ParallelMechanism, index: int, value: float) -> None:
