@@ -104,3 +104,25 @@ def test_labels_name_every_leg(wmap):
     graph = graphs.build_graph(wmap)
     labels = {d["label"].split(" [")[0] for _, d in graph.nodes(data=True) if d["kind"] == "bifurcation"}
     assert "(0 0 0 0 0 0)" in labels and "(0 1 1 1 1 0)" in labels and "(1 1 1 1 1 1)" in labels
+
+
+@pytest.fixture(scope="module")
+def mechanical() -> tracer.WorkspaceMap:
+    form = Deduplicated(vertical_plane(FixedIntermediate(Stewart63(mechanical=True), [0.0, 0.0], indices=[0, 2]), 0.0))
+    return tracer.map_workspace(form)
+
+
+def test_mechanical_option_keeps_the_joints_above_the_base(wmap, mechanical):
+    assert mechanical.boundary_status == ""
+    assert 0.0 < mechanical.area() < wmap.area()  # the thesis's point A has a joint below the base
+    feasible = Stewart63(mechanical=True)
+    for c in mechanical.curves:
+        for u, w in zip(c.u[::5], c.w[::5]):
+            heights = [feasible.joints(u, w)[f"T{k}"][2] for k in (1, 2, 3)]
+            assert min(heights) >= -1e-9
+    lowest = min(float(np.min(c.u[:, 2])) for c in mechanical.curves if c.on_boundary)
+    assert lowest == pytest.approx(math.sqrt(7.0), abs=1e-6)  # the level platform with every leg at 8
+
+
+def test_mechanical_limits_are_named(mechanical):
+    assert mechanical.g_names[-1].startswith("zT")

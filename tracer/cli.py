@@ -108,6 +108,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --plane and no --orientation: 'thesis' keeps alpha = gamma = 0 (the thesis's optimizer did), "
              "'free' leaves all three angles free (experimental: slow, the boundary may not close)",
     )
+    mp.add_argument(
+        "--mechanical", action="store_true",
+        help="stewart-6-3: keep the platform joints above the base plane (mechanically feasible reading)",
+    )
     mp.add_argument("--no-volume", action="store_true",
                     help="3-D workspaces: skip the volume (horizontal slices); points, lines, surfaces and z range only")
     mp.add_argument("--json", type=Path, help="write the graph as node-link JSON")
@@ -124,6 +128,10 @@ def _mechanism(args: argparse.Namespace):
         proto = get_mechanism(args.mechanism)
         lo, hi = parse_limit_pairs(args.limits, proto.input_names)
         kwargs = {"lo": lo, "hi": hi}
+    if args.mechanical:
+        if args.mechanism != "stewart-6-3":
+            raise InvalidInputError(f"--mechanical is defined for stewart-6-3 (platform joints above the base), not {args.mechanism}")
+        kwargs["mechanical"] = True
     return get_mechanism(args.mechanism, **kwargs)
 
 

@@ -108,6 +108,22 @@ class ParallelMechanism(Mechanism):
         dv_du, dv_dw = self.inputs_jacobian(u, w)
         return self.inputs(u, w), dv_du, dv_dw
 
+    #: Names of extra bounded functions (mechanical limits: joint heights, joint angles, ...).
+    constraint_names: tuple[str, ...] = ()
+
+    def constraint_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)`` of the extra bounded functions (``-inf``/``inf`` for one-sided limits)."""
+        return np.zeros(0), np.zeros(0)
+
+    def constraints(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Extra bounded functions and their Jacobians ``(c, dc/du, dc/dw)``; none by default.
+
+        Tasks add them to the limited functions after the inputs, so a
+        mechanical limit is traced, labeled and reported like an actuator
+        limit (but it is not an entry of the ``(X1 ... Xn)`` labels).
+        """
+        return np.zeros(0), np.zeros((0, self.n_outputs)), np.zeros((0, self.n_intermediates))
+
     @abstractmethod
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """A configuration ``(u, w)`` in the working mode, used as a first guess."""

@@ -43,16 +43,19 @@ class _MechanismTask(StandardForm):
         self.nz_main = mechanism.n_outputs if mechanism.case is Case.PARALLEL else nv
         self.N = self.nz_main + len(self.free_w)
         self.k = mechanism.n_outputs
-        self.p = nv + len(self.bounded_w)
+        extra_names = tuple(getattr(mechanism, "constraint_names", ()))
+        self.n_extra = len(extra_names) if isinstance(mechanism, ParallelMechanism) else 0
+        self.p = nv + len(self.bounded_w) + self.n_extra
         self.m = 0
         il = mechanism.input_limits
-        self.lo = np.concatenate([il.lo, wl.lo[list(self.bounded_w)]])
-        self.hi = np.concatenate([il.hi, wl.hi[list(self.bounded_w)]])
+        c_lo, c_hi = mechanism.constraint_limits() if self.n_extra else (np.zeros(0), np.zeros(0))
+        self.lo = np.concatenate([il.lo, wl.lo[list(self.bounded_w)], c_lo])
+        self.hi = np.concatenate([il.hi, wl.hi[list(self.bounded_w)], c_hi])
         names_main = mechanism.output_names if mechanism.case is Case.PARALLEL else mechanism.input_names
         self.z_names = tuple(names_main) + tuple(mechanism.intermediate_names[j] for j in self.free_w)
         self.g_names = tuple(mechanism.input_names) + tuple(
             mechanism.intermediate_names[j] for j in self.bounded_w
-        )
+        ) + (extra_names if self.n_extra else ())
         self.label_indices = tuple(range(nv))
         self._dr_parallel = np.zeros((self.k, self.N))
         if mechanism.case is Case.PARALLEL:
@@ -96,6 +99,12 @@ class _MechanismTask(StandardForm):
         for row, j in enumerate(self.bounded_w):
             g[nv + row] = w[j]
             dg[nv + row, self.nz_main + free.index(j)] = 1.0
+        if self.n_extra:
+            c, dc_du, dc_dw = mech.constraints(zm, w)
+            start = nv + len(self.bounded_w)
+            g[start:] = c
+            dg[start:, : self.nz_main] = dc_du
+            dg[start:, self.nz_main :] = dc_dw[:, free]
         return Evaluation(z, r, dr, g, dg, np.zeros(0), np.zeros((0, self.N)))
 
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

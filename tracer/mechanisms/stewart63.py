@@ -112,7 +112,10 @@ class Stewart63(ParallelMechanism):
         d: float = STEWART63_GEOMETRY["d"],
         lo: Sequence[float] | None = None,
         hi: Sequence[float] | None = None,
+        mechanical: bool = False,
     ) -> None:
+        #: ``mechanical=True`` adds the platform joints' heights >= 0 as limited functions.
+        self.constraint_names = ("zT1", "zT2", "zT3") if mechanical else ()
         for key, val in (("a", a), ("b", b), ("d", d)):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0.0):
                 raise InvalidInputError(f"stewart-6-3: dimension {key} = {val!r} must be a positive length")
@@ -193,6 +196,22 @@ class Stewart63(ParallelMechanism):
         h2 = float(np.sum(self._legs(np.zeros(3), w)[0] ** 2))
         target = float(np.max(lim.mid))
         return np.array([0.0, 0.0, math.sqrt(max(target**2 - h2, 0.0))]), w
+
+    def constraint_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """Platform joints at or above the base plane (``mechanical=True``)."""
+        n = len(self.constraint_names)
+        return np.zeros(n), np.full(n, np.inf)
+
+    def constraints(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Heights of the platform joints T1..T3 when ``mechanical``; none otherwise."""
+        if not self.constraint_names:
+            return super().constraints(u, w)
+        offs, dps, _ = self._frame(w)
+        rows = [0, 2, 4]  # legs 1, 3, 5 end at T1, T2, T3
+        heights = float(u[2]) + offs[rows, 2] + self.base[rows, 2]
+        dc_du = np.tile([0.0, 0.0, 1.0], (3, 1))
+        dc_dw = dps[:, rows, 2].T
+        return heights, dc_du, dc_dw
 
     def normal(self, w: np.ndarray) -> np.ndarray:
         """Unit normal ``R e_z`` of the platform."""
