@@ -177,9 +177,9 @@ def _run_dextrous(args: argparse.Namespace, mech, options: MapOptions) -> int:
     return 0
 
 
-def _write_outputs(args: argparse.Namespace, G, res) -> list[str]:
+def _write(args: argparse.Namespace, G, plot) -> list[str]:
+    """Write ``--json``, ``--graphml`` and ``--plot`` (``plot(G, path)`` draws); the paths written."""
     import graphs
-    from graphs.dextrous_plot import plot_dextrous
 
     written = []
     for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
@@ -189,10 +189,17 @@ def _write_outputs(args: argparse.Namespace, G, res) -> list[str]:
             written.append(str(path))
     if args.plot is not None:
         args.plot.parent.mkdir(parents=True, exist_ok=True)
-        fixed = [graphs.build_graph(res.fixed[k]) for k in ("min", "max") if k in res.fixed]
-        plot_dextrous(G, fixed).savefig(args.plot, dpi=150, bbox_inches="tight")
+        plot(G, args.plot)
         written.append(str(args.plot))
     return written
+
+
+def _write_outputs(args: argparse.Namespace, G, res) -> list[str]:
+    import graphs
+    from graphs.dextrous_plot import plot_dextrous
+
+    fixed = [graphs.build_graph(res.fixed[k]) for k in ("min", "max") if k in res.fixed]
+    return _write(args, G, lambda g, path: plot_dextrous(g, fixed).savefig(path, dpi=150, bbox_inches="tight"))
 
 
 def _spatial_section(args: argparse.Namespace, target):
@@ -253,16 +260,7 @@ def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
     smap = map_spatial(form, options=options, volume=not args.no_volume, progress=progress)
     elapsed = time.perf_counter() - t0
     G = build_spatial_graph(smap)
-    written = []
-    for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
-        if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            writer(G, path)
-            written.append(str(path))
-    if args.plot is not None:
-        args.plot.parent.mkdir(parents=True, exist_ok=True)
-        save_spatial_plot(G, args.plot)
-        written.append(str(args.plot))
+    written = _write(args, G, save_spatial_plot)
     if not args.quiet:
         if tty:
             sys.stderr.write("\n")
@@ -294,16 +292,7 @@ def _run_spatial_dextrous(args: argparse.Namespace, mech, index: int, text: str,
     G = build_spatial_graph(res.result)
     G.graph["mid_violation"] = res.mid_violation
     G.graph["exact_violation"] = res.exact_violation
-    written = []
-    for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
-        if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            writer(G, path)
-            written.append(str(path))
-    if args.plot is not None:
-        args.plot.parent.mkdir(parents=True, exist_ok=True)
-        save_spatial_plot(G, args.plot)
-        written.append(str(args.plot))
+    written = _write(args, G, save_spatial_plot)
     if not args.quiet:
         print(spatial_summary(G, elapsed=time.perf_counter() - t0))
         print(f"check (2.31) at the mid angle: the intersection leaves A[mid] by {res.mid_violation:.3g}")
@@ -341,16 +330,7 @@ def _run_map(args: argparse.Namespace) -> int:
     wmap = map_workspace(target, radiating_point_at=rp, options=options)
     elapsed = time.perf_counter() - t0
     G = graphs.build_graph(wmap)
-    written = []
-    for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
-        if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            writer(G, path)
-            written.append(str(path))
-    if args.plot is not None:
-        args.plot.parent.mkdir(parents=True, exist_ok=True)
-        graphs.save_plot(G, args.plot)
-        written.append(str(args.plot))
+    written = _write(args, G, graphs.save_plot)
     if not args.quiet:
         if sys.stderr.isatty():
             sys.stderr.write("\n")
