@@ -125,6 +125,9 @@ def _curve_attrs(
         "constants": {str(i): v for i, v in consts.items()},
         "on_boundary": bool(c.on_boundary),
         "boundary_consistent": bool(c.boundary_consistent),
+        # "global": on the walked outer boundary; "local": the multiplier signs of a boundary but
+        # inside the set (a sheet's boundary: the thesis's near-global boundary); "interior": mixed signs
+        "boundary_kind": "global" if c.on_boundary else ("local" if c.boundary_consistent else "interior"),
         "mode": str(c.mode),
         "start": start, "end": end, "index": int(c.index),
         "u": _rows(c.u), "w": _rows(c.w), "v": _rows(c.v), "r": _rows(c.r),

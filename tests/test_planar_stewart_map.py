@@ -129,3 +129,10 @@ def test_outputs_are_ccw_with_outward_normals(wmap):
     signed = 0.5 * (np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1]))
     assert signed > 0
     assert signed == pytest.approx(wmap.area())
+
+
+def test_no_local_boundaries_in_the_standard_platform(wmap):
+    import graphs
+
+    kinds = sorted(d["boundary_kind"] for _, _, d in graphs.build_graph(wmap).edges(data=True))
+    assert kinds == ["global"] * 6 + ["interior"] * 6

@@ -126,3 +126,14 @@ def test_mechanical_option_keeps_the_joints_above_the_base(wmap, mechanical):
 
 def test_mechanical_limits_are_named(mechanical):
     assert mechanical.g_names[-1].startswith("zT")
+
+
+def test_global_and_near_global_boundaries_told_apart(wmap):
+    """Appendix B's near-global boundary EF [1 1 - - 1 1]: boundary signs, but inside the global boundary."""
+    graph = graphs.build_graph(wmap)
+    kinds = {}
+    for _, _, d in graph.edges(data=True):
+        kinds.setdefault(d["boundary_kind"], set()).add(d["label"].split(" [0")[0])
+    assert "[1 1 - - 1 1]" in kinds["local"]
+    assert "[- 1 1 1 1 -]" in kinds["global"]
+    assert kinds["local"].isdisjoint({"[1 - 1 1 - 1]"} - kinds["local"])
