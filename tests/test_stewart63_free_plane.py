@@ -137,3 +137,35 @@ def test_global_and_near_global_boundaries_told_apart(wmap):
     assert "[1 1 - - 1 1]" in kinds["local"]
     assert "[- 1 1 1 1 -]" in kinds["global"]
     assert kinds["local"].isdisjoint({"[1 - 1 1 - 1]"} - kinds["local"])
+
+
+def test_boundary_points_cannot_be_pushed_outward(wmap):
+    """Independent check: from each sampled boundary point, multi-start SLSQP along the outward normal
+    (x, z, beta free; y = alpha = gamma = 0; legs in [8, 15]) gets no further than the point."""
+    from scipy.optimize import minimize
+
+    lo, hi = MECH.input_limits.lo, MECH.input_limits.hi
+    rng = np.random.default_rng(7)
+    checked = 0
+    for b in wmap.boundary:
+        c = wmap.curves[b.curve]
+        first, last = sorted(b.indices(c.n_points))
+        if last - first < 6 or not c.active.indices:
+            continue
+        for k in (first + (last - first) // 3, first + 2 * (last - first) // 3):
+            p, n = c.r[k], c.normals[k]
+            beta0 = c.w[k][1]
+
+            def legs(q):
+                return MECH.inputs(np.array([p[0] + q[0] * n[0], 0.0, p[1] + q[0] * n[1]]), np.array([0.0, q[1], 0.0]))
+
+            cons = [{"type": "ineq", "fun": lambda q: np.concatenate([legs(q) - lo, hi - legs(q)])}]
+            best = -np.inf
+            for start in (beta0, beta0 + rng.uniform(-0.3, 0.3), beta0 + rng.uniform(-0.6, 0.6)):
+                res = minimize(lambda q: -q[0], [0.0, start], constraints=cons, method="SLSQP",
+                               bounds=[(-0.5, 0.5), (start - 0.5, start + 0.5)], options={"ftol": 1e-12, "maxiter": 200})
+                if res.success and np.all(legs(res.x) >= lo - 1e-9) and np.all(legs(res.x) <= hi + 1e-9):
+                    best = max(best, float(res.x[0]))
+            assert best < 1e-6, (c.active.key(), p, best)
+            checked += 1
+    assert checked >= 10
