@@ -17,7 +17,7 @@ from shapely.geometry import Point, Polygon
 import graphs
 import tracer
 from graphs.dextrous_plot import plot_dextrous, plot_dextrous_family, plot_fixed_in_accessible
-from tracer import FixedIntermediate, InvalidInputError, map_dextrous, map_workspace
+from tracer import InvalidInputError, map_dextrous, map_workspace
 from tracer.cli import main
 from tracer.envelope import EnvelopeTask
 from tracer.limits import Limits

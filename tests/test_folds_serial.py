@@ -10,7 +10,7 @@ import pytest
 import graphs
 import tracer
 from tracer.mechanisms import Serial3R
-from tracer.status import CurveKind, PointKind
+from tracer.status import PointKind
 
 S3 = math.sqrt(3.0)
 S7 = math.sqrt(7.0)

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-import tracer
 from tracer.errors import InvalidInputError
 from tracer.mechanisms import Stewart63
 from tracer.mechanisms import stewart63_exact as exact

@@ -237,7 +237,6 @@ def _spatial_section(args: argparse.Namespace, target):
 
 def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
     """A 3-D (fixed-orientation) workspace: points, lines, surfaces, z range and volume."""
-    import graphs
     from graphs.plot3d import save_spatial_plot
     from graphs.spatial import build_spatial_graph, spatial_summary
 
@@ -272,7 +271,6 @@ def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
 
 def _run_spatial_dextrous(args: argparse.Namespace, mech, index: int, text: str, options: MapOptions) -> int:
     """``--dextrous-gamma -30:30``: the intersection of the extreme orientations, checked."""
-    import graphs
     from graphs.plot3d import save_spatial_plot
     from graphs.spatial import build_spatial_graph, spatial_summary
 

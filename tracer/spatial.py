@@ -21,7 +21,7 @@ from scipy.optimize import minimize
 
 from .active import ActiveSet
 from .corners import all_corners
-from .errors import InvalidInputError, TracerError
+from .errors import InvalidInputError
 from .explore import Explorer
 from .options import MapOptions, TraceOptions
 from .result import MapCurve, MapPoint
