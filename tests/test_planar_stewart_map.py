@@ -136,3 +136,9 @@ def test_no_local_boundaries_in_the_standard_platform(wmap):
 
     kinds = sorted(d["boundary_kind"] for _, _, d in graphs.build_graph(wmap).edges(data=True))
     assert kinds == ["global"] * 6 + ["interior"] * 6
+
+
+def test_boundary_only_traces_just_the_boundary(wmap):
+    only = tracer.map_workspace(PlanarStewart(), options=tracer.MapOptions(interior=False))
+    assert only.boundary_status == "" and len(only.curves) == 6
+    assert only.area() == pytest.approx(wmap.area(), abs=1e-9)

@@ -309,8 +309,12 @@ class Explorer:
         return d if float(d @ chord) >= 0 else -d
 
     # -- everything else ------------------------------------------------------------
-    def trace_interior(self) -> None:
-        """Trace every untraced curve through every known corner and transition point."""
+    def trace_interior(self, boundary_only: bool = False) -> None:
+        """Trace every untraced curve through every known corner and transition point.
+
+        With ``boundary_only`` only curves that leave with boundary multiplier
+        signs are traced (interior curves cannot be on the outer boundary).
+        """
         queue = [i for i, p in enumerate(self.points) if p.kind in (PointKind.BIFURCATION, PointKind.TRANSITION)]
         logger.debug("exploring from %d points", len(queue))
         seen = set(queue)
@@ -318,6 +322,8 @@ class Explorer:
             idx = queue.pop(0)
             for dep in self.departures(idx):
                 if self._is_consumed(idx, dep.label_active or dep.active, dep.direction):
+                    continue
+                if boundary_only and not dep.consistent:
                     continue
                 if len(self.curves) >= self.options.max_curves:
                     logger.warning("curve budget %d reached; interior exploration stopped", self.options.max_curves)

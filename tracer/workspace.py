@@ -85,6 +85,8 @@ def map_workspace(
     known = np.array([form.evaluate(z).r for _, z in corners] + [r_seed, rad.r])
     size = max(float(np.max(np.linalg.norm(known[:, None, :] - known[None, :, :], axis=2))),
                2.0 * float(np.linalg.norm(r_seed - rad.r)))
+    if size <= 1e-9:  # the radiating point is on the boundary (the stretched serial arm): use the outputs' scale
+        size = max(float(np.linalg.norm(r_seed)), 1.0)
     options = options.resolved(size)
     explorer = Explorer(form, options)
     first, d_in = explorer.trace_seed(seed.z, seed.active, seed.direction)
@@ -93,7 +95,7 @@ def map_workspace(
     if options.interior:
         for active, z in corners:
             explorer.add_point(z, active, PointKind.BIFURCATION)
-    explorer.trace_interior()
+    explorer.trace_interior(boundary_only=not options.interior)
     t_boundary = time.perf_counter()
     if first is not None:
         if d_in is None and explorer.curves and explorer.curves[-1].start == first and explorer.curves[-1].end == first:
