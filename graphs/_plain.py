@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["plain", "is_scalar"]
+__all__ = ["plain", "is_scalar", "vec", "rows"]
 
 
 def plain(obj: Any) -> Any:
@@ -56,3 +56,16 @@ def is_scalar(value: Any) -> bool:
     if isinstance(value, float):
         return math.isfinite(value)
     return isinstance(value, (bool, int, str))
+
+
+def vec(a: Any) -> list[float]:
+    """A flat list of floats."""
+    return [float(x) for x in np.asarray(a, dtype=float).ravel()]
+
+
+def rows(a: Any) -> list[list[float]]:
+    """A list of rows of floats (a 1-D array becomes one column)."""
+    arr = np.asarray(a, dtype=float)
+    if arr.ndim == 1:
+        arr = arr.reshape(-1, 1) if arr.size else arr.reshape(0, 0)
+    return [[float(x) for x in row] for row in arr]

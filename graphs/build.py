@@ -21,6 +21,8 @@ from tracer.status import PointKind
 from tracer.result import MapCurve, MapPoint, WorkspaceMap
 
 from ._plain import plain
+from ._plain import rows as _rows
+from ._plain import vec as _vec
 from .labels import constant_inputs, curve_label, point_inputs, point_label
 from .naming import naming_order, point_names, reverses_cycle
 
@@ -30,17 +32,6 @@ logger = logging.getLogger(__name__)
 
 #: ``kind`` of the nodes added for curves whose start or end point is missing.
 END_KIND = "end"
-
-
-def _vec(a: Any) -> list[float]:
-    return [float(x) for x in np.asarray(a, dtype=float).ravel()]
-
-
-def _rows(a: Any) -> list[list[float]]:
-    arr = np.asarray(a, dtype=float)
-    if arr.ndim == 1:
-        arr = arr.reshape(-1, 1) if arr.size else arr.reshape(0, 0)
-    return [[float(x) for x in row] for row in arr]
 
 
 def _graph_attrs(wmap: WorkspaceMap) -> dict[str, Any]:

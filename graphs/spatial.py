@@ -49,6 +49,8 @@ if TYPE_CHECKING:  # graphs reads the map's plain fields only
     from tracer.spatial import SpatialMap
 
 from ._plain import plain
+from ._plain import rows as _rows
+from ._plain import vec as _vec
 from .labels import curve_label, point_label
 from .naming import letters
 
@@ -58,17 +60,6 @@ __all__ = ["LINE_KINDS", "build_spatial_graph", "edge_order", "line_kind", "spat
 LINE_KINDS = ("upper", "lower", "level")
 _AZ_TOL = 1e-9  # radians: azimuths this close to 360° count as 0°
 _AXIS_TOL = 1e-9  # points this close to the z axis have no azimuth (0°)
-
-
-def _vec(a: Any) -> list[float]:
-    return [float(x) for x in np.asarray(a, dtype=float).ravel()]
-
-
-def _rows(a: Any) -> list[list[float]]:
-    arr = np.asarray(a, dtype=float)
-    if arr.ndim == 1:
-        arr = arr.reshape(-1, 1) if arr.size else arr.reshape(0, 0)
-    return [[float(x) for x in row] for row in arr]
 
 
 def line_kind(active: ActiveSet) -> str:

@@ -17,6 +17,7 @@ import numpy as np
 
 from .active import ActiveSet
 from .curves import CurveSystem, Multipliers, curve_system, fold_multipliers
+from .boundary import walk_boundary
 from .events import project
 from .seed import active_set_of
 from .options import MapOptions
@@ -307,6 +308,28 @@ class Explorer:
             return chord / max(float(np.linalg.norm(chord)), 1e-300)
         d = d / norm
         return d if float(d @ chord) >= 0 else -d
+
+    def walk_unvisited(self, tol: float) -> tuple[list[list[tuple[int, int, int]]], str]:
+        """Walk a boundary cycle from every corner no cycle has visited yet (further components).
+
+        Returns the closed cycles and the first failure (``""`` if none); the
+        points and curves of each cycle are marked as on the boundary.
+        """
+        cycles: list[list[tuple[int, int, int]]] = []
+        failed = ""
+        for index, p in enumerate(self.points):
+            if p.on_boundary or p.kind is not PointKind.BIFURCATION:
+                continue
+            walk = walk_boundary(self.curves, self.points, index, np.zeros(2), tol)
+            if walk.status or not walk.pieces:
+                failed = failed or walk.status or "empty walk"
+                continue
+            cycles.append(walk.pieces)
+            for v in walk.vertices:
+                self.points[v].on_boundary = True
+            for ci, _, _ in walk.pieces:
+                self.curves[ci].on_boundary = True
+        return cycles, failed
 
     # -- everything else ------------------------------------------------------------
     def trace_interior(self, boundary_only: bool = False) -> None:

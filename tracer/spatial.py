@@ -33,7 +33,6 @@ from .status import CurveStatus
 from .trace import CurveTracer
 from .standard_form import StandardForm
 from .status import CurveKind, PointKind
-from .boundary import walk_boundary
 from .newton import newton
 from .workspace import _to_map as workspace_to_map
 
@@ -292,19 +291,7 @@ def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptio
     for z in corners:
         ex.add_point(z, active_set_of(section, section.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
     ex.trace_interior()
-    tol = 10.0 * float(opts.trace.chord_tolerance) + 1e-9
-    cycles = []
-    failed = ""
-    for index, p in enumerate(ex.points):
-        if p.on_boundary or p.kind is not PointKind.BIFURCATION:
-            continue
-        walk = walk_boundary(ex.curves, ex.points, index, np.zeros(2), tol)
-        if walk.status or not walk.pieces:
-            failed = failed or walk.status or "empty walk"
-            continue
-        cycles.append(walk.pieces)
-        for v in walk.vertices:
-            ex.points[v].on_boundary = True
+    cycles, failed = ex.walk_unvisited(10.0 * float(opts.trace.chord_tolerance) + 1e-9)
     if not cycles:
         return None, failed or "no cycle"
     ex.boundary, ex.extra_cycles = cycles[0], cycles[1:]

@@ -116,7 +116,7 @@ def map_workspace(
                 explorer.curves[ci].on_boundary = True
             _mark_points_on_boundary(explorer, tol)
             if all_components:
-                _walk_other_components(explorer, tol)
+                explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
     wmap.stats.update(
@@ -130,22 +130,6 @@ def map_workspace(
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
     return wmap
-
-
-def _walk_other_components(ex: Explorer, tol: float) -> None:
-    """Walk from corners that no cycle has visited (another region of the same set)."""
-    ex.extra_cycles = []
-    for index, p in enumerate(ex.points):
-        if p.on_boundary or p.kind is not PointKind.BIFURCATION:
-            continue
-        walk = walk_boundary(ex.curves, ex.points, index, np.zeros(2), tol)
-        if walk.status or not walk.pieces:
-            continue
-        ex.extra_cycles.append(walk.pieces)
-        for v in walk.vertices:
-            ex.points[v].on_boundary = True
-        for ci, _, _ in walk.pieces:
-            ex.curves[ci].on_boundary = True
 
 
 def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:
