@@ -37,6 +37,8 @@ class Corrected:
     ev: Evaluation | None
     ok: bool
     reason: str = ""
+    #: Jacobian of the curve system at ``x`` when it was computed there (reused by the step).
+    jac: np.ndarray | None = None
 
 
 @dataclass
@@ -163,7 +165,7 @@ class CurveTracer:
             else:
                 res, jac = sysm.residual(ev, x), frozen
             if float(np.max(np.abs(res), initial=0.0)) <= opts.newton_tolerance:
-                return Corrected(x, ev, True)
+                return Corrected(x, ev, True, jac=jac if frozen is None else None)
             g_i = ev.g[inactive]
             step = self.qp.solve(jac, res, sysm.pad(ev.dg[inactive]), self._lo_i - g_i, self._hi_i - g_i)
             if not step.ok:
@@ -175,8 +177,10 @@ class CurveTracer:
         return Corrected(x, None, False, reason="corrector did not converge")
 
     # -- helpers ------------------------------------------------------------------
-    def _frame(self, ev: Evaluation, x: np.ndarray, t_prev: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, float, float, np.ndarray]:
-        jac = self.system.equations(ev, x)[1]
+    def _frame(self, ev: Evaluation, x: np.ndarray, t_prev: np.ndarray | None,
+               jac: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float, float, np.ndarray]:
+        if jac is None:
+            jac = self.system.equations(ev, x)[1]
         t, cond = null_vector(jac)
         if t_prev is not None and float(t @ t_prev) < 0.0:
             t = -t
@@ -210,7 +214,7 @@ class CurveTracer:
             if not corr.ok or corr.ev is None:
                 h *= 0.5
                 continue
-            t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, st.t)
+            t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, st.t, corr.jac)
             chord = float(np.linalg.norm(corr.ev.r - st.ev.r))
             turn = float(np.linalg.norm(t_out - st.t_out)) if speed > 0 else 0.0
             err = chord * turn / 8.0
