@@ -184,6 +184,16 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
     return None
 
 
+def _closes_at(pieces: list[tuple[int, int, int]], curve: int, index: int, step: int) -> tuple[int, tuple[int, int, int]] | None:
+    """The earlier piece that entering ``curve`` at ``index`` (direction ``step``) walks again, trimmed to start there."""
+    for k, (ci, first, last) in enumerate(pieces[:-1]):
+        if ci != curve or (last - first) * step < 0 or first == last:
+            continue
+        if min(first, last) <= index <= max(first, last):
+            return k, (ci, index, last)
+    return None
+
+
 def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol: float, budget: int = 200,
                   crossings: bool = False) -> BoundaryWalk:
     """Walk counter-clockwise from vertex ``first``, arriving with direction ``d_in``.
@@ -210,6 +220,7 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
     chord = tol / 10.0
     exact_tol = max(1e-7 * (1.0 + scale), chord * chord)
     taken: set[tuple[int, int, int]] = set()
+    n_vertices_at: list[int] = []  # per piece: how many vertices the walk had when the piece began
     for _ in range(budget):
         r_v = r_of.get(vertex)
         if r_v is None:
@@ -233,6 +244,14 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
         while switch is not None:
             i_cross, oc, j_start, st, d_new, _ = switch
             pieces.append((leg.curve, begin, i_cross))
+            n_vertices_at.append(len(vertices))
+            closed = _closes_at(pieces, oc, j_start, st)
+            if closed is not None:
+                # the walk crossed back onto a piece it already walked: the cycle starts there
+                # (the first vertex itself may lie inside, on a sheet the boundary left)
+                k, trimmed = closed
+                cycle = [trimmed] + pieces[k + 1 :]
+                return BoundaryWalk(cycle, vertices[n_vertices_at[k] :], "")
             taken.add((oc, j_start, st))
             leg = Leg(oc, j_start, st, d_new, True)
             c = curves[oc]
@@ -243,6 +262,7 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
             if len(pieces) > budget:
                 return BoundaryWalk(pieces, vertices, "the boundary did not close within the curve budget")
         pieces.append((leg.curve, begin, last))
+        n_vertices_at.append(len(vertices))
         nxt = c.end if leg.step > 0 else c.start
         if nxt is None:
             return BoundaryWalk(pieces, vertices, f"boundary curve {leg.curve} ends without a point ({c.trace.status.value})")

@@ -108,10 +108,16 @@ class Explorer:
         ev = form.evaluate(system.z_of(x0))
         d = ev.dr @ system.z_of(t)
         norm = float(np.linalg.norm(d))
-        if norm < 1e-12:
-            return None
         # sign test a little way along the departure
         probe = project(form, system, x0 + 1e-5 * t)
+        if norm < 1e-9:
+            # the curve leaves with zero output velocity (a cusp of its image): the output
+            # direction is the second-order displacement a short step along it
+            ahead = project(form, system, x0 + 1e-3 * t)
+            d = form.evaluate(system.z_of(ahead)).r - ev.r
+            norm = float(np.linalg.norm(d))
+            if norm < 1e-12:
+                return None
         mult = system.multipliers_at(form.evaluate(system.z_of(probe)), probe)
         sl = system.active.signs() * mult.lam
         consistent = bool(mult.ok and (np.all(sl >= -1e-12) or np.all(sl <= 1e-12)))
@@ -134,6 +140,10 @@ class Explorer:
                     dep = self._departure(big, x_big, sign * t)
                     if dep is not None:
                         out.append(dep)
+                if big.kind == "edge" and float(np.linalg.norm(ev.dr @ big.z_of(t))) < 1e-9:
+                    # the edge is singular here (its image turns back): the point is a fold point of
+                    # every system with one limit fewer, and any of those folds may continue the boundary
+                    out.extend(self._singular_edge_folds(p, ev))
             pos = p.active.indices.index(p.released)
             small_set = p.active.minus(p.released)
             small = curve_system(form, small_set)
@@ -147,6 +157,28 @@ class Explorer:
                 dep = self._departure(small, x_small, t if rate * inward > 0 else -t)
                 if dep is not None:
                     out.append(dep)
+        return out
+
+    def _singular_edge_folds(self, p: ExplorerPoint, ev) -> list[Departure]:
+        """Folds through a transition point whose edge has zero output velocity, each releasing one limit inward."""
+        form = self.form
+        out: list[Departure] = []
+        for pos, (i, side) in enumerate(zip(p.active.indices, p.active.sides)):
+            if i == p.released:
+                continue
+            small = curve_system(form, p.active.minus(i))
+            if small.kind != "fold":
+                continue
+            x0 = project(form, small, small.lift(p.z, None))
+            t, cond = small.tangent(form.evaluate(small.z_of(x0)), x0)
+            rate = float(ev.dg[i] @ small.z_of(t))
+            if cond < 1e-10 or abs(rate) <= 1e-12:
+                continue
+            inward = -1.0 if side == 1 else 1.0
+            dep = self._departure(small, x0, t if rate * inward > 0 else -t)
+            if dep is not None:
+                out.append(dep)
+        del pos
         return out
 
     def _corner_departures(self, p: ExplorerPoint, ev) -> list[Departure]:
@@ -244,13 +276,15 @@ class Explorer:
         return self.add_point(res.z[-1], res.active, PointKind.DEGENERATE, f"{ev.status.value}: {ev.reason}")
 
     # -- the seed --------------------------------------------------------------------
-    def trace_seed(self, seed_z: np.ndarray, seed_active: ActiveSet, ray: np.ndarray) -> tuple[int | None, np.ndarray | None]:
+    def trace_seed(self, seed_z: np.ndarray, seed_active: ActiveSet, ray: np.ndarray,
+                   reverse: bool = False) -> tuple[int | None, np.ndarray | None]:
         """Follow the seed's curve counter-clockwise to its first point.
 
         Returns that point and the arrival direction, or ``(None, None)`` with
         ``boundary_status`` set.  The partial seed curve is not kept: the whole
         curve is traced again from its end points.  A smooth closed boundary
-        (no point at all) is kept as a closed curve.
+        (no point at all) is kept as a closed curve.  ``reverse`` follows the
+        curve clockwise instead.
         """
         form = self.form
         seed_active, coactive = self._independent(seed_z, seed_active)
@@ -267,6 +301,8 @@ class Explorer:
         t, _ = system.tangent(ev, x0)
         if float((ev.dr @ system.z_of(t)) @ np.array([-n[1], n[0]])) < 0:
             t = -t
+        if reverse:
+            t = -t
         res = CurveTracer(form, seed_active, self.options.trace, system=system).trace(x0, t)
         if res.status is CurveStatus.CLOSED:
             start = self.add_point(seed_z, seed_active, PointKind.DEGENERATE, "smooth closed boundary: no corner")
@@ -279,6 +315,19 @@ class Explorer:
         if coactive:
             logger.info("seed curve [%s] carries co-active limits %s", seed_active.key(), coactive)
         return first, self._arrival(system, res)
+
+    def add_probe(self, z: np.ndarray, active: ActiveSet, ray: np.ndarray) -> int | None:
+        """A point of a sheet found by a global probe: the first point of its curve either way.
+
+        The exploration then traces the whole curve, and what meets it, from that point.
+        """
+        status = self.boundary_status
+        for reverse in (False, True):
+            point, _ = self.trace_seed(z, active, ray, reverse=reverse)
+            self.boundary_status = status
+            if point is not None:
+                return point
+        return None
 
     def _independent(self, z: np.ndarray, active: ActiveSet) -> tuple[ActiveSet, list[tuple[int, int]]]:
         """Split an active set into limits with independent gradients and dependent (co-active) ones."""

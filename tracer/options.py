@@ -82,6 +82,16 @@ class MapOptions:
         ``trace.chord_tolerance`` is None.
     max_curves : int
         Budget of curves in one map.
+    probe_rays : int
+        Global probes (``tracer.probe``): rays from the radiating point on which
+        the ray problem is solved from many starts; optima the traced curves do
+        not explain seed further curves (sheets the boundary switches to where
+        curves cross), and every optimum must lie on the walked boundary.
+        0 (the default) maps from the one seed.
+    probe_starts : int
+        Random-angle starts per probe ray.
+    probe_seed : int
+        Seed of those starts.
     """
 
     trace: TraceOptions = field(default_factory=TraceOptions)
@@ -89,9 +99,16 @@ class MapOptions:
     interior: bool = True
     max_curves: int = 500
     relative_tolerance: float = 1e-5
+    probe_rays: int = 0
+    probe_starts: int = 8
+    probe_seed: int = 0
 
     def __post_init__(self) -> None:
         _positive("relative_tolerance", self.relative_tolerance)
+        if not (isinstance(self.probe_rays, int) and self.probe_rays >= 0):
+            raise InvalidInputError(f"MapOptions.probe_rays = {self.probe_rays!r}; give an integer >= 0")
+        if not (isinstance(self.probe_starts, int) and self.probe_starts >= 0):
+            raise InvalidInputError(f"MapOptions.probe_starts = {self.probe_starts!r}; give an integer >= 0")
 
     def resolved(self, size: float) -> "MapOptions":
         """These options with an absolute chord tolerance for a workspace of ``size``."""

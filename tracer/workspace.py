@@ -15,7 +15,8 @@ from .explore import Explorer
 from .mechanism import Mechanism
 from .options import MapOptions
 from .result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
-from .seed import active_set_of, locate_point, radiating_point, seed_boundary
+from .probe import ProbePoint, probe_boundary, probe_gaps
+from .seed import SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from .standard_form import StandardForm
 from .status import CurveKind, PointKind
 from .task import Accessible
@@ -78,6 +79,12 @@ def map_workspace(
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
     mode = form.mode(rad.z)
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
+    probes: list[ProbePoint] = []
+    if options.probe_rays:
+        probes = probe_boundary(form, rad, options.probe_rays, options.probe_starts, options.probe_seed,
+                                options.seed_direction)
+        if probes and float(probes[0].direction @ seed.direction) > 1 - 1e-12 and probes[0].distance > seed.distance + 1e-9:
+            seed = SeedPoint(probes[0].z, probes[0].active, probes[0].distance, probes[0].direction)
     logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
     extra = [np.asarray(z, float) for z in corners]
     corners = all_corners(form, rad.z, mode) if options.interior else []
@@ -96,7 +103,10 @@ def map_workspace(
         for active, z in corners:
             explorer.add_point(z, active, PointKind.BIFURCATION)
     explorer.trace_interior(boundary_only=not options.interior)
+    if probes:
+        _seed_probes(explorer, probes, 10.0 * options.trace.chord_tolerance + 1e-9)
     t_boundary = time.perf_counter()
+    probe_gap = None
     if first is not None:
         if d_in is None and explorer.curves and explorer.curves[-1].start == first and explorer.curves[-1].end == first:
             explorer.boundary = [(len(explorer.curves) - 1, 0, explorer.curves[-1].trace.z.shape[0] - 1)]
@@ -104,10 +114,17 @@ def map_workspace(
             tol = 10.0 * options.trace.chord_tolerance + 1e-9
             start_dir = d_in if d_in is not None else np.zeros(2)
             walk = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol)
-            if walk.status:  # the boundary may change sheet where curves cross: walk again seeing crossings
+            gaps = _gaps(explorer, walk, probes)
+            if walk.status or (gaps.size and float(gaps.max()) > tol):
+                # the boundary may change sheet where curves cross: walk again seeing crossings
                 again = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol, crossings=True)
-                if not again.status:
-                    walk = again
+                again_gaps = _gaps(explorer, again, probes)
+                if not again.status and (walk.status or float(again_gaps.max()) < float(gaps.max())):
+                    walk, gaps = again, again_gaps
+            if gaps.size and not walk.status and float(gaps.max()) > tol:
+                walk.status = (f"the walked boundary misses {int(np.sum(gaps > tol))} of {gaps.size} probe points "
+                               f"(largest gap {float(gaps.max()):.3g})")
+            probe_gap = float(gaps.max()) if gaps.size else None
             explorer.boundary = walk.pieces
             explorer.boundary_status = walk.status
             for v in walk.vertices:
@@ -119,6 +136,9 @@ def map_workspace(
                 explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
+    if probes:
+        wmap.stats["probe_rays"] = len(probes)
+        wmap.stats["probe_gap"] = probe_gap
     wmap.stats.update(
         {
             "seconds": t_end - t0,
@@ -130,6 +150,43 @@ def map_workspace(
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
     return wmap
+
+
+def _polyline_of(explorer: Explorer, pieces) -> list[np.ndarray]:
+    """The walked pieces' output polylines, each in the direction of the walk."""
+    out = []
+    for ci, a, b in pieces:
+        r = explorer.curves[ci].trace.r[min(a, b) : max(a, b) + 1]
+        out.append(r if b >= a else r[::-1])
+    return out
+
+
+def _gaps(explorer: Explorer, walk, probes: list[ProbePoint]) -> np.ndarray:
+    """Distances of the probe points from a walk's pieces (infinite where the walk failed)."""
+    if not probes:
+        return np.zeros(0)
+    if walk.status or not walk.pieces:
+        return np.full(len(probes), np.inf)
+    return probe_gaps(probes, _polyline_of(explorer, walk.pieces), closed=True)
+
+
+def _seed_probes(explorer: Explorer, probes: list[ProbePoint], tol: float, rounds: int = 3) -> None:
+    """Seed every probe point no traced curve passes through, then explore from the new points."""
+    for _ in range(rounds):
+        polylines = [c.trace.r for c in explorer.curves]
+        gaps = probe_gaps(probes, polylines)
+        new = 0
+        for p, gap in zip(probes, gaps):
+            if gap <= tol:
+                continue
+            if probe_gaps([p], [c.trace.r for c in explorer.curves])[0] <= tol:
+                continue  # explained by a curve seeded in this round
+            if explorer.add_probe(p.z, p.active, p.direction) is not None:
+                new += 1
+                explorer.trace_interior(boundary_only=not explorer.options.interior)
+        logger.info("probes: %d unexplained, %d seeded", int(np.sum(gaps > tol)), new)
+        if not new:
+            return
 
 
 def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:
