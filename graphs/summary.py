@@ -52,6 +52,11 @@ def summary(G: nx.MultiGraph, elapsed: float | None = None) -> str:
             f"  {d.get('name', ''):>5} {d['label']:<24} {d.get('kind', ''):<5} {where:<9} "
             f"{len(d.get('u', [])):>5} pts  {d.get('status', '')}"
         )
+    stats = g.get("stats", {})
+    if stats.get("probe_rays"):
+        gap = stats.get("probe_gap")
+        lines.append(f"global probes: {stats['probe_rays']} ray optima, largest distance from the walked boundary "
+                     + (f"{gap:.3g}" if gap is not None and math.isfinite(gap) else "n/a"))
     if elapsed is not None:
         lines.append(f"mapped in {elapsed:.3f} s")
     return "\n".join(lines)

@@ -106,7 +106,19 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument(
         "--reading", choices=("thesis", "free"), default="thesis",
         help="with --plane and no --orientation: 'thesis' keeps alpha = gamma = 0 (the thesis's optimizer did), "
-             "'free' leaves all three angles free (experimental: slow, the boundary may not close)",
+             "'free' leaves all three angles free (seeded by --probes, default 36; 10-60 s per plane)",
+    )
+    mp.add_argument(
+        "--probes", type=int, metavar="N", default=None,
+        help="global probes: solve the ray problem from many starts on N rays; optima no traced curve explains "
+             "seed more curves, and every optimum must lie on the walked boundary (default: 36 with --reading free, "
+             "else 0)",
+    )
+    mp.add_argument(
+        "--compare-readings", action="store_true",
+        help="stewart-6-3 --plane THETA: map the thesis reading, the thesis reading with --mechanical and the free "
+             "reading; print their areas and containment, overlay them in --plot and write each graph "
+             "(--json/--graphml paths get .thesis/.mechanical/.free before the extension)",
     )
     mp.add_argument(
         "--mechanical", action="store_true",
@@ -306,11 +318,72 @@ def _run_spatial_dextrous(args: argparse.Namespace, mech, index: int, text: str,
     return 0
 
 
+def _map_options(args: argparse.Namespace) -> MapOptions:
+    """Map options from the command line; the free reading maps its boundary only, seeded by probes."""
+    free = args.reading == "free" and args.plane is not None and args.orientation is None
+    probes = args.probes if args.probes is not None else (36 if free else 0)
+    if probes < 0:
+        raise InvalidInputError(f"--probes {probes} must be 0 or more rays")
+    return MapOptions(trace=TraceOptions(chord_tolerance=args.tolerance), interior=not (args.no_interior or free),
+                      probe_rays=probes)
+
+
+def _run_compare(args: argparse.Namespace, options: MapOptions) -> int:
+    """``--compare-readings``: three maps of one vertical plane, compared and overlaid."""
+    import copy
+    from dataclasses import replace
+
+    import graphs
+    from graphs.readings import compare_readings, plot_readings
+
+    if args.plane is None or args.orientation is not None or args.mechanism != "stewart-6-3":
+        raise InvalidInputError("--compare-readings needs 'stewart-6-3 --plane THETA' without --orientation")
+    maps = {}
+    t0 = time.perf_counter()
+    for name, reading, mechanical in (("thesis", "thesis", False), ("mechanical", "thesis", True), ("free", "free", False)):
+        sub = copy.copy(args)
+        sub.reading, sub.mechanical = reading, mechanical
+        section = _spatial_section(sub, _mechanism(sub))
+        opts = options if reading == "thesis" else replace(options, interior=False, probe_rays=options.probe_rays or 36)
+        wmap = map_workspace(section, options=opts)
+        if wmap.boundary_status:
+            raise InvalidInputError(f"--compare-readings: the {name} reading's boundary did not close "
+                                    f"({wmap.boundary_status}); try --tolerance or --probes")
+        maps[name] = graphs.build_graph(wmap)
+    table = compare_readings(maps)
+    written = []
+    for name, G in maps.items():
+        for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
+            if path is not None:
+                target = path.with_name(f"{path.stem}.{name}{path.suffix}")
+                target.parent.mkdir(parents=True, exist_ok=True)
+                writer(G, target)
+                written.append(str(target))
+    if args.plot is not None:
+        args.plot.parent.mkdir(parents=True, exist_ok=True)
+        plot_readings(maps, title=f"stewart-6-3: reachable plane theta = {args.plane:g}°").savefig(
+            args.plot, dpi=150, bbox_inches="tight")
+        written.append(str(args.plot))
+    if not args.quiet:
+        if sys.stderr.isatty():
+            sys.stderr.write("\n")
+        print(f"stewart-6-3 reachable section theta = {args.plane:g}°, three readings "
+              f"({time.perf_counter() - t0:.1f} s):")
+        for name, row in table.items():
+            others = ", ".join(f"{k.split(':')[1]} {v:.3g}" for k, v in row.items() if k.startswith("outside:"))
+            print(f"  {name:<10} area {row['area']:10.4f}   boundary outside the others by: {others}")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
 def _run_map(args: argparse.Namespace) -> int:
     import graphs  # the CLI is where tracer and graphs meet
 
+    if args.compare_readings:
+        return _run_compare(args, _map_options(args))
     mech = _mechanism(args)
-    options = MapOptions(trace=TraceOptions(chord_tolerance=args.tolerance), interior=not args.no_interior)
+    options = _map_options(args)
     if args.dextrous is not None:
         return _run_dextrous(args, mech, options)
     for index, angle in enumerate(("alpha", "beta", "gamma")):

@@ -1,0 +1,102 @@
+"""Compare maps of one section under different readings (e.g. the 6-3 platform's thesis and free readings).
+
+Every boundary edge of every graph gets a ``readings`` attribute: the names
+of the readings whose walked boundary it lies on (within ``tol`` at its
+sample points), so a piece of the free reading's boundary that the thesis's
+reading shares says ``["thesis", "free"]`` and one that only the free
+reading reaches says ``["free"]``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import networkx as nx
+import numpy as np
+from matplotlib.figure import Figure
+
+from .measures import boundary_polyline, polyline_area
+from .overlay import plot_workspaces
+
+__all__ = ["compare_readings", "plot_readings", "outside_distance"]
+
+
+def _inside(point: np.ndarray, ring: np.ndarray) -> bool:
+    x, y = float(point[0]), float(point[1])
+    a, b = ring, np.roll(ring, -1, axis=0)
+    cond = (a[:, 1] > y) != (b[:, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    return bool(np.count_nonzero(cond & (xs > x)) % 2)
+
+
+def _distance(point: np.ndarray, ring: np.ndarray) -> float:
+    a, b = ring, np.roll(ring, -1, axis=0)
+    ab = b - a
+    denom = np.einsum("ij,ij->i", ab, ab)
+    tau = np.clip(np.einsum("ij,ij->i", point - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(a + tau[:, None] * ab - point, axis=1)))
+
+
+def outside_distance(points: np.ndarray, ring: np.ndarray) -> float:
+    """Largest distance of ``points`` outside the closed polygon ``ring`` (0 if all are inside or on it)."""
+    worst = 0.0
+    for p in np.asarray(points, float):
+        if not _inside(p, ring):
+            worst = max(worst, _distance(p, ring))
+    return worst
+
+
+def compare_readings(graphs: Mapping[str, nx.MultiGraph], tol: float = 1e-3) -> dict[str, dict[str, float]]:
+    """Areas and containment of several readings' maps; marks each boundary edge with its readings.
+
+    Parameters
+    ----------
+    graphs : mapping of str to networkx.MultiGraph
+        Reading name -> graph of a closed map of the same section.
+    tol : float
+        Distance within which an edge lies on another reading's boundary.
+
+    Returns
+    -------
+    dict
+        Per reading: ``area`` and, per other reading ``o``, ``outside:o`` (how far
+        this boundary leaves the other region; 0 when contained in it).
+
+    Examples
+    --------
+    >>> from graphs import build_graph, square_map
+    >>> out = compare_readings({"a": build_graph(square_map()), "b": build_graph(square_map())})
+    >>> out["a"]["area"], out["a"]["outside:b"]
+    (1.0, 0.0)
+    """
+    rings: dict[str, np.ndarray] = {}
+    for name, G in graphs.items():
+        if G.graph.get("boundary_status") or not G.graph.get("boundary"):
+            raise ValueError(f"reading {name!r}: the boundary is not closed ({G.graph.get('boundary_status')!r})")
+        rings[name] = boundary_polyline(G)[:, :2]
+    out: dict[str, dict[str, float]] = {}
+    for name, ring in rings.items():
+        row = {"area": float(graphs[name].graph.get("area", polyline_area(ring)))}
+        for other, ring_o in rings.items():
+            if other != name:
+                row[f"outside:{other}"] = outside_distance(ring, ring_o)
+        out[name] = row
+    for name, G in graphs.items():
+        for _, _, d in G.edges(data=True):
+            if not d.get("on_boundary"):
+                d["readings"] = []
+                continue
+            pts = np.asarray(d.get("r", []), float).reshape(-1, 2)
+            on = [name]
+            for other, ring_o in rings.items():
+                if other != name and pts.size and max(_distance(p, ring_o) for p in pts[:: max(1, len(pts) // 8)]) <= tol:
+                    on.append(other)
+            d["readings"] = on
+    return out
+
+
+def plot_readings(graphs: Mapping[str, nx.MultiGraph], title: str | None = None) -> Figure:
+    """The readings' regions shaded over each other, each labeled with its area (cf. thesis Fig. 3.2)."""
+    labels = [f"{name}: area {G.graph.get('area', 0.0):.3f}" for name, G in graphs.items()]
+    return plot_workspaces(list(graphs.values()), labels, fill="each", show_points=False, title=title)

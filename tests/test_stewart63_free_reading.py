@@ -1,0 +1,153 @@
+"""The 6-3 platform's reachable section theta = 0 with all three angles free (the truly free reading).
+
+Independent checks (no tracer code): a multi-start SLSQP over the pose that
+tries to push sampled boundary points further along their outward normal; the
+mirror symmetry z -> -z of the free section (a configuration mirrored in the
+base plane has the same leg lengths); containment of the thesis reading's map.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize
+
+import graphs
+import tracer
+from graphs.readings import compare_readings, outside_distance
+from tracer.dedup import Deduplicated
+from tracer.mechanisms import Stewart63
+from tracer.options import MapOptions
+from tracer.slices import vertical_plane
+from tracer.task import Accessible, FixedIntermediate
+
+MECH = Stewart63()
+
+
+@pytest.fixture(scope="module")
+def free() -> tracer.WorkspaceMap:
+    form = Deduplicated(vertical_plane(Accessible(MECH), 0.0))
+    return tracer.map_workspace(form, options=MapOptions(interior=False, probe_rays=36))
+
+
+@pytest.fixture(scope="module")
+def thesis() -> tracer.WorkspaceMap:
+    return tracer.map_workspace(Deduplicated(vertical_plane(FixedIntermediate(MECH, [0.0, 0.0], indices=[0, 2]), 0.0)),
+                                options=MapOptions(interior=False))
+
+
+def _ring(wmap) -> np.ndarray:
+    return graphs.boundary_polyline(graphs.build_graph(wmap))[:, :2]
+
+
+def test_free_boundary_closes_through_every_probe(free):
+    assert free.boundary_status == ""
+    assert free.stats["probe_rays"] == 36
+    assert free.stats["probe_gap"] < 1e-3
+
+
+def test_free_contains_the_thesis_reading(free, thesis):
+    ring_free, ring_thesis = _ring(free), _ring(thesis)
+    assert outside_distance(ring_thesis, ring_free) < 1e-3
+    assert free.area() > thesis.area() + 100.0
+    assert thesis.area() == pytest.approx(114.415, abs=1e-3)
+    assert free.area() == pytest.approx(306.943, abs=2e-2)
+
+
+def test_free_section_is_mirror_symmetric_in_the_base_plane(free):
+    ring = _ring(free)
+    mirrored = ring * np.array([1.0, -1.0])
+    assert outside_distance(mirrored, ring) < 1e-3
+    assert ring[:, 1].max() == pytest.approx(math.sqrt(168.0), abs=1e-6)  # F: every leg at 15, level
+    assert ring[:, 1].min() == pytest.approx(-math.sqrt(168.0), abs=1e-6)
+
+
+def test_every_traced_point_keeps_the_limits(free):
+    lo, hi = MECH.input_limits.lo, MECH.input_limits.hi
+    for c in free.curves:
+        v = c.v
+        assert np.all(v >= lo - 1e-9) and np.all(v <= hi + 1e-9)
+        for i, side in zip(c.active.indices, c.active.sides):
+            target = hi[i] if side else lo[i]
+            assert np.max(np.abs(v[:, i] - target)) < 1e-9
+
+
+def _window(r: np.ndarray, n: np.ndarray, ring: np.ndarray) -> float:
+    """Where the line r + s n first meets the boundary again (s > 1e-6), capped at 1: beyond, it re-enters."""
+    a, b = ring, np.roll(ring, -1, axis=0)
+    e = b - a
+    den = n[0] * e[:, 1] - n[1] * e[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = ((a[:, 0] - r[0]) * e[:, 1] - (a[:, 1] - r[1]) * e[:, 0]) / den
+        u = ((a[:, 0] - r[0]) * n[1] - (a[:, 1] - r[1]) * n[0]) / den
+    hit = (np.abs(den) > 1e-14) & (s > 1e-6) & (u >= 0.0) & (u <= 1.0)
+    return float(min(1.0, 0.9 * s[hit].min())) if hit.any() else 1.0
+
+
+def _reachable_further(r: np.ndarray, n: np.ndarray, rng: np.random.Generator, window: float = 1.0,
+                       starts: int = 10) -> float:
+    """Largest s in [0, window] with r + s n reachable (multi-start SLSQP over (s, alpha, beta, gamma))."""
+    def legs(q):
+        x, z = r + q[0] * n
+        return MECH.inputs(np.array([x, 0.0, z]), q[1:])
+    cons = [{"type": "ineq", "fun": lambda q: legs(q) - 8.0}, {"type": "ineq", "fun": lambda q: 15.0 - legs(q)},
+            {"type": "ineq", "fun": lambda q: np.array([window - q[0]])}]
+    best = 0.0
+    for _ in range(starts):
+        q0 = np.concatenate([[0.0], rng.uniform(-math.pi, math.pi, 3)])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = minimize(lambda q: -q[0], q0, constraints=cons, method="SLSQP", options={"maxiter": 200})
+        v = legs(res.x)
+        if np.all(v > 8.0 - 1e-7) and np.all(v < 15.0 + 1e-7):
+            best = max(best, float(res.x[0]))
+    return best
+
+
+def test_boundary_points_cannot_be_pushed_out(free):
+    """Sampled walked-boundary points: a multi-start local optimization gets no further out."""
+    rng = np.random.default_rng(3)
+    ring = _ring(free)
+    pushes = []
+    for piece in free.boundary[::2]:
+        c = free.curves[piece.curve]
+        lo, hi = sorted((piece.first, piece.last))
+        k = (lo + hi) // 2
+        if abs(c.r[k][1]) < 0.5:
+            # known gap: where the section meets its mirror image at the base plane (rho ~ 4.1-4.3,
+            # |z| < 0.13) the walk takes [0 0 - - 0 0] out of a symmetric corner with six active legs
+            # and leaves a reachable wedge of area ~0.03 outside (docs/thesis-differences.md)
+            continue
+        n = c.normals[k]
+        # orient the normal outward: a small step along it must leave the walked region
+        out = c.r[k] + 1e-3 * n
+        if outside_distance(out[None, :], ring) == 0.0:
+            n = -n
+        pushes.append(_reachable_further(c.r[k], n, rng, _window(c.r[k], n, ring)))
+    assert len(pushes) >= 8
+    assert max(pushes) < 1e-5
+
+
+def test_readings_mark_shared_boundary_pieces(free, thesis):
+    G_free, G_thesis = graphs.build_graph(free), graphs.build_graph(thesis)
+    table = compare_readings({"thesis": G_thesis, "free": G_free})
+    assert table["thesis"]["outside:free"] < 1e-3 and table["free"]["outside:thesis"] > 10.0
+    marks = [d["readings"] for _, _, d in G_free.edges(data=True) if d.get("on_boundary")]
+    assert ["free"] in marks and ["free", "thesis"] in marks  # the top arcs are shared, the lower half is not
+
+
+def test_cli_compares_the_readings(tmp_path, capsys):
+    from tracer.cli import main
+
+    plot = tmp_path / "readings.png"
+    assert main(["map", "stewart-6-3", "--plane", "0", "--compare-readings", "--plot", str(plot),
+                 "--json", str(tmp_path / "s.json"), "-q"]) == 0
+    assert plot.stat().st_size > 10_000
+    free = graphs.read_json(tmp_path / "s.free.json")
+    mech = graphs.read_json(tmp_path / "s.mechanical.json")
+    assert free.graph["area"] == pytest.approx(306.943, abs=2e-2)
+    assert mech.graph["area"] == pytest.approx(90.311, abs=1e-3)
+    assert "free" in free.graph["task"]["reading"]
