@@ -77,3 +77,18 @@ def test_help_and_module_entry_point():
 def test_list(capsys):
     assert main(["list"]) == 0
     assert "planar-stewart" in capsys.readouterr().out.split()
+
+
+def test_cli_fan_of_planes_gives_the_volume(tmp_path):
+    """--fan: A[0°, 0°, 0°] from 8 planes over 120°; Richardson-extrapolated volume vs Gosselin's 317.8772371."""
+    import json
+
+    from tracer.cli import main
+
+    out = tmp_path / "fan.json"
+    assert main(["map", "stewart-6-3", "--fan", "8", "--orientation", "0,0,0", "--json", str(out),
+                 "--plot", str(tmp_path / "fan.png"), "-q"]) == 0
+    data = json.loads(out.read_text())
+    assert data["volume_extrapolated"] == pytest.approx(317.8772371, rel=1e-3)
+    assert all(s == "" for s in data["statuses"]) and (tmp_path / "fan.png").stat().st_size > 10_000
+    assert main(["map", "stewart-6-3", "--fan", "0"]) == 2

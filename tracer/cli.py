@@ -115,6 +115,12 @@ def build_parser() -> argparse.ArgumentParser:
              "else 0)",
     )
     mp.add_argument(
+        "--fan", type=int, metavar="N",
+        help="stewart-6-3 without --plane: the 3-D reachable workspace from N vertical planes over the 120° of "
+             "symmetry (eq. 3.12) and its volume by Pappus; the reading from --reading / --orientation, "
+             "with --mechanical, e.g. --fan 12",
+    )
+    mp.add_argument(
         "--compare-readings", action="store_true",
         help="stewart-6-3 --plane THETA: map the thesis reading, the thesis reading with --mechanical and the free "
              "reading; print their areas and containment, overlay them in --plot and write each graph "
@@ -328,6 +334,61 @@ def _map_options(args: argparse.Namespace) -> MapOptions:
                       probe_rays=probes)
 
 
+def _run_fan(args: argparse.Namespace, options: MapOptions) -> int:
+    """``--fan N``: a fan of vertical planes over one symmetry period and the volume."""
+    from dataclasses import replace
+
+    from .fan import map_stewart63_fan
+
+    if args.mechanism != "stewart-6-3" or args.plane is not None:
+        raise InvalidInputError("--fan needs 'stewart-6-3' without --plane, e.g. tracer map stewart-6-3 --fan 12")
+    if args.fan < 1:
+        raise InvalidInputError(f"--fan {args.fan}: give at least one plane")
+    if args.orientation is not None:
+        reading, orientation = "fixed", _intermediates(get_mechanism("stewart-6-3"), args.orientation.strip(), "orientation")
+    else:
+        reading, orientation = args.reading, None
+    # only the boundaries count for the volume
+    options = replace(options, interior=False, probe_rays=options.probe_rays or (36 if reading == "free" else 0))
+    tty = sys.stderr.isatty()
+
+    def progress(msg: str) -> None:
+        if not args.quiet and (tty or args.verbose):
+            sys.stderr.write(("\r" + f"  {msg}"[:100].ljust(100)) if tty and not args.verbose else f"  {msg}\n")
+            sys.stderr.flush()
+
+    res = map_stewart63_fan(reading, orientation=orientation, mechanical=args.mechanical, n_planes=args.fan,
+                            options=options, progress=progress)
+    written = []
+    if args.json is not None:
+        import json
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({"reading": reading, "mechanical": bool(args.mechanical), **res.summary()},
+                                        indent=1))
+        written.append(str(args.json))
+    if args.plot is not None:
+        from graphs.fan_plot import save_fan_plot
+
+        args.plot.parent.mkdir(parents=True, exist_ok=True)
+        save_fan_plot(res, args.plot, title=f"stewart-6-3 reachable workspace, {reading} reading"
+                      + (", mechanical" if args.mechanical else ""))
+        written.append(str(args.plot))
+    if not args.quiet:
+        if tty:
+            sys.stderr.write("\n")
+        print(f"stewart-6-3 reachable workspace, {reading} reading{' (mechanical)' if args.mechanical else ''}: "
+              f"{len(res.thetas)} planes over {math.degrees(res.period):g}°, {res.seconds:.1f} s")
+        for theta, area, moment, status in zip(res.thetas, res.areas, res.moments, res.statuses):
+            print(f"  theta = {math.degrees(theta):7.2f}°  area {area:10.4f}  |rho| moment {moment:10.4f}"
+                  + (f"  NOT closed: {status}" if status else ""))
+        print(f"volume {res.volume:.5f}" + (f" (extrapolated {res.volume_extrapolated:.5f})"
+                                            if math.isfinite(res.volume_extrapolated) else ""))
+        for path in written:
+            print(f"wrote {path}")
+    return 0 if not res.failed else 3
+
+
 def _run_compare(args: argparse.Namespace, options: MapOptions) -> int:
     """``--compare-readings``: three maps of one vertical plane, compared and overlaid."""
     import copy
@@ -382,6 +443,8 @@ def _run_map(args: argparse.Namespace) -> int:
 
     if args.compare_readings:
         return _run_compare(args, _map_options(args))
+    if args.fan is not None:
+        return _run_fan(args, _map_options(args))
     mech = _mechanism(args)
     options = _map_options(args)
     if args.dextrous is not None:

@@ -97,6 +97,13 @@ def map_workspace(
     options = options.resolved(size)
     explorer = Explorer(form, options)
     first, d_in = explorer.trace_seed(seed.z, seed.active, seed.direction)
+    for other in probes[1:] if first is None else []:
+        # the seed's curve failed (e.g. a singular start): walk from another probe's optimum instead
+        explorer.boundary_status = ""
+        first, d_in = explorer.trace_seed(other.z, other.active, other.direction)
+        if first is not None:
+            logger.info("seed curve failed; seeded again on ray %s", other.direction)
+            break
     for z in extra:
         explorer.add_point(z, active_set_of(form, form.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
     if options.interior:

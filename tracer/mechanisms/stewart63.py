@@ -13,10 +13,18 @@ Rotation convention (eq. 3.4 read as a matrix)::
     T_k = P + R(alpha, beta, gamma) p_k,   R = Ry(beta) @ Rx(alpha) @ Rz(gamma)
 
 with ``p_k = r (cos psi_k, sin psi_k, 0)``, ``psi = 60, 180, -60`` degrees for
-T1, T2, T3.  Read left to right this is: alpha about the fixed X axis, then
+T1, T2, T3 (``frame = 0``).  Read left to right this is: alpha about the fixed X axis, then
 beta about the fixed Y axis, then gamma about the platform normal (the
 rotated z axis, a post-multiplication).  The platform normal is
 ``R e_z = (sin beta cos alpha, -sin alpha, cos alpha cos beta)``.
+
+World frame (``frame``): ``Stewart63(frame=t)`` is the same platform described in
+axes turned by ``t`` about z: every base joint ``B_i`` and platform joint ``p_k``
+is rotated by ``-t``.  A pose ``(P, R)`` of the original is the pose
+``(Rz(-t) P, Rz(-t) R Rz(t))`` of the turned one, with the same leg lengths, so
+the plane ``y = 0`` of ``Stewart63(frame=t)`` is the original's vertical plane
+at angle ``t`` in the same ``(rho, z)`` coordinates, and ``beta`` (about the
+turned Y axis) tilts the platform about that plane's normal.
 """
 
 from __future__ import annotations
@@ -80,11 +88,16 @@ class Stewart63(ParallelMechanism):
         Alternate sides of the hexagonal base (15 and 1).
     lo, hi : sequence of float, optional
         Leg length limits, ``[8, 15]`` for every leg by default.
+    mechanical : bool
+        Add the platform joints' heights ``>= 0`` as limited functions.
+    frame : float
+        Angle (radians) of the world frame about z: base and platform joints
+        are rotated by ``-frame`` (module docstring); 0 by default.
 
     Raises
     ------
     InvalidInputError
-        If a dimension is not a positive finite number.
+        If a dimension is not a positive finite number, or ``frame`` is not finite.
     InvalidLimitsError
         If a leg's minimum exceeds its maximum or is not positive (the message names the leg).
 
@@ -97,6 +110,15 @@ class Stewart63(ParallelMechanism):
     >>> u, w = m.home()
     >>> m.mode(u, m.inputs(u, w), w)
     'up'
+
+    The same pose seen from a frame turned by 30 degrees has the same legs:
+
+    >>> t = math.radians(30.0)
+    >>> turned = Stewart63(frame=t)
+    >>> pose = np.array([1.0, 2.0, 9.0])
+    >>> q = np.array([[math.cos(t), math.sin(t), 0.0], [-math.sin(t), math.cos(t), 0.0], [0.0, 0.0, 1.0]])
+    >>> bool(np.allclose(turned.inputs(q @ pose, np.zeros(3)), m.inputs(pose, np.zeros(3))))
+    True
     """
 
     name = "stewart-6-3"
@@ -113,6 +135,7 @@ class Stewart63(ParallelMechanism):
         lo: Sequence[float] | None = None,
         hi: Sequence[float] | None = None,
         mechanical: bool = False,
+        frame: float = 0.0,
     ) -> None:
         #: ``mechanical=True`` adds the platform joints' heights >= 0 as limited functions.
         self.constraint_names = ("zT1", "zT2", "zT3") if mechanical else ()
@@ -120,6 +143,13 @@ class Stewart63(ParallelMechanism):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0.0):
                 raise InvalidInputError(f"stewart-6-3: dimension {key} = {val!r} must be a positive length")
         self.a, self.b, self.d = float(a), float(b), float(d)
+        try:
+            frame_f = float(frame)
+        except (TypeError, ValueError):
+            frame_f = math.nan
+        if isinstance(frame, bool) or not math.isfinite(frame_f):
+            raise InvalidInputError(f"stewart-6-3: frame = {frame!r} must be a finite angle in radians")
+        self.frame = frame_f
         lo = STEWART63_LIMITS[0] if lo is None else lo
         hi = STEWART63_LIMITS[1] if hi is None else hi
         super().__init__(Limits(np.asarray(lo, float), np.asarray(hi, float), self.input_names, positive=True))
@@ -138,6 +168,10 @@ class Stewart63(ParallelMechanism):
         r = self.a / s3
         #: platform joints T1, T2, T3 in platform coordinates
         self.platform = r * np.column_stack([np.cos(_PSI), np.sin(_PSI), np.zeros(3)])
+        if self.frame != 0.0:  # the joints seen from axes turned by ``frame``: rotated by -frame
+            turn = _rz(-self.frame)[0]
+            self.base = self.base @ turn.T
+            self.platform = self.platform @ turn.T
         self.base.setflags(write=False)
         self.platform.setflags(write=False)
         self._cache: dict[tuple[float, float, float], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
@@ -237,7 +271,9 @@ class Stewart63(ParallelMechanism):
         return out
 
     def describe(self) -> dict[str, object]:
-        """Plain-data description, with the dimensions a, b, d."""
+        """Plain-data description, with the dimensions a, b, d and the world frame angle (radians)."""
         out = super().describe()
         out["geometry"] = {"a": self.a, "b": self.b, "d": self.d}
+        out["frame"] = self.frame
+        out["mechanical"] = bool(self.constraint_names)
         return out

@@ -1,0 +1,356 @@
+"""The 6-3 platform's 3-D workspace from a fan of vertical planes (thesis eq. 3.12) and its volume (Pappus).
+
+Reference: the exact fixed-orientation volume of A[0,0,0], 317.8772371
+(``tracer.mechanisms.stewart63_exact``, tracer-independent).  The fan's
+``M(theta) = \\iint |rho| dA`` has kinks at the mirror planes 0° and 60°, so
+the periodic trapezoid rule converges like ``1 / N^2`` (measured relative
+errors, planes over 120°: N = 12: 7.5e-3, 24: 1.9e-3, 32: 1.06e-3, 34: 9.4e-4,
+36: 8.4e-4, 48: 4.7e-4; odd N are better, 29: 3.2e-4, since 60° falls
+between planes) and Richardson over every other plane (N a multiple of 4)
+like ``1 / N^4`` (12: 2.0e-4, 24: 1.4e-5, 48: 8.3e-7, 96: -1.2e-8).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import graphs
+import tracer
+import tracer.fan as fan_module
+from tracer.cycles import boundary_cycles, hermite_points, polygon_moments
+from tracer.dedup import Deduplicated
+from tracer.errors import InvalidInputError
+from tracer.fan import (
+    THREE_FOLD,
+    fan_angles,
+    fan_volume,
+    map_fan,
+    map_stewart63_fan,
+    plane_moments,
+    stewart63_section,
+    thesis_plane,
+)
+from tracer.mechanisms import Stewart63
+from tracer.mechanisms import stewart63_exact as ex
+from tracer.mechanisms.stewart63 import rotation
+from tracer.slices import vertical_plane
+from tracer.task import FixedIntermediate
+
+EXACT_A000 = 317.8772371
+A000 = FixedIntermediate(Stewart63(), [0.0, 0.0, 0.0])
+
+
+def fixed_plane(theta: float):
+    return vertical_plane(A000, theta)
+
+
+# ---------------------------------------------------------------------------------------------
+# the turned frame
+# ---------------------------------------------------------------------------------------------
+
+def _angles(rot: np.ndarray) -> np.ndarray:
+    """(alpha, beta, gamma) of ``R = Ry(beta) Rx(alpha) Rz(gamma)``."""
+    return np.array([math.asin(-rot[1, 2]), math.atan2(rot[0, 2], rot[2, 2]), math.atan2(rot[1, 0], rot[1, 1])])
+
+
+def _rz(t: float) -> np.ndarray:
+    c, s = math.cos(t), math.sin(t)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def test_turned_frame_keeps_the_leg_lengths():
+    rng = np.random.default_rng(3)
+    plain, mech_plain = Stewart63(), Stewart63(mechanical=True)
+    for _ in range(20):
+        t = float(rng.uniform(-4.0, 4.0))
+        u = rng.uniform([-5.0, -5.0, 3.0], [5.0, 5.0, 12.0])
+        w = rng.uniform(-0.8, 0.8, 3)
+        q = _rz(-t)
+        w_turned = _angles(q @ rotation(w) @ q.T)
+        assert np.allclose(rotation(w_turned), q @ rotation(w) @ q.T, atol=1e-12)
+        turned = Stewart63(frame=t)
+        assert np.allclose(turned.inputs(q @ u, w_turned), plain.inputs(u, w), atol=1e-10)
+        joints, joints_t = plain.joints(u, w), turned.joints(q @ u, w_turned)
+        assert all(np.allclose(joints_t[k], q @ joints[k], atol=1e-10) for k in joints)
+        heights, _, _ = Stewart63(frame=t, mechanical=True).constraints(q @ u, w_turned)
+        assert np.allclose(heights, mech_plain.constraints(u, w)[0], atol=1e-10)
+
+
+def test_turned_frame_jacobian_matches_finite_differences():
+    m = Stewart63(frame=0.7)
+    u, w = np.array([1.0, -2.0, 9.0]), np.array([0.1, -0.2, 0.3])
+    dv_du, dv_dw = m.inputs_jacobian(u, w)
+    eps = 1e-6
+    for j in range(3):
+        e = np.zeros(3)
+        e[j] = eps
+        assert np.allclose((m.inputs(u + e, w) - m.inputs(u - e, w)) / (2 * eps), dv_du[:, j], atol=1e-7)
+        assert np.allclose((m.inputs(u, w + e) - m.inputs(u, w - e)) / (2 * eps), dv_dw[:, j], atol=1e-7)
+
+
+@pytest.mark.parametrize("frame", [math.nan, math.inf, "x", None, True])
+def test_turned_frame_rejects_bad_angles(frame):
+    with pytest.raises(InvalidInputError, match="frame"):
+        Stewart63(frame=frame)
+
+
+def test_turned_frame_is_described():
+    d = Stewart63(frame=0.5, mechanical=True).describe()
+    assert d["frame"] == 0.5 and d["mechanical"] is True
+    assert d["geometry"] == {"a": 10.0, "b": 15.0, "d": 1.0}
+    assert Stewart63().describe()["frame"] == 0.0
+
+
+# ---------------------------------------------------------------------------------------------
+# moments of a plane
+# ---------------------------------------------------------------------------------------------
+
+def test_polygon_moments_by_hand():
+    rect = np.array([[-1.0, 0.0], [2.0, 0.0], [2.0, 1.5], [-1.0, 1.5]])
+    assert polygon_moments(rect) == pytest.approx((4.5, 1.5 * 2.5), abs=1e-14)
+    assert polygon_moments(rect[::-1]) == pytest.approx((-4.5, -3.75), abs=1e-14)
+    # triangle (-2, 0), (1, 0), (1, 3): |x| moment = int_{-2}^{1} |x| (x + 2) dx = 4/3 + 4/3
+    tri = np.array([[-2.0, 0.0], [1.0, 0.0], [1.0, 3.0]])
+    assert polygon_moments(tri) == pytest.approx((4.5, 8.0 / 3.0), abs=1e-14)
+
+
+def _shapely_moments(poly: np.ndarray) -> tuple[float, float]:
+    from shapely.geometry import Polygon, box
+
+    p = Polygon(poly)
+    big = 1e3
+    right, left = p.intersection(box(0.0, -big, big, big)), p.intersection(box(-big, -big, 0.0, big))
+    return p.area, right.area * right.centroid.x - left.area * left.centroid.x
+
+
+@pytest.fixture(scope="module")
+def plane20() -> tracer.WorkspaceMap:
+    return tracer.map_workspace(fixed_plane(math.radians(20.0)), all_components=True)
+
+
+def test_plane_moments_against_shapely_and_the_hermite_area(plane20):
+    assert plane20.boundary_status == ""
+    (cycle,) = boundary_cycles(plane20)
+    assert np.all(cycle[0] == cycle[-1])
+    area, moment = plane_moments(plane20)
+    assert area > 0 and moment > 0
+    assert (area, moment) == pytest.approx(_shapely_moments(cycle), rel=1e-12)
+    assert area == pytest.approx(plane20.area(), rel=1e-7)  # dense Hermite samples vs Green on the Hermite curves
+    coarse = plane_moments(replace(plane20), subdivisions=1)
+    assert abs(coarse[0] - plane20.area()) > abs(area - plane20.area())
+
+
+def test_plane_moments_against_exact_membership(plane20):
+    """Midpoint rule on a fine (rho, z) grid with the exact leg lengths (no tracer), z > 0."""
+    theta = math.radians(20.0)
+    h = 0.01
+    rho = np.arange(-11.0, 11.0, h) + h / 2
+    z = np.arange(0.0, 13.5, h) + h / 2
+    R, Z = np.meshgrid(rho, z)
+    pts = np.column_stack([R.ravel() * math.cos(theta), R.ravel() * math.sin(theta), Z.ravel()])
+    inside = ex.is_inside(Stewart63(), [0.0, 0.0, 0.0], pts)
+    area_grid = float(np.count_nonzero(inside)) * h * h
+    moment_grid = float(np.sum(np.abs(R.ravel()[inside]))) * h * h
+    area, moment = plane_moments(plane20)
+    assert area == pytest.approx(area_grid, rel=5e-4)
+    assert moment == pytest.approx(moment_grid, rel=5e-4)
+
+
+def test_hermite_points_are_on_the_traced_points():
+    r = np.array([[0.0, 0.0], [1.0, 0.5], [2.0, 0.0]])
+    t = np.array([[1.0, 1.0], [1.0, 0.0], [1.0, -1.0]]) / np.array([[math.sqrt(2)], [1.0], [math.sqrt(2)]])
+    pts = hermite_points(r, t, 4)
+    assert pts.shape == (9, 2) and np.allclose(pts[::4], r)
+
+
+def test_open_boundary_gives_nan(plane20):
+    broken = replace(plane20, boundary_status="the walk did not close")
+    assert boundary_cycles(broken) == []
+    assert all(math.isnan(x) for x in plane_moments(broken))
+
+
+# ---------------------------------------------------------------------------------------------
+# fixed orientation A[0,0,0]: the fan's volume against the exact volume
+# ---------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def fan24():
+    """24 planes over 120° (every 5°); with the mirror and the 60° period only 7 are mapped."""
+    return map_stewart63_fan("fixed", n_planes=24)
+
+
+def test_fixed_orientation_fan_volume(fan24):
+    assert fan24.failed == [] and sorted(set(fan24.sources)) == [0, 1, 2, 3, 4, 5, 6]
+    assert fan24.sources[12] == 0  # 60°: the 0° plane's mirror image
+    err = (fan24.volume - EXACT_A000) / EXACT_A000
+    err12 = (fan_volume(fan24.thetas[::2], fan24.moments[::2]) - EXACT_A000) / EXACT_A000
+    assert err12 == pytest.approx(7.50e-3, rel=0.01)
+    assert err == pytest.approx(1.89e-3, rel=0.01)  # 1 / N^2
+    assert abs(fan24.volume_extrapolated - EXACT_A000) < 2e-5 * EXACT_A000  # 1.4e-5
+    # the 60° plane mapped on its own agrees with the 0° plane it was taken from
+    assert plane_moments(tracer.map_workspace(fixed_plane(math.pi / 3)))[1] == pytest.approx(fan24.moments[0], rel=1e-8)
+
+
+def test_fixed_orientation_fan_of_36_planes_is_within_1e_3():
+    fan = map_stewart63_fan("fixed", n_planes=36)
+    assert fan.failed == [] and len(set(fan.sources)) == 10
+    assert abs(fan.volume - EXACT_A000) < 1e-3 * EXACT_A000
+    assert abs(fan.volume - EXACT_A000) > 5e-4 * EXACT_A000  # the 1/N^2 of the kinks at 0° and 60°
+    assert abs(fan.volume_extrapolated - EXACT_A000) < 1e-5 * EXACT_A000
+
+
+def test_fan_rules_on_known_moments():
+    # constant M: V = pi M whatever the planes; the periods agree
+    assert fan_volume([0.0, 0.3, 1.9], [2.0, 2.0, 2.0], math.pi) == pytest.approx(2 * math.pi)
+    assert fan_volume(fan_angles(5), np.full(5, 2.0)) == pytest.approx(2 * math.pi)
+    # M = 1 + cos(6 theta) is integrated exactly by 7 or more equal planes over 120°
+    th = fan_angles(7)
+    assert fan_volume(th, 1 + np.cos(6 * th)) == pytest.approx(math.pi, abs=1e-13)
+    assert math.isnan(fan_volume([0.0, 1.0], [1.0, math.nan]))
+
+
+# ---------------------------------------------------------------------------------------------
+# the thesis reading: the platform tilts within each plane
+# ---------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def thesis_fan():
+    return map_stewart63_fan("thesis", n_planes=6)  # 0°, 20°, ... 100°: two planes mapped
+
+
+@pytest.fixture(scope="module")
+def mechanical_fan():
+    return map_stewart63_fan("thesis", mechanical=True, n_planes=6)
+
+
+@pytest.fixture(scope="module")
+def thesis20(thesis_fan):
+    return thesis_fan.maps[1]
+
+
+def test_thesis_plane_at_0_is_the_old_plane(thesis_fan):
+    old = Deduplicated(vertical_plane(FixedIntermediate(Stewart63(), [0.0, 0.0], indices=[0, 2]), 0.0))
+    new = thesis_plane(0.0)
+    assert new.groups == old.groups == [[0, 5], [1, 4], [2, 3]]
+    wmap = thesis_fan.maps[0]
+    assert wmap.boundary_status == "" and wmap.task["theta"] == 0.0
+    assert wmap.area() == pytest.approx(114.415, abs=1e-3)
+    assert wmap.area() == pytest.approx(tracer.map_workspace(old).area(), abs=1e-9)
+    assert new.label_suffix == old.label_suffix == " [0°, 0°] [theta_i = 0°]"
+
+
+def test_thesis_plane_keeps_six_legs_off_the_symmetry_planes():
+    assert thesis_plane(math.radians(20.0)).groups == [[i] for i in range(6)]
+    assert thesis_plane(math.radians(60.0)).groups == [[0, 1], [2, 5], [3, 4]]
+    assert thesis_plane(math.radians(120.0)).groups == [[0, 3], [1, 2], [4, 5]]
+
+
+def test_thesis_plane_labels_and_description(thesis20):
+    d = thesis20.task
+    assert d["section"] == "vertical" and d["theta_deg"] == pytest.approx(20.0) and d["frame"] == pytest.approx(d["theta"])
+    assert d["fixed"] == {"alpha": 0.0, "gamma": 0.0} and d["reading"].startswith("thesis")
+    assert thesis20.workspace == "reachable" and thesis20.mechanism["frame"] == pytest.approx(math.radians(20.0))
+    labels = [data["label"] for _, data in graphs.build_graph(thesis20).nodes(data=True)]
+    assert labels and all(lab.endswith("[theta_i = 20°]") for lab in labels)
+
+
+@pytest.mark.parametrize("other", [140.0, -20.0, 80.0])
+def test_thesis_plane_symmetries(thesis20, other):
+    """Three-fold (140°), mirror (-20°) and three-fold with the same full plane (80° = 20° + 240° - 180°)."""
+    assert thesis20.boundary_status == ""
+    wmap = tracer.map_workspace(thesis_plane(math.radians(other)), all_components=True)
+    assert wmap.boundary_status == ""
+    assert wmap.area() == pytest.approx(thesis20.area(), rel=1e-6)
+    assert plane_moments(wmap)[1] == pytest.approx(plane_moments(thesis20)[1], rel=1e-6)
+
+
+def test_thesis_plane_tilts_within_the_plane(thesis20):
+    theta = math.radians(20.0)
+    normal = np.array([-math.sin(theta), math.cos(theta), 0.0])
+    plain = Stewart63()
+    q = _rz(theta)  # turned-frame pose -> original frame
+    checked = 0
+    for c in thesis20.curves:
+        if not c.on_boundary:
+            continue
+        for u, w, v in zip(c.u[::10], c.w[::10], c.v[::10]):
+            assert w[0] == 0.0 and w[2] == 0.0
+            rot = q @ rotation(w) @ q.T
+            assert np.allclose(rot @ normal, normal, atol=1e-12)  # a rotation about the plane's normal
+            p = q @ u
+            assert abs(float(normal @ p)) < 1e-9  # on the plane at 20°
+            assert np.allclose(plain.inputs(p, _angles(rot)), v, atol=1e-9)
+            checked += 1
+    assert checked > 20
+    assert thesis20.area() > tracer.map_workspace(fixed_plane(theta)).area()  # tilting reaches further
+
+
+# ---------------------------------------------------------------------------------------------
+# thesis and mechanical fans
+# ---------------------------------------------------------------------------------------------
+
+def test_thesis_and_mechanical_fans(thesis_fan, mechanical_fan):
+    for fan in (thesis_fan, mechanical_fan):
+        assert fan.failed == [] and sorted(set(fan.sources)) == [0, 1]
+        assert np.all(np.isfinite(fan.areas))
+    assert thesis_fan.areas[0] == pytest.approx(114.415, abs=1e-3)
+    assert mechanical_fan.areas[0] == pytest.approx(90.311, abs=1e-3)
+    assert np.all(mechanical_fan.areas < thesis_fan.areas)
+    assert mechanical_fan.volume < thesis_fan.volume
+    assert thesis_fan.volume > 317.0  # more than the level platform's A[0,0,0]
+    summary = thesis_fan.summary()
+    assert summary["planes_mapped"] == 2 and summary["theta_deg"][1] == pytest.approx(20.0)
+
+
+# ---------------------------------------------------------------------------------------------
+# failures and bad input
+# ---------------------------------------------------------------------------------------------
+
+def test_failed_planes_are_named_and_make_the_volume_nan(monkeypatch):
+    real = fan_module.map_workspace
+    calls = []
+
+    def flaky(form, **kwargs):
+        calls.append(form)
+        if len(calls) == 2:
+            raise RuntimeError("corrector diverged")
+        wmap = real(form, **kwargs)
+        if len(calls) == 3:
+            wmap.boundary_status = "the boundary walk returned to curve 4 without closing"
+        return wmap
+
+    monkeypatch.setattr(fan_module, "map_workspace", flaky)
+    fan = map_fan(fixed_plane, [0.0, 0.1, 0.2], period=math.pi)
+    assert math.isnan(fan.volume) and math.isnan(fan.volume_extrapolated)
+    assert [t for t, _ in fan.failed] == [0.1, 0.2]
+    assert fan.statuses[1] == "RuntimeError: corrector diverged" and fan.maps[1] is None
+    assert "without closing" in fan.statuses[2] and math.isnan(fan.moments[2])
+    assert fan.statuses[0] == "" and np.isfinite(fan.moments[0]) and fan.maps[0].boundary_status == ""
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: map_fan(fixed_plane, 0), "n_planes = 0"),
+    (lambda: map_fan(fixed_plane, []), "no plane angles"),
+    (lambda: map_fan(fixed_plane, [0.0, math.nan]), "nan"),
+    (lambda: map_fan(fixed_plane, 3, period=-1.0), "period"),
+    (lambda: map_fan(fixed_plane, 3, period=math.inf), "period"),
+    (lambda: fan_angles(2.5), "n_planes = 2.5"),
+    (lambda: map_stewart63_fan("sideways"), "reading 'sideways'"),
+    (lambda: stewart63_section("fixed", [0.0, math.nan, 0.0]), "orientation"),
+    (lambda: stewart63_section("thesis", [0.0, 0.0, 0.0]), "no orientation"),
+    (lambda: thesis_plane(math.inf), "plane angle inf"),
+])
+def test_bad_input_is_named(call, match):
+    with pytest.raises(InvalidInputError, match=match):
+        call()
+
+
+def test_section_symmetry_defaults():
+    assert stewart63_section("thesis")[1:] == (THREE_FOLD, True)
+    assert stewart63_section("fixed")[1:] == (THREE_FOLD, True)
+    assert stewart63_section("fixed", [0.0, 0.0, 0.3])[1:] == (THREE_FOLD, False)
+    assert stewart63_section("fixed", [0.2, 0.0, 0.0])[1:] == (math.pi, False)
