@@ -5,9 +5,10 @@ Reference: the exact fixed-orientation volume of A[0,0,0], 317.8772371
 ``M(theta) = \\iint |rho| dA`` has kinks at the mirror planes 0° and 60°, so
 the periodic trapezoid rule converges like ``1 / N^2`` (measured relative
 errors, planes over 120°: N = 12: 7.5e-3, 24: 1.9e-3, 32: 1.06e-3, 34: 9.4e-4,
-36: 8.4e-4, 48: 4.7e-4; odd N are better, 29: 3.2e-4, since 60° falls
-between planes) and Richardson over every other plane (N a multiple of 4)
-like ``1 / N^4`` (12: 2.0e-4, 24: 1.4e-5, 48: 8.3e-7, 96: -1.2e-8).
+36: 8.4e-4, 48: 4.7e-4, 96: 1.2e-4; an odd N is the fan of 2N planes modulo
+60°, e.g. 17 like 34) and Richardson over every other plane (N a multiple
+of 4) like ``1 / N^4`` (12: 2.0e-4, 24: 1.4e-5, 36: 2.7e-6, 48: 8.3e-7,
+96: -1.2e-8).
 """
 
 from __future__ import annotations
@@ -287,6 +288,50 @@ def test_thesis_plane_tilts_within_the_plane(thesis20):
             checked += 1
     assert checked > 20
     assert thesis20.area() > tracer.map_workspace(fixed_plane(theta)).area()  # tilting reaches further
+
+
+def _feasible_points(theta: float, h: float = 0.25, n_beta: int = 720, margin: float = 0.05) -> np.ndarray:
+    """(rho, z), z > 0, on a grid where some tilt beta about the plane's normal keeps every leg
+    ``margin`` inside [8, 15] (brute force over beta, no tracer)."""
+    m = Stewart63(frame=theta)
+    rho, z = np.arange(-11.0, 11.0, h) + h / 2, np.arange(0.0, 13.5, h) + h / 2
+    R, Z = np.meshgrid(rho, z)
+    P = np.column_stack([R.ravel(), np.zeros(R.size), Z.ravel()])
+    found = np.zeros(len(P), bool)
+    for beta in np.linspace(-math.pi, math.pi, n_beta, endpoint=False):
+        tops = m.platform @ rotation([0.0, beta, 0.0]).T
+        ok = np.ones(len(P), bool)
+        for leg, k in enumerate((0, 0, 1, 1, 2, 2)):
+            length = np.linalg.norm(P + tops[k] - m.base[leg], axis=1)
+            ok &= (length >= 8.0 + margin) & (length <= 15.0 - margin)
+        found |= ok
+    return P[found][:, [0, 2]]
+
+
+def _outside(wmap, pts: np.ndarray) -> np.ndarray:
+    from shapely import contains_xy
+    from shapely.geometry import Polygon
+
+    inside = np.zeros(len(pts), bool)
+    for cycle in boundary_cycles(wmap):
+        inside |= contains_xy(Polygon(cycle), pts[:, 0], pts[:, 1])
+    return pts[~inside]
+
+
+@pytest.mark.parametrize("index", [0, 1])
+def test_thesis_planes_hold_every_feasible_point(thesis_fan, index):
+    theta = float(thesis_fan.thetas[index])
+    pts = _feasible_points(theta)
+    assert len(pts) > 900
+    assert len(_outside(thesis_fan.maps[index], pts)) == 0
+
+
+@pytest.mark.xfail(reason="tracer: at 22.75°-30° the thesis plane's boundary walk misses the lobe near rho 1-6, "
+                          "z 2-7 (area 54.44 at 25°, brute force 59.36); 30° itself does not close", strict=False)
+def test_thesis_plane_at_25_holds_every_feasible_point():
+    theta = math.radians(25.0)
+    wmap = tracer.map_workspace(thesis_plane(theta), all_components=True)
+    assert len(_outside(wmap, _feasible_points(theta))) == 0
 
 
 # ---------------------------------------------------------------------------------------------

@@ -16,7 +16,7 @@ import numpy as np
 from .errors import InvalidInputError
 from .result import BoundaryPiece, WorkspaceMap
 
-__all__ = ["boundary_cycles", "cycle_polyline", "hermite_points", "polygon_moments"]
+__all__ = ["boundary_cycles", "cycle_polyline", "cycles_problem", "hermite_points", "polygon_moments"]
 
 
 def hermite_points(r: np.ndarray, t: np.ndarray, subdivisions: int) -> np.ndarray:
@@ -145,3 +145,33 @@ def polygon_moments(poly: np.ndarray) -> tuple[float, float]:
 
     moment = float(np.sum(part(x0, y0, xe, yc)) + np.sum(np.where(cross, part(0.0 * x0, yc, x1, y1), 0.0)))
     return area, moment
+
+
+def cycles_problem(cycles: list[np.ndarray], rel_tol: float = 1e-7) -> str:
+    """Why closed cycles do not bound disjoint regions (``""`` when they do).
+
+    The area of a map is the sum of its cycles' areas, which is right only when
+    no cycle crosses itself and no two overlap (an extra cycle walked over part
+    of the outer one counts that part twice).  Overlaps below ``rel_tol`` times
+    the total area (cycles touching at a corner) are ignored.
+
+    >>> square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 0.0]])
+    >>> cycles_problem([square, square + [2.0, 0.0]])
+    ''
+    >>> cycles_problem([square, square + [0.5, 0.0]])
+    'boundary cycles 0 and 1 overlap (area 0.5)'
+    """
+    from shapely.geometry import Polygon
+
+    polys = [Polygon(c) for c in cycles if len(c) >= 4]
+    total = sum(abs(polygon_moments(c)[0]) for c in cycles)
+    tol = rel_tol * max(total, 1e-300)
+    for k, (c, poly) in enumerate(zip(cycles, polys)):
+        if abs(poly.buffer(0).area - abs(polygon_moments(c)[0])) > tol:
+            return f"boundary cycle {k} crosses itself"
+    for i in range(len(polys)):
+        for j in range(i + 1, len(polys)):
+            shared = polys[i].buffer(0).intersection(polys[j].buffer(0)).area
+            if shared > tol:
+                return f"boundary cycles {i} and {j} overlap (area {shared:.6g})"
+    return ""

@@ -11,8 +11,19 @@ Pappus's theorem in cylindrical coordinates gives the volume::
 platform is three-fold symmetric, so the thesis maps ``theta_i = i / N_P * 120°``
 (eq. 3.12) and ``V = (3/2) \\int_0^{2 pi / 3} M dtheta``.  For any period ``p``
 of ``M``, ``V = (pi / p) \\int_0^p M dtheta``, integrated by the periodic
-trapezoid rule (spectrally accurate for a smooth ``M``; on equally spaced
-planes ``V = (pi / N) sum_i M(theta_i)``).
+trapezoid rule (on equally spaced planes ``V = (pi / N) sum_i M(theta_i)``).
+Since ``M`` also has period ``pi``, 120° implies 60°: the plane at
+``theta + 60°`` is the plane at ``theta`` mirrored in ``rho``, and is not
+mapped again.
+
+The rule is spectrally accurate for a smooth ``M``, but the 6-3 platform's
+``M`` has kinks (measured: at the mirror planes 0° and 60°, and for the
+thesis reading at 30° too), so the error falls like ``1 / N^2``: A[0,0,0]
+needs 34 planes over 120° for a relative error below 1e-3 (or 17: an odd fan
+over 120° is the fan of twice as many planes modulo 60°; 9 planes are mapped
+either way).  :attr:`FanResult.volume_extrapolated` (Richardson over every
+other plane) removes that term when the kinks are planes of the half fan
+(``N`` a multiple of 4): 24 planes give 1.4e-5.
 
 Two readings of the 6-3 platform are built in (:func:`stewart63_section`):
 ``"fixed"`` (a fixed orientation, ``A[alpha, beta, gamma]``) and ``"thesis"``
@@ -32,7 +43,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .cycles import boundary_cycles, polygon_moments
+from .cycles import boundary_cycles, cycles_problem, polygon_moments
 from .dedup import Deduplicated
 from .errors import InvalidInputError
 from .options import MapOptions
@@ -140,12 +151,11 @@ class FanResult:
     ``statuses[i]`` is ``""`` when the plane's boundary closed.
 
     ``volume`` is the periodic trapezoid rule.  Where ``M`` has kinks (the 6-3
-    platform: at its mirror planes 0° and 60°, where the section has a crease)
-    its error falls only like ``1 / N^2``; when the kinks are planes of the
-    half fan too (the 6-3 platform with ``N`` a multiple of 4 over 120°) the
-    error expands in powers of ``1 / N^2`` and ``volume_extrapolated`` removes
-    the first term.  ``|volume - volume_extrapolated|`` estimates the
-    trapezoid's error.
+    platform: at its mirror planes 0° and 60°) its error falls only like
+    ``1 / N^2``; when the kinks are planes of the half fan too (the 6-3
+    platform with ``N`` a multiple of 4 over 120°) the error expands in powers
+    of ``1 / N^2`` and ``volume_extrapolated`` removes the first term.
+    ``|volume - volume_extrapolated|`` estimates the trapezoid's error.
     """
 
     thetas: np.ndarray
@@ -266,7 +276,8 @@ def map_fan(
     -------
     FanResult
         The volume is NaN, and the plane named in ``statuses``, when a plane's
-        boundary did not close or its mapping raised.
+        boundary did not close, its cycles overlap (an extra cycle walked over
+        the outer one, :func:`tracer.cycles.cycles_problem`) or its mapping raised.
 
     Raises
     ------
@@ -346,7 +357,7 @@ def _map_plane(section: SectionFactory, theta: float, options: MapOptions | None
         return wmap, wmap.boundary_status
     if not wmap.boundary:
         return wmap, "no boundary cycle"
-    return wmap, ""
+    return wmap, cycles_problem(boundary_cycles(wmap))
 
 
 def thesis_plane(theta: float, *, mechanical: bool = False) -> StandardForm:
@@ -372,11 +383,15 @@ def thesis_plane(theta: float, *, mechanical: bool = False) -> StandardForm:
     >>> form.p, form.label_suffix, round(form.describe()["theta_deg"], 9)
     (6, ' [0°, 0°] [theta_i = 30°]', 30.0)
     """
-    if not (isinstance(theta, (int, float)) and math.isfinite(theta)):
-        raise InvalidInputError(f"plane angle {theta!r} must be finite")
+    try:
+        value = float(theta)
+    except (TypeError, ValueError):
+        value = math.nan
+    if isinstance(theta, bool) or not math.isfinite(value):
+        raise InvalidInputError(f"plane angle {theta!r} must be a finite number of radians")
     from .mechanisms.stewart63 import Stewart63
 
-    theta = float(theta)
+    theta = value
     base = FixedIntermediate(Stewart63(mechanical=mechanical, frame=theta), [0.0, 0.0], indices=[0, 2])
     deg = math.degrees(theta)
     basis = np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
@@ -409,7 +424,10 @@ def stewart63_section(reading: str = "thesis", orientation: Sequence[float] | No
             raise InvalidInputError("reading 'thesis' fixes alpha = gamma = 0 itself; give no orientation")
         return (lambda t: thesis_plane(t, mechanical=mechanical)), THREE_FOLD, True
     if reading == "fixed":
-        w = [0.0, 0.0, 0.0] if orientation is None else [float(x) for x in orientation]
+        try:
+            w = [0.0, 0.0, 0.0] if orientation is None else [float(x) for x in orientation]
+        except (TypeError, ValueError):
+            w = []
         if len(w) != 3 or not all(math.isfinite(x) for x in w):
             raise InvalidInputError(f"orientation {orientation!r}: give three finite angles (alpha, beta, gamma) in radians")
         task = FixedIntermediate(Stewart63(mechanical=mechanical), w)
@@ -423,14 +441,31 @@ def map_stewart63_fan(
     *,
     orientation: Sequence[float] | None = None,
     mechanical: bool = False,
-    n_planes: int = 12,
+    n_planes: int = 24,
     options: MapOptions | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> FanResult:
     """The 6-3 platform's workspace from ``n_planes`` planes over one symmetry period, with its volume.
 
-    Planes at ``i / n_planes * period`` (eq. 3.12 with the period of the
-    reading, :func:`stewart63_section`); mirror-equivalent planes are mapped once.
+    Parameters
+    ----------
+    reading : {"thesis", "fixed"}
+        :func:`stewart63_section`.
+    orientation : sequence of 3 float, optional
+        ``(alpha, beta, gamma)`` in radians for ``"fixed"`` (level by default).
+    mechanical : bool
+        Keep the platform joints above the base plane.
+    n_planes : int
+        ``N_P`` of eq. 3.12: planes at ``i / N_P * period`` (120°, or 180°
+        for an orientation without the three-fold symmetry); planes
+        equivalent by symmetry are mapped once (24 planes: 7 maps).
+    options : MapOptions, optional
+    progress : callable, optional
+        Called with one line per plane.
+
+    Returns
+    -------
+    FanResult
     """
     section, period, mirror = stewart63_section(reading, orientation, mechanical)
     return map_fan(section, fan_angles(n_planes, period), period=period, mirror=mirror,
