@@ -13,11 +13,12 @@ __all__ = ["plot_fan", "save_fan_plot"]
 
 
 def plot_fan(res: Any, title: str | None = None) -> Figure:
-    """Boundaries of every mapped plane of a :class:`tracer.fan.FanResult`, repeated over the full turn.
+    """Boundaries of the mapped planes of a :class:`tracer.fan.FanResult`, turned by its symmetry period.
 
     Each full plane theta is drawn at theta (rho >= 0 side) and theta + 180°
-    (rho <= 0 side) and copied by the fan's symmetry period; the left axes
-    show the sections themselves in (rho, z), the right axes the 3-D object.
+    (rho <= 0 side) and copied by the fan's symmetry period; planes the fan
+    took from another by symmetry are not drawn again.  The left axes show
+    the sections in (rho, z), the right axes the 3-D object.
     """
     from tracer.cycles import boundary_cycles
 
@@ -25,14 +26,14 @@ def plot_fan(res: Any, title: str | None = None) -> Figure:
     ax2 = fig.add_subplot(1, 2, 1)
     ax3 = fig.add_subplot(1, 2, 2, projection="3d")
     copies = max(1, int(round(2 * math.pi / res.period)))
+    sources = list(getattr(res, "sources", []) or range(len(res.thetas)))
     for i, (theta, wmap) in enumerate(zip(res.thetas, res.maps)):
-        if wmap is None or res.statuses[i]:
-            continue
+        if wmap is None or res.statuses[i] or sources[i] != i:
+            continue  # planes equal to another by symmetry may be its mirror image in rho: draw mapped planes only
         colour = f"C{i % 10}"
         for ring in boundary_cycles(wmap):
             ring = np.asarray(ring, float)
-            ax2.plot(ring[:, 0], ring[:, 1], color=colour, lw=1.0,
-                     label=f"{math.degrees(theta):.1f}°" if ring is not None else None)
+            ax2.plot(ring[:, 0], ring[:, 1], color=colour, lw=1.0, label=f"{math.degrees(theta):.1f}°")
             for c in range(copies):
                 t = float(theta) + c * res.period
                 ax3.plot(ring[:, 0] * math.cos(t), ring[:, 0] * math.sin(t), ring[:, 1], color=colour, lw=0.6)

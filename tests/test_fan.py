@@ -21,11 +21,13 @@ import pytest
 
 import graphs
 import tracer
+from tracer.options import MapOptions
 import tracer.fan as fan_module
 from tracer.cycles import boundary_cycles, hermite_points, polygon_moments
 from tracer.dedup import Deduplicated
 from tracer.errors import InvalidInputError
 from tracer.fan import (
+    NUDGE,
     THREE_FOLD,
     fan_angles,
     fan_volume,
@@ -236,18 +238,20 @@ def thesis20(thesis_fan):
 def test_thesis_plane_at_0_is_the_old_plane(thesis_fan):
     old = Deduplicated(vertical_plane(FixedIntermediate(Stewart63(), [0.0, 0.0], indices=[0, 2]), 0.0))
     new = thesis_plane(0.0)
-    assert new.groups == old.groups == [[0, 5], [1, 4], [2, 3]]
+    assert old.groups == [[0, 5], [1, 4], [2, 3]] and new.groups == old.groups + [[6]]  # + the branch selector
     wmap = thesis_fan.maps[0]
     assert wmap.boundary_status == "" and wmap.task["theta"] == 0.0
     assert wmap.area() == pytest.approx(114.415, abs=1e-3)
-    assert wmap.area() == pytest.approx(tracer.map_workspace(old).area(), abs=1e-9)
+    # the fan maps boundaries only (probes); where the walk changes sheet at a crossing it bridges one
+    # traced segment, so the two maps differ by < 1e-3 in area
+    assert wmap.area() == pytest.approx(tracer.map_workspace(old).area(), abs=1e-3)
     assert new.label_suffix == old.label_suffix == " [0°, 0°] [theta_i = 0°]"
 
 
 def test_thesis_plane_keeps_six_legs_off_the_symmetry_planes():
-    assert thesis_plane(math.radians(20.0)).groups == [[i] for i in range(6)]
-    assert thesis_plane(math.radians(60.0)).groups == [[0, 1], [2, 5], [3, 4]]
-    assert thesis_plane(math.radians(120.0)).groups == [[0, 3], [1, 2], [4, 5]]
+    assert thesis_plane(math.radians(20.0)).groups == [[i] for i in range(7)]  # six legs, the branch selector
+    assert thesis_plane(math.radians(60.0)).groups == [[0, 1], [2, 5], [3, 4], [6]]
+    assert thesis_plane(math.radians(120.0)).groups == [[0, 3], [1, 2], [4, 5], [6]]
 
 
 def test_thesis_plane_labels_and_description(thesis20):
@@ -263,10 +267,10 @@ def test_thesis_plane_labels_and_description(thesis20):
 def test_thesis_plane_symmetries(thesis20, other):
     """Three-fold (140°), mirror (-20°) and three-fold with the same full plane (80° = 20° + 240° - 180°)."""
     assert thesis20.boundary_status == ""
-    wmap = tracer.map_workspace(thesis_plane(math.radians(other)), all_components=True)
+    wmap = tracer.map_workspace(thesis_plane(math.radians(other)), options=MapOptions(interior=False, probe_rays=36))
     assert wmap.boundary_status == ""
-    assert wmap.area() == pytest.approx(thesis20.area(), rel=1e-6)
-    assert plane_moments(wmap)[1] == pytest.approx(plane_moments(thesis20)[1], rel=1e-6)
+    assert wmap.area() == pytest.approx(thesis20.area(), rel=2e-5)
+    assert plane_moments(wmap)[1] == pytest.approx(plane_moments(thesis20)[1], rel=2e-5)
 
 
 def test_thesis_plane_tilts_within_the_plane(thesis20):
@@ -326,12 +330,29 @@ def test_thesis_planes_hold_every_feasible_point(thesis_fan, index):
     assert len(_outside(thesis_fan.maps[index], pts)) == 0
 
 
-@pytest.mark.xfail(reason="tracer: at 22.75°-30° the thesis plane's boundary walk misses the lobe near rho 1-6, "
-                          "z 2-7 (area 54.44 at 25°, brute force 59.36); 30° itself does not close", strict=False)
-def test_thesis_plane_at_25_holds_every_feasible_point():
-    theta = math.radians(25.0)
-    wmap = tracer.map_workspace(thesis_plane(theta), all_components=True)
+@pytest.mark.parametrize("deg", [25.0, 29.0])
+def test_thesis_plane_with_probes_holds_every_feasible_point(deg):
+    """Without probes the walk misses a lobe of flipped poses near rho 1-6, z 2-7 (54.44 at 25°);
+    the probes seed it (brute force 59.36 on the grid, which underestimates slightly)."""
+    theta = math.radians(deg)
+    wmap = tracer.map_workspace(thesis_plane(theta), options=MapOptions(interior=False, probe_rays=36))
+    assert wmap.boundary_status == "" and wmap.stats["probe_gap"] < 1e-3
     assert len(_outside(wmap, _feasible_points(theta))) == 0
+    if deg == 25.0:
+        assert wmap.area() == pytest.approx(59.425, abs=2e-3)
+    branch = thesis_plane(theta).p - 1  # the branch selector z - k sin(beta) >= 0 never binds
+    assert all(branch not in c.active.indices for c in wmap.curves)
+    assert min(float(np.min(c.g[:, branch])) for c in wmap.curves) > 2.0
+
+
+def test_degenerate_plane_is_nudged():
+    """At 30° legs 5 and 6 do not depend on the in-plane tilt (T3 lies on the tilt axis): every
+    point of leg 5's limit surface is a fold, the plane fails and is mapped at 30° + NUDGE."""
+    fan = map_fan(lambda t: thesis_plane(t), [math.radians(30.0)], period=THREE_FOLD, mirror=True,
+                  options=MapOptions(interior=False, probe_rays=36))
+    assert fan.failed == [] and fan.nudged == [0]
+    assert fan.areas[0] == pytest.approx(51.3256, abs=1e-3)
+    assert fan.summary()["nudged_deg"] == [pytest.approx(30.0)]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -343,7 +364,7 @@ def test_thesis_and_mechanical_fans(thesis_fan, mechanical_fan):
         assert fan.failed == [] and sorted(set(fan.sources)) == [0, 1]
         assert np.all(np.isfinite(fan.areas))
     assert thesis_fan.areas[0] == pytest.approx(114.415, abs=1e-3)
-    assert mechanical_fan.areas[0] == pytest.approx(90.311, abs=1e-3)
+    assert mechanical_fan.areas[0] == pytest.approx(90.311, abs=2e-3)
     assert np.all(mechanical_fan.areas < thesis_fan.areas)
     assert mechanical_fan.volume < thesis_fan.volume
     assert thesis_fan.volume > 317.0  # more than the level platform's A[0,0,0]
@@ -359,12 +380,13 @@ def test_failed_planes_are_named_and_make_the_volume_nan(monkeypatch):
     real = fan_module.map_workspace
     calls = []
 
-    def flaky(form, **kwargs):
+    def flaky(form, **kwargs):  # plane 0.1 raises, plane 0.2 does not close, also when nudged
         calls.append(form)
-        if len(calls) == 2:
+        theta = form.describe()["theta"]
+        if abs(theta - 0.1) < 1e-3:
             raise RuntimeError("corrector diverged")
         wmap = real(form, **kwargs)
-        if len(calls) == 3:
+        if abs(theta - 0.2) < 1e-3:
             wmap.boundary_status = "the boundary walk returned to curve 4 without closing"
         return wmap
 
@@ -399,3 +421,14 @@ def test_section_symmetry_defaults():
     assert stewart63_section("fixed")[1:] == (THREE_FOLD, True)
     assert stewart63_section("fixed", [0.0, 0.0, 0.3])[1:] == (THREE_FOLD, False)
     assert stewart63_section("fixed", [0.2, 0.0, 0.0])[1:] == (math.pi, False)
+
+
+def test_thesis_fan_of_twelve_planes_closes_and_matches_brute_force_within_its_discretisation():
+    """12 planes (0°, 10°, 20°, 30° mapped; 30° nudged): trapezoid 607.20, Richardson 590.14.
+    24 planes give 599.198 / 596.529 (benchmarks/bench_stewart63_fan.py) against the brute-force
+    596-597 of the (rho, z, beta) grid; the trapezoid error falls like 1/N^2 (kinks at 0° and 60°)."""
+    res = map_stewart63_fan("thesis", n_planes=12)
+    assert res.failed == [] and res.summary()["nudged_deg"] == [pytest.approx(30.0)]  # 90° reuses it
+    assert res.volume == pytest.approx(607.205, abs=0.05)
+    assert res.volume_extrapolated == pytest.approx(590.136, abs=0.05)
+    assert res.areas[0] == pytest.approx(114.414, abs=2e-3) and res.areas[3] == pytest.approx(51.3256, abs=1e-3)

@@ -349,7 +349,7 @@ def _run_fan(args: argparse.Namespace, options: MapOptions) -> int:
     else:
         reading, orientation = args.reading, None
     # only the boundaries count for the volume
-    options = replace(options, interior=False, probe_rays=options.probe_rays or (36 if reading == "free" else 0))
+    options = replace(options, interior=False, probe_rays=options.probe_rays or (0 if reading == "fixed" else 36))
     tty = sys.stderr.isatty()
 
     def progress(msg: str) -> None:

@@ -54,6 +54,7 @@ from .task import FixedIntermediate
 from .workspace import map_workspace
 
 __all__ = [
+    "NUDGE",
     "THREE_FOLD",
     "FanResult",
     "fan_angles",
@@ -71,6 +72,9 @@ logger = logging.getLogger(__name__)
 THREE_FOLD = 2.0 * math.pi / 3.0
 
 SectionFactory = Callable[[float], StandardForm]
+
+#: A plane that fails at its angle is mapped again this much further on (radians).
+NUDGE = 1e-4
 
 
 def plane_moments(wmap: WorkspaceMap, subdivisions: int = 8) -> tuple[float, float]:
@@ -170,6 +174,8 @@ class FanResult:
     sources: list[int] = field(default_factory=list)
     #: Richardson extrapolation ``(4 V_N - V_{N/2}) / 3`` over every other plane (NaN for odd ``N``).
     volume_extrapolated: float = math.nan
+    #: Planes that failed at their angle and were mapped at ``theta + NUDGE`` instead.
+    nudged: list[int] = field(default_factory=list)
 
     @property
     def failed(self) -> list[tuple[float, str]]:
@@ -188,6 +194,7 @@ class FanResult:
             "volume_extrapolated": self.volume_extrapolated,
             "seconds": self.seconds,
             "planes_mapped": len(set(self.sources)),
+            "nudged_deg": [float(np.degrees(self.thetas[i])) for i in self.nudged],
         }
 
 
@@ -310,6 +317,7 @@ def map_fan(
     statuses: list[str] = []
     sources: list[int] = []
     seen: dict[float, int] = {}
+    nudged: list[int] = []
     same = _plane_period(float(period))
     for i, theta in enumerate(angles.tolist()):
         key = _key(theta, same, mirror)
@@ -324,6 +332,14 @@ def map_fan(
         sources.append(i)
         t_plane = time.perf_counter()
         wmap, status = _map_plane(section, theta, options, all_components)
+        if status:
+            # a plane where the task is degenerate (the 6-3 thesis reading at 30°: two legs do not
+            # depend on the tilt) maps at a plane turned by NUDGE; M is continuous, the volume moves ~NUDGE
+            again, status_again = _map_plane(section, theta + NUDGE, options, all_components)
+            if not status_again:
+                logger.info("plane theta = %.6g° failed (%s); mapped at +%g rad instead", math.degrees(theta), status, NUDGE)
+                wmap, status = again, ""
+                nudged.append(i)
         maps.append(wmap)
         if wmap is not None and not status:
             areas[i], moments[i] = plane_moments(wmap)
@@ -339,7 +355,7 @@ def map_fan(
     logger.info("fan of %d planes (%d mapped): volume %.8g (extrapolated %.8g) in %.2f s", n, len(seen), volume,
                 extrapolated, time.perf_counter() - t0)
     return FanResult(angles, maps, areas, moments, statuses, volume, time.perf_counter() - t0, float(period), sources,
-                     extrapolated)
+                     extrapolated, nudged)
 
 
 def _map_plane(section: SectionFactory, theta: float, options: MapOptions | None,
@@ -357,7 +373,27 @@ def _map_plane(section: SectionFactory, theta: float, options: MapOptions | None
         return wmap, wmap.boundary_status
     if not wmap.boundary:
         return wmap, "no boundary cycle"
+    _drop_inner_cycles(wmap)
     return wmap, cycles_problem(boundary_cycles(wmap))
+
+
+def _drop_inner_cycles(wmap: WorkspaceMap) -> None:
+    """Extra cycles inside the outer boundary: local (near-global) boundaries walked from interior corners."""
+    from shapely.geometry import Polygon
+
+    cycles = boundary_cycles(wmap)
+    if len(cycles) < 2:
+        return
+    outer = Polygon(cycles[0]).buffer(0)
+    keep = []
+    for cyc, ring in zip(wmap.extra_cycles, cycles[1:]):
+        poly = Polygon(ring).buffer(0)
+        if poly.area > 0 and outer.intersection(poly).area >= (1.0 - 1e-6) * poly.area:
+            logger.info("plane %s: an extra cycle of area %.6g lies inside the boundary (a local boundary); dropped",
+                        wmap.label_suffix, poly.area)
+            continue
+        keep.append(cyc)
+    wmap.extra_cycles = keep
 
 
 def thesis_plane(theta: float, *, mechanical: bool = False) -> StandardForm:
@@ -380,8 +416,8 @@ def thesis_plane(theta: float, *, mechanical: bool = False) -> StandardForm:
     Examples
     --------
     >>> form = thesis_plane(math.radians(30.0))
-    >>> form.p, form.label_suffix, round(form.describe()["theta_deg"], 9)
-    (6, ' [0°, 0°] [theta_i = 30°]', 30.0)
+    >>> form.p, form.label_suffix, round(form.describe()["theta_deg"], 9)  # six legs and the branch selector
+    (7, ' [0°, 0°] [theta_i = 30°]', 30.0)
     """
     try:
         value = float(theta)
@@ -392,7 +428,14 @@ def thesis_plane(theta: float, *, mechanical: bool = False) -> StandardForm:
     from .mechanisms.stewart63 import Stewart63
 
     theta = value
-    base = FixedIntermediate(Stewart63(mechanical=mechanical, frame=theta), [0.0, 0.0], indices=[0, 2])
+    # the in-plane tilt family has two assembly branches, a pose and its mirror image in the base plane;
+    # z - k sin(beta) >= 0 keeps the radiating pose's one.  On a grid of every feasible (rho, z, beta)
+    # |z - k sin beta| >= 2.6 with k = 3 for theta mod 120° within 30° of 0° or 120°, k = -3 within 30°
+    # of 60° (a grid every 10°): the selector never binds (tests/test_fan.py), it only keeps random
+    # probe starts on the radiating pose's branch.
+    reduced = math.fmod(math.fmod(theta, THREE_FOLD) + THREE_FOLD, THREE_FOLD)
+    k = 3.0 if abs(reduced - math.pi / 3.0) >= math.pi / 6.0 - 1e-12 else -3.0
+    base = FixedIntermediate(Stewart63(mechanical=mechanical, frame=theta, branch=k), [0.0, 0.0], indices=[0, 2])
     deg = math.degrees(theta)
     basis = np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
     plane = PlaneSection(base, [0.0, 1.0, 0.0], 0.0, basis, ("rho", "z"), f" [theta_i = {deg:g}°]",
@@ -412,6 +455,8 @@ def stewart63_section(reading: str = "thesis", orientation: Sequence[float] | No
     ``"fixed"``: the fixed orientation ``orientation = (alpha, beta, gamma)``
     (radians, default level), ``vertical_plane(FixedIntermediate(...), theta)``;
     three-fold when alpha = beta = 0, mirror symmetric when alpha = gamma = 0.
+    ``"free"``: all three angles free, ``Deduplicated(vertical_plane(Accessible(...), theta))``
+    (period 120°, mirror symmetric); map it with ``MapOptions(interior=False, probe_rays=36)``.
 
     >>> _, period, mirror = stewart63_section("fixed", [0.0, 0.1, 0.0])
     >>> round(math.degrees(period)), mirror
@@ -433,7 +478,21 @@ def stewart63_section(reading: str = "thesis", orientation: Sequence[float] | No
         task = FixedIntermediate(Stewart63(mechanical=mechanical), w)
         period = THREE_FOLD if w[0] == 0.0 and w[1] == 0.0 else math.pi
         return (lambda t: vertical_plane(task, t)), period, (w[0] == 0.0 and w[2] == 0.0)
-    raise InvalidInputError(f"reading {reading!r}: give 'thesis' or 'fixed' (or pass a section callable to map_fan)")
+    if reading == "free":
+        if orientation is not None:
+            raise InvalidInputError("reading 'free' leaves all three angles free; give no orientation")
+        from .task import Accessible
+
+        free_task = Accessible(Stewart63(mechanical=mechanical))
+
+        def free_plane(t: float) -> StandardForm:
+            merged = Deduplicated(vertical_plane(free_task, t))
+            merged.workspace = "reachable"
+            merged.reading = "free: alpha, beta, gamma free"
+            return merged
+
+        return free_plane, THREE_FOLD, True
+    raise InvalidInputError(f"reading {reading!r}: give 'thesis', 'free' or 'fixed' (or pass a section callable to map_fan)")
 
 
 def map_stewart63_fan(
@@ -468,5 +527,8 @@ def map_stewart63_fan(
     FanResult
     """
     section, period, mirror = stewart63_section(reading, orientation, mechanical)
+    if options is None and reading in ("thesis", "free"):
+        # sheets the boundary switches to are seeded, and every plane is verified, by global probes
+        options = MapOptions(interior=False, probe_rays=36)
     return map_fan(section, fan_angles(n_planes, period), period=period, mirror=mirror,
                    options=options, progress=progress)

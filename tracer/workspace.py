@@ -18,7 +18,7 @@ from .result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from .probe import ProbePoint, probe_boundary, probe_gaps
 from .seed import SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from .standard_form import StandardForm
-from .status import CurveKind, PointKind
+from .status import CurveKind, CurveStatus, PointKind
 from .task import Accessible
 
 __all__ = ["map_workspace"]
@@ -97,6 +97,18 @@ def map_workspace(
     options = options.resolved(size)
     explorer = Explorer(form, options)
     first, d_in = explorer.trace_seed(seed.z, seed.active, seed.direction)
+    singular_start = first is None and CurveStatus.STEP_SIZE_TOO_SMALL.value in explorer.boundary_status
+    for turn in (3.0, -5.0, 11.0, -17.0) if singular_start else ():
+        # the seed may sit on a singular point of its curve (two branches of a fold crossing):
+        # seed again on a slightly turned ray
+        c, s_ = np.cos(np.radians(turn)), np.sin(np.radians(turn))
+        d0 = np.asarray(options.seed_direction, dtype=float)
+        again = seed_boundary(form, rad, np.array([c * d0[0] - s_ * d0[1], s_ * d0[0] + c * d0[1]]))
+        explorer.boundary_status = ""
+        first, d_in = explorer.trace_seed(again.z, again.active, again.direction)
+        if first is not None:
+            logger.info("seed curve failed; seeded again on a ray turned by %g°", turn)
+            break
     for other in probes[1:] if first is None else []:
         # the seed's curve failed (e.g. a singular start): walk from another probe's optimum instead
         explorer.boundary_status = ""

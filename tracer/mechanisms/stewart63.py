@@ -136,9 +136,17 @@ class Stewart63(ParallelMechanism):
         hi: Sequence[float] | None = None,
         mechanical: bool = False,
         frame: float = 0.0,
+        branch: float | None = None,
     ) -> None:
         #: ``mechanical=True`` adds the platform joints' heights >= 0 as limited functions.
-        self.constraint_names = ("zT1", "zT2", "zT3") if mechanical else ()
+        self.mechanical = bool(mechanical)
+        if branch is not None and not (isinstance(branch, (int, float)) and not isinstance(branch, bool)
+                                       and math.isfinite(branch)):
+            raise InvalidInputError(f"stewart-6-3: branch = {branch!r} must be a finite number or None")
+        #: ``branch = k`` adds ``z - k sin(beta) >= 0``: a selector of the assembly branch of the
+        #: in-plane tilt family (alpha = gamma = 0) that never binds on either branch (see ``tracer.fan``).
+        self.branch = None if branch is None else float(branch)
+        self.constraint_names = (("zT1", "zT2", "zT3") if mechanical else ()) + (("branch",) if branch is not None else ())
         for key, val in (("a", a), ("b", b), ("d", d)):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0.0):
                 raise InvalidInputError(f"stewart-6-3: dimension {key} = {val!r} must be a positive length")
@@ -237,15 +245,21 @@ class Stewart63(ParallelMechanism):
         return np.zeros(n), np.full(n, np.inf)
 
     def constraints(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Heights of the platform joints T1..T3 when ``mechanical``; none otherwise."""
+        """Heights of the platform joints T1..T3 when ``mechanical``, then the branch selector; none otherwise."""
         if not self.constraint_names:
             return super().constraints(u, w)
-        offs, dps, _ = self._frame(w)
-        rows = [0, 2, 4]  # legs 1, 3, 5 end at T1, T2, T3
-        heights = float(u[2]) + offs[rows, 2] + self.base[rows, 2]
-        dc_du = np.tile([0.0, 0.0, 1.0], (3, 1))
-        dc_dw = dps[:, rows, 2].T
-        return heights, dc_du, dc_dw
+        vals, du, dw = [], [], []
+        if self.mechanical:
+            offs, dps, _ = self._frame(w)
+            rows = [0, 2, 4]  # legs 1, 3, 5 end at T1, T2, T3
+            vals.append(float(u[2]) + offs[rows, 2] + self.base[rows, 2])
+            du.append(np.tile([0.0, 0.0, 1.0], (3, 1)))
+            dw.append(dps[:, rows, 2].T)
+        if self.branch is not None:
+            vals.append(np.array([float(u[2]) - self.branch * math.sin(float(w[1]))]))
+            du.append(np.array([[0.0, 0.0, 1.0]]))
+            dw.append(np.array([[0.0, -self.branch * math.cos(float(w[1])), 0.0]]))
+        return np.concatenate(vals), np.vstack(du), np.vstack(dw)
 
     def normal(self, w: np.ndarray) -> np.ndarray:
         """Unit normal ``R e_z`` of the platform."""
@@ -275,5 +289,7 @@ class Stewart63(ParallelMechanism):
         out = super().describe()
         out["geometry"] = {"a": self.a, "b": self.b, "d": self.d}
         out["frame"] = self.frame
-        out["mechanical"] = bool(self.constraint_names)
+        out["mechanical"] = self.mechanical
+        if self.branch is not None:
+            out["branch"] = self.branch
         return out
