@@ -44,7 +44,10 @@ def _ring(wmap) -> np.ndarray:
 
 
 def test_free_boundary_closes_through_every_probe(free):
+    """The walk's vertices are pushed out too: the one at the corner (0 0 1 1 0 0) near the base plane
+    seeds the curve through (4.34, 0) that closes a reachable wedge the rays do not see."""
     assert free.boundary_status == ""
+    assert free.stats["pushed_vertices"] >= 1
     assert free.stats["probe_rays"] == 36
     assert free.stats["probe_gap"] < 1e-3
 
@@ -54,7 +57,7 @@ def test_free_contains_the_thesis_reading(free, thesis):
     assert outside_distance(ring_thesis, ring_free) < 1e-3
     assert free.area() > thesis.area() + 100.0
     assert thesis.area() == pytest.approx(114.415, abs=1e-3)
-    assert free.area() == pytest.approx(306.943, abs=2e-2)
+    assert free.area() == pytest.approx(306.991, abs=2e-2)
 
 
 def test_free_section_is_mirror_symmetric_in_the_base_plane(free):
@@ -116,11 +119,6 @@ def test_boundary_points_cannot_be_pushed_out(free):
         c = free.curves[piece.curve]
         lo, hi = sorted((piece.first, piece.last))
         k = (lo + hi) // 2
-        if abs(c.r[k][1]) < 0.5:
-            # known gap: where the section meets its mirror image at the base plane (rho ~ 4.1-4.3,
-            # |z| < 0.13) the walk takes [0 0 - - 0 0] out of a symmetric corner with six active legs
-            # and leaves a reachable wedge of area ~0.03 outside (docs/thesis-differences.md)
-            continue
         n = c.normals[k]
         # orient the normal outward: a small step along it must leave the walked region
         out = c.r[k] + 1e-3 * n
@@ -148,7 +146,7 @@ def test_cli_compares_the_readings(tmp_path, capsys):
     assert plot.stat().st_size > 10_000
     free = graphs.read_json(tmp_path / "s.free.json")
     mech = graphs.read_json(tmp_path / "s.mechanical.json")
-    assert free.graph["area"] == pytest.approx(306.943, abs=2e-2)
+    assert free.graph["area"] == pytest.approx(306.991, abs=2e-2)
     assert mech.graph["area"] == pytest.approx(90.311, abs=1e-3)
     assert "free" in free.graph["task"]["reading"]
 
@@ -159,6 +157,6 @@ def test_free_fan_of_four_planes_gives_a_volume():
 
     res = map_stewart63_fan("free", n_planes=4, options=MapOptions(interior=False, probe_rays=36))
     assert res.failed == []
-    assert res.areas[0] == pytest.approx(306.943, abs=2e-2) and res.areas[1] == pytest.approx(329.872, abs=2e-2)
+    assert res.areas[0] == pytest.approx(306.991, abs=2e-2) and res.areas[1] == pytest.approx(329.872, abs=2e-2)
     assert res.areas[2] == pytest.approx(res.areas[0], abs=1e-9)  # 60° mirrors 0°
     assert res.volume == pytest.approx(3453.28, abs=1.0)

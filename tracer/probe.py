@@ -175,22 +175,23 @@ def probe_boundary(form: StandardForm, rad: Radiating, n_rays: int = 36, n_start
 
 
 def push_out(form: StandardForm, z: np.ndarray, normal: np.ndarray, window: float, n_starts: int = 12,
-             seed: int = 0, extra_starts: Sequence[np.ndarray] = ()) -> float:
+             seed: int = 0, extra_starts: Sequence[np.ndarray] = (), configuration: bool = False):
     """How far along ``normal`` from the outputs of ``z`` a reachable point is found (0 if none).
 
     Maximizes ``s`` in ``[0, window]`` subject to ``R(z') = R(z) + s n`` and the
     limits, from ``z``, ``extra_starts`` and ``n_starts`` random-angle starts.
-    A boundary point of the global boundary gives ~0.
+    A boundary point of the global boundary gives ~0.  With ``configuration``
+    returns ``(s, z')`` (``z'`` None when nothing was found beyond ``z``).
     """
     r0 = form.evaluate(z).r
     nrm = np.asarray(normal, float) / float(np.linalg.norm(normal))
     rng = np.random.default_rng(seed)
-    best = 0.0
+    best, best_z = 0.0, None
     for z0 in [np.asarray(z, float)] + [np.asarray(s, float) for s in extra_starts] + random_starts(form, z, n_starts, rng):
         sol = _ray_problem(form, r0, nrm, z0, 0.0, t_max=window)
-        if sol is not None:
-            best = max(best, min(sol[1], window))
-    return best
+        if sol is not None and min(sol[1], window) > best:
+            best, best_z = min(sol[1], window), sol[0]
+    return (best, best_z) if configuration else best
 
 
 def _inside(point: np.ndarray, ring: np.ndarray) -> bool:

@@ -15,7 +15,7 @@ from .explore import Explorer
 from .mechanism import Mechanism
 from .options import MapOptions
 from .result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
-from .probe import ProbePoint, probe_boundary, probe_gaps
+from .probe import ProbePoint, probe_boundary, probe_gaps, push_out
 from .seed import SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from .standard_form import StandardForm
 from .status import CurveKind, CurveStatus, PointKind
@@ -126,20 +126,24 @@ def map_workspace(
         _seed_probes(explorer, probes, 10.0 * options.trace.chord_tolerance + 1e-9)
     t_boundary = time.perf_counter()
     probe_gap = None
+    n_pushed = 0
     if first is not None:
         if d_in is None and explorer.curves and explorer.curves[-1].start == first and explorer.curves[-1].end == first:
             explorer.boundary = [(len(explorer.curves) - 1, 0, explorer.curves[-1].trace.z.shape[0] - 1)]
         else:
             tol = 10.0 * options.trace.chord_tolerance + 1e-9
             start_dir = d_in if d_in is not None else np.zeros(2)
-            walk = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol)
-            gaps = _gaps(explorer, walk, probes)
-            if walk.status or (gaps.size and float(gaps.max()) > tol):
-                # the boundary may change sheet where curves cross: walk again seeing crossings
-                again = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol, crossings=True)
-                again_gaps = _gaps(explorer, again, probes)
-                if not again.status and (walk.status or float(again_gaps.max()) < float(gaps.max())):
-                    walk, gaps = again, again_gaps
+            walk, gaps = _walk(explorer, first, start_dir, tol, probes)
+            if probes and not walk.status:
+                # push the walk's vertices out along their outward bisectors (multi-start); a sheet
+                # beyond one (no probe ray reached it) is seeded there and the boundary walked again
+                pushed = _push_vertices(explorer, walk, options, 0.05 * size)
+                for z_out, direction in pushed:
+                    if explorer.add_probe(z_out, active_set_of(form, form.evaluate(z_out).g), direction) is not None:
+                        explorer.trace_interior(boundary_only=not options.interior)
+                if pushed:
+                    walk, gaps = _walk(explorer, first, start_dir, tol, probes)
+                    n_pushed = len(pushed)
             if gaps.size and not walk.status and float(gaps.max()) > tol:
                 walk.status = (f"the walked boundary misses {int(np.sum(gaps > tol))} of {gaps.size} probe points "
                                f"(largest gap {float(gaps.max()):.3g})")
@@ -158,6 +162,7 @@ def map_workspace(
     if probes:
         wmap.stats["probe_rays"] = len(probes)
         wmap.stats["probe_gap"] = probe_gap
+        wmap.stats["pushed_vertices"] = n_pushed
     wmap.stats.update(
         {
             "seconds": t_end - t0,
@@ -169,6 +174,49 @@ def map_workspace(
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
     return wmap
+
+
+def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[ProbePoint]):
+    """The boundary walk from ``first`` (again seeing crossings when it fails or misses probe points)."""
+    walk = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol)
+    gaps = _gaps(explorer, walk, probes)
+    if walk.status or (gaps.size and float(gaps.max()) > tol):
+        # the boundary may change sheet where curves cross: walk again seeing crossings
+        again = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol, crossings=True)
+        again_gaps = _gaps(explorer, again, probes)
+        if not again.status and (walk.status or float(again_gaps.max()) < float(gaps.max())):
+            walk, gaps = again, again_gaps
+    return walk, gaps
+
+
+def _push_vertices(explorer: Explorer, walk, options: MapOptions, window: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Configurations found beyond the walk's vertices along their outward bisectors (independent of the walk)."""
+    form = explorer.form
+    tol = 10.0 * options.trace.chord_tolerance + 1e-9
+    out: list[tuple[np.ndarray, np.ndarray]] = []
+    pieces = walk.pieces
+    for k, (ci, a, b) in enumerate(pieces):
+        nxt_ci, nxt_a, nxt_b = pieces[(k + 1) % len(pieces)]
+        tr, tr_next = explorer.curves[ci].trace, explorer.curves[nxt_ci].trace
+        if tr.r.shape[0] < 2 or tr_next.r.shape[0] < 2:
+            continue
+        d_in = tr.r[b] - tr.r[b - 1 if b > a else b + 1] if a != b else np.zeros(2)
+        d_out = tr_next.r[nxt_a + 1 if nxt_b > nxt_a else nxt_a - 1] - tr_next.r[nxt_a] if nxt_a != nxt_b else np.zeros(2)
+        normal = np.zeros(2)
+        for d in (d_in, d_out):
+            nd = float(np.linalg.norm(d))
+            if nd > 0:
+                normal += np.array([d[1], -d[0]]) / nd  # the outward side is on the right of the walk
+        nn = float(np.linalg.norm(normal))
+        if nn < 1e-9:
+            continue
+        normal /= nn
+        s, z_out = push_out(form, tr.z[b], normal, window, n_starts=options.probe_starts, seed=options.probe_seed + k,
+                            configuration=True)
+        if s > 10.0 * tol and z_out is not None:
+            logger.info("walk vertex at %s pushes out by %.3g: seeding there", tr.r[b], s)
+            out.append((z_out, normal))
+    return out
 
 
 def _polyline_of(explorer: Explorer, pieces) -> list[np.ndarray]:
