@@ -13,8 +13,7 @@ Two methods, in one run:
 Accuracy, independent of both: for the sweep, the largest distance of its
 points from the tracer's boundary (positive = outside it, i.e. the tracer
 missed area; inside = the sweep missed the global optimum); for the tracer,
-a multi-start push-out along the outward normal at sampled boundary points
-(|z| > 0.5; see docs/thesis-differences.md for the wedge at the base plane).
+a multi-start push-out along the outward normal at sampled boundary points.
 
 Run ``PYTHONPATH=. python benchmarks/bench_stewart63_free.py`` (about 1-3 minutes; ``--quick``: 36 rays only).
 """
@@ -114,8 +113,6 @@ def main() -> None:
         c = wmap.curves[piece.curve]
         lo, hi = sorted((piece.first, piece.last))
         for k in np.linspace(lo, hi, 4).astype(int)[1:-1]:
-            if abs(c.r[k][1]) < 0.5:
-                continue
             n = c.normals[k]
             if outside_distance((c.r[k] + 1e-3 * n)[None, :], ring) == 0.0:
                 n = -n
