@@ -15,35 +15,20 @@ import networkx as nx
 import numpy as np
 from matplotlib.figure import Figure
 
+from tracer.polygons import inside, polyline_distance
+
 from .measures import boundary_polyline, polyline_area
 from .overlay import plot_workspaces
 
 __all__ = ["compare_readings", "plot_readings", "outside_distance"]
 
 
-def _inside(point: np.ndarray, ring: np.ndarray) -> bool:
-    x, y = float(point[0]), float(point[1])
-    a, b = ring, np.roll(ring, -1, axis=0)
-    cond = (a[:, 1] > y) != (b[:, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xs = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-    return bool(np.count_nonzero(cond & (xs > x)) % 2)
-
-
-def _distance(point: np.ndarray, ring: np.ndarray) -> float:
-    a, b = ring, np.roll(ring, -1, axis=0)
-    ab = b - a
-    denom = np.einsum("ij,ij->i", ab, ab)
-    tau = np.clip(np.einsum("ij,ij->i", point - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
-    return float(np.min(np.linalg.norm(a + tau[:, None] * ab - point, axis=1)))
-
-
 def outside_distance(points: np.ndarray, ring: np.ndarray) -> float:
     """Largest distance of ``points`` outside the closed polygon ``ring`` (0 if all are inside or on it)."""
     worst = 0.0
     for p in np.asarray(points, float):
-        if not _inside(p, ring):
-            worst = max(worst, _distance(p, ring))
+        if not inside(p, ring):
+            worst = max(worst, polyline_distance(p, ring, closed=True))
     return worst
 
 
@@ -90,7 +75,7 @@ def compare_readings(graphs: Mapping[str, nx.MultiGraph], tol: float = 1e-3) -> 
             pts = np.asarray(d.get("r", []), float).reshape(-1, 2)
             on = [name]
             for other, ring_o in rings.items():
-                if other != name and pts.size and max(_distance(p, ring_o) for p in pts[:: max(1, len(pts) // 8)]) <= tol:
+                if other != name and pts.size and max(polyline_distance(p, ring_o, closed=True) for p in pts[:: max(1, len(pts) // 8)]) <= tol:
                     on.append(other)
             d["readings"] = on
     return out

@@ -32,11 +32,9 @@ from tracer.fan import (
     fan_angles,
     fan_volume,
     map_fan,
-    map_stewart63_fan,
     plane_moments,
-    stewart63_section,
-    thesis_plane,
 )
+from tracer.fan_stewart63 import map_stewart63_fan, stewart63_section, thesis_plane
 from tracer.mechanisms import Stewart63
 from tracer.mechanisms import stewart63_exact as ex
 from tracer.mechanisms.stewart63 import rotation

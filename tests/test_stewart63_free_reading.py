@@ -153,7 +153,7 @@ def test_cli_compares_the_readings(tmp_path, capsys):
 
 def test_free_fan_of_four_planes_gives_a_volume():
     """The free reading's 3-D set from planes at 0, 30, 60, 90° (two maps by symmetry), every plane verified by probes."""
-    from tracer.fan import map_stewart63_fan
+    from tracer.fan_stewart63 import map_stewart63_fan
 
     res = map_stewart63_fan("free", n_planes=4, options=MapOptions(interior=False, probe_rays=36))
     assert res.failed == []

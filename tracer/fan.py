@@ -25,11 +25,9 @@ either way).  :attr:`FanResult.volume_extrapolated` (Richardson over every
 other plane) removes that term when the kinks are planes of the half fan
 (``N`` a multiple of 4): 24 planes give 1.4e-5.
 
-Two readings of the 6-3 platform are built in (:func:`stewart63_section`):
-``"fixed"`` (a fixed orientation, ``A[alpha, beta, gamma]``) and ``"thesis"``
-(:func:`thesis_plane`: alpha = gamma = 0 in a frame turned to the plane, the
-platform tilting only within the plane).  Any other section plugs in as a
-callable ``theta -> StandardForm``.
+Any section plugs in as a callable ``theta -> StandardForm``; the 6-3
+platform's readings (fixed orientation, thesis, free) are in
+:mod:`tracer.fan_stewart63`.
 """
 
 from __future__ import annotations
@@ -44,13 +42,10 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from .cycles import boundary_cycles, cycles_problem, polygon_moments
-from .dedup import Deduplicated
 from .errors import InvalidInputError
 from .options import MapOptions
 from .result import WorkspaceMap
-from .slices import PlaneSection, vertical_plane
 from .standard_form import StandardForm
-from .task import FixedIntermediate
 from .workspace import map_workspace
 
 __all__ = [
@@ -60,10 +55,7 @@ __all__ = [
     "fan_angles",
     "fan_volume",
     "map_fan",
-    "map_stewart63_fan",
     "plane_moments",
-    "stewart63_section",
-    "thesis_plane",
 ]
 
 logger = logging.getLogger(__name__)
@@ -295,6 +287,8 @@ def map_fan(
     Examples
     --------
     >>> from tracer.mechanisms import Stewart63
+    >>> from tracer.slices import vertical_plane
+    >>> from tracer.task import FixedIntermediate
     >>> task = FixedIntermediate(Stewart63(), [0.0, 0.0, 0.0])
     >>> fan = map_fan(lambda t: vertical_plane(task, t), 8, mirror=True)  # every 15°: 3 planes mapped
     >>> len(set(fan.sources)), fan.failed, round(fan.volume, 1), round(fan.volume_extrapolated, 1)
@@ -394,141 +388,3 @@ def _drop_inner_cycles(wmap: WorkspaceMap) -> None:
             continue
         keep.append(cyc)
     wmap.extra_cycles = keep
-
-
-def thesis_plane(theta: float, *, mechanical: bool = False) -> StandardForm:
-    """The 6-3 platform's reachable plane at ``theta``, thesis reading: the platform tilts only within the plane.
-
-    The platform rotates about the horizontal axis normal to the plane (no
-    twist, no sideways tilt): ``Stewart63(frame=theta)`` with alpha = gamma = 0,
-    sectioned at its own ``y = 0``, which is the original's plane ``theta`` in
-    the same ``(rho, z)`` coordinates.  Legs that coincide (the symmetry planes
-    0°, 60°, 120°) are merged; elsewhere no two legs coincide and the merge
-    keeps all six.  Labels read ``[theta_i = theta]``.
-
-    Parameters
-    ----------
-    theta : float
-        Plane angle in radians.
-    mechanical : bool
-        Keep the platform joints above the base plane.
-
-    Examples
-    --------
-    >>> form = thesis_plane(math.radians(30.0))
-    >>> form.p, form.label_suffix, round(form.describe()["theta_deg"], 9)  # six legs and the branch selector
-    (7, ' [0°, 0°] [theta_i = 30°]', 30.0)
-    """
-    try:
-        value = float(theta)
-    except (TypeError, ValueError):
-        value = math.nan
-    if isinstance(theta, bool) or not math.isfinite(value):
-        raise InvalidInputError(f"plane angle {theta!r} must be a finite number of radians")
-    from .mechanisms.stewart63 import Stewart63
-
-    theta = value
-    # the in-plane tilt family has two assembly branches, a pose and its mirror image in the base plane;
-    # z - k sin(beta) >= 0 keeps the radiating pose's one.  On a grid of every feasible (rho, z, beta)
-    # |z - k sin beta| >= 2.6 with k = 3 for theta mod 120° within 30° of 0° or 120°, k = -3 within 30°
-    # of 60° (a grid every 10°): the selector never binds (tests/test_fan.py), it only keeps random
-    # probe starts on the radiating pose's branch.
-    reduced = math.fmod(math.fmod(theta, THREE_FOLD) + THREE_FOLD, THREE_FOLD)
-    k = 3.0 if abs(reduced - math.pi / 3.0) >= math.pi / 6.0 - 1e-12 else -3.0
-    base = FixedIntermediate(Stewart63(mechanical=mechanical, frame=theta, branch=k), [0.0, 0.0], indices=[0, 2])
-    deg = math.degrees(theta)
-    basis = np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 1.0]])
-    plane = PlaneSection(base, [0.0, 1.0, 0.0], 0.0, basis, ("rho", "z"), f" [theta_i = {deg:g}°]",
-                         {"section": "vertical", "theta": theta, "theta_deg": deg, "frame": theta,
-                          "tilt": "beta, about the plane's normal"})
-    merged = Deduplicated(plane)
-    merged.workspace = "reachable"
-    merged.reading = "thesis: alpha = gamma = 0 in the plane's frame (the platform tilts within the plane)"
-    return merged
-
-
-def stewart63_section(reading: str = "thesis", orientation: Sequence[float] | None = None,
-                      mechanical: bool = False) -> tuple[SectionFactory, float, bool]:
-    """The 6-3 platform's plane at ``theta`` for a reading, with its symmetry ``(section, period, mirror)``.
-
-    ``"thesis"``: :func:`thesis_plane` (period 120°, mirror symmetric).
-    ``"fixed"``: the fixed orientation ``orientation = (alpha, beta, gamma)``
-    (radians, default level), ``vertical_plane(FixedIntermediate(...), theta)``;
-    three-fold when alpha = beta = 0, mirror symmetric when alpha = gamma = 0.
-    ``"free"``: all three angles free, ``Deduplicated(vertical_plane(Accessible(...), theta))``
-    (period 120°, mirror symmetric); map it with ``MapOptions(interior=False, probe_rays=36)``.
-
-    >>> _, period, mirror = stewart63_section("fixed", [0.0, 0.1, 0.0])
-    >>> round(math.degrees(period)), mirror
-    (180, True)
-    """
-    from .mechanisms.stewart63 import Stewart63
-
-    if reading == "thesis":
-        if orientation is not None:
-            raise InvalidInputError("reading 'thesis' fixes alpha = gamma = 0 itself; give no orientation")
-        return (lambda t: thesis_plane(t, mechanical=mechanical)), THREE_FOLD, True
-    if reading == "fixed":
-        try:
-            w = [0.0, 0.0, 0.0] if orientation is None else [float(x) for x in orientation]
-        except (TypeError, ValueError):
-            w = []
-        if len(w) != 3 or not all(math.isfinite(x) for x in w):
-            raise InvalidInputError(f"orientation {orientation!r}: give three finite angles (alpha, beta, gamma) in radians")
-        task = FixedIntermediate(Stewart63(mechanical=mechanical), w)
-        period = THREE_FOLD if w[0] == 0.0 and w[1] == 0.0 else math.pi
-        return (lambda t: vertical_plane(task, t)), period, (w[0] == 0.0 and w[2] == 0.0)
-    if reading == "free":
-        if orientation is not None:
-            raise InvalidInputError("reading 'free' leaves all three angles free; give no orientation")
-        from .task import Accessible
-
-        free_task = Accessible(Stewart63(mechanical=mechanical))
-
-        def free_plane(t: float) -> StandardForm:
-            merged = Deduplicated(vertical_plane(free_task, t))
-            merged.workspace = "reachable"
-            merged.reading = "free: alpha, beta, gamma free"
-            return merged
-
-        return free_plane, THREE_FOLD, True
-    raise InvalidInputError(f"reading {reading!r}: give 'thesis', 'free' or 'fixed' (or pass a section callable to map_fan)")
-
-
-def map_stewart63_fan(
-    reading: str = "thesis",
-    *,
-    orientation: Sequence[float] | None = None,
-    mechanical: bool = False,
-    n_planes: int = 24,
-    options: MapOptions | None = None,
-    progress: Callable[[str], None] | None = None,
-) -> FanResult:
-    """The 6-3 platform's workspace from ``n_planes`` planes over one symmetry period, with its volume.
-
-    Parameters
-    ----------
-    reading : {"thesis", "fixed"}
-        :func:`stewart63_section`.
-    orientation : sequence of 3 float, optional
-        ``(alpha, beta, gamma)`` in radians for ``"fixed"`` (level by default).
-    mechanical : bool
-        Keep the platform joints above the base plane.
-    n_planes : int
-        ``N_P`` of eq. 3.12: planes at ``i / N_P * period`` (120°, or 180°
-        for an orientation without the three-fold symmetry); planes
-        equivalent by symmetry are mapped once (24 planes: 7 maps).
-    options : MapOptions, optional
-    progress : callable, optional
-        Called with one line per plane.
-
-    Returns
-    -------
-    FanResult
-    """
-    section, period, mirror = stewart63_section(reading, orientation, mechanical)
-    if options is None and reading in ("thesis", "free"):
-        # sheets the boundary switches to are seeded, and every plane is verified, by global probes
-        options = MapOptions(interior=False, probe_rays=36)
-    return map_fan(section, fan_angles(n_planes, period), period=period, mirror=mirror,
-                   options=options, progress=progress)

@@ -28,6 +28,7 @@ from scipy.optimize import minimize
 
 from .active import ActiveSet
 from .errors import InvalidInputError
+from .polygons import inside, polyline_distance
 from .seed import Radiating, _limit_constraints, _polish, active_set_of
 from .standard_form import StandardForm
 
@@ -194,16 +195,6 @@ def push_out(form: StandardForm, z: np.ndarray, normal: np.ndarray, window: floa
     return (best, best_z) if configuration else best
 
 
-def _inside(point: np.ndarray, ring: np.ndarray) -> bool:
-    """Even-odd test of ``point`` against the closed polygon ``ring``."""
-    x, y = float(point[0]), float(point[1])
-    a, b = ring, np.roll(ring, -1, axis=0)
-    cond = (a[:, 1] > y) != (b[:, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xs = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-    return bool(np.count_nonzero(cond & (xs > x)) % 2)
-
-
 def probe_gaps(probes: Sequence[ProbePoint], polylines: Sequence[np.ndarray], closed: bool = False) -> np.ndarray:
     """Distance of each probe point from the nearest boundary polyline (an independent check of the walk).
 
@@ -214,17 +205,8 @@ def probe_gaps(probes: Sequence[ProbePoint], polylines: Sequence[np.ndarray], cl
     ring = np.vstack([p for p in polylines if p.shape[0]]) if closed and polylines else None
     gaps = []
     for p in probes:
-        if ring is not None and ring.shape[0] >= 3 and _inside(p.r, ring):
+        if ring is not None and ring.shape[0] >= 3 and inside(p.r, ring):
             gaps.append(0.0)
             continue
-        best = np.inf
-        for poly in polylines:
-            if poly.shape[0] < 2:
-                continue
-            a, b = poly[:-1], poly[1:]
-            ab = b - a
-            denom = np.einsum("ij,ij->i", ab, ab)
-            tau = np.clip(np.einsum("ij,ij->i", p.r - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
-            best = min(best, float(np.min(np.linalg.norm(a + tau[:, None] * ab - p.r, axis=1))))
-        gaps.append(best)
+        gaps.append(min((polyline_distance(p.r, poly) for poly in polylines if poly.shape[0] >= 2), default=np.inf))
     return np.array(gaps)

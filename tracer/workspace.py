@@ -15,6 +15,7 @@ from .explore import Explorer
 from .mechanism import Mechanism
 from .options import MapOptions
 from .result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
+from .polygons import polyline_distance
 from .probe import ProbePoint, probe_boundary, probe_gaps, push_out
 from .seed import SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from .standard_form import StandardForm
@@ -240,13 +241,13 @@ def _gaps(explorer: Explorer, walk, probes: list[ProbePoint]) -> np.ndarray:
 def _seed_probes(explorer: Explorer, probes: list[ProbePoint], tol: float, rounds: int = 3) -> None:
     """Seed every probe point no traced curve passes through, then explore from the new points."""
     for _ in range(rounds):
-        polylines = [c.trace.r for c in explorer.curves]
-        gaps = probe_gaps(probes, polylines)
-        new = 0
+        gaps = probe_gaps(probes, [c.trace.r for c in explorer.curves])
+        known, new = len(explorer.curves), 0
         for p, gap in zip(probes, gaps):
             if gap <= tol:
                 continue
-            if probe_gaps([p], [c.trace.r for c in explorer.curves])[0] <= tol:
+            added = [c.trace.r for c in explorer.curves[known:]]
+            if added and probe_gaps([p], added)[0] <= tol:
                 continue  # explained by a curve seeded in this round
             if explorer.add_probe(p.z, p.active, p.direction) is not None:
                 new += 1
@@ -268,14 +269,8 @@ def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:
         if p.on_boundary:
             continue
         r_p = ex.form.evaluate(p.z).r
-        for poly in parts:
-            a, b = poly[:-1], poly[1:]
-            ab = b - a
-            denom = np.einsum("ij,ij->i", ab, ab)
-            tau = np.clip(np.einsum("ij,ij->i", r_p - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
-            if poly.shape[0] > 1 and float(np.min(np.linalg.norm(a + tau[:, None] * ab - r_p, axis=1))) <= tol:
-                p.on_boundary = True
-                break
+        if any(poly.shape[0] > 1 and polyline_distance(r_p, poly) <= tol for poly in parts):
+            p.on_boundary = True
 
 
 def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> WorkspaceMap:
