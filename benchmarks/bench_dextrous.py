@@ -5,7 +5,7 @@ envelope search, face membership) is timed (median of ``--repeat`` runs after a
 warm-up) and its boundary error measured.  In the same run the baseline samples
 a grid of working points ``u`` (``n x n`` over the set's box) times a grid of
 ``m`` platform angles and keeps the points at which every sampled angle is
-feasible (:func:`~tracer.mechanisms.planar_stewart_exact.fixed_orientation_reachable`).
+feasible (:func:`~oracles.planar_stewart_exact.fixed_orientation_reachable`).
 Its boundary estimate is the midpoints between neighbouring grid points of
 different membership.  The angle grid is matched to the point grid: missing an
 interior extreme by half an angle step ``d`` moves the boundary by about
@@ -42,10 +42,11 @@ import numpy as np
 if __package__ in (None, ""):  # run as a script: make the repository importable
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+import benchmarks  # noqa: E402,F401  (puts tests/oracles on the path)
 import tracer  # noqa: E402
 from tracer.mechanisms import PlanarStewart  # noqa: E402
-from tracer.mechanisms.planar_stewart_exact import ATTACH, BASE, STANDARD, fixed_orientation_reachable  # noqa: E402
-from tracer.options import MapOptions  # noqa: E402
+from oracles.planar_stewart_exact import ATTACH, BASE, STANDARD, fixed_orientation_reachable  # noqa: E402
+from tracer.base.options import MapOptions  # noqa: E402
 
 A, B = math.radians(-10.0), math.radians(10.0)
 LO, HI = (np.asarray(x, float) for x in STANDARD)

@@ -49,14 +49,15 @@ import numpy as np
 if __package__ in (None, ""):  # run as a script: make the repository importable
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+import benchmarks  # noqa: E402,F401  (puts tests/oracles on the path)
 import tracer  # noqa: E402
 from benchmarks.baselines.accuracy import boundary_distances, resample_polyline  # noqa: E402
 from benchmarks.baselines.ray_sweep import ray_sweep  # noqa: E402
 from benchmarks.baselines.sampling import sampling_baseline  # noqa: E402
 from tracer.mechanisms.planar_stewart import MODIFIED_LIMITS, STANDARD_LIMITS, PlanarStewart  # noqa: E402
-from tracer.mechanisms.planar_stewart_exact import reachable_points  # noqa: E402
-from tracer.options import MapOptions, TraceOptions  # noqa: E402
-from tracer.status import PointKind  # noqa: E402
+from oracles.planar_stewart_exact import reachable_points  # noqa: E402
+from tracer.base.options import MapOptions, TraceOptions  # noqa: E402
+from tracer.base.status import PointKind  # noqa: E402
 
 MODE = "A+B-"  # the thesis's assembly mode (the tracer's, the ray sweep's and the sampler's)
 SEARCH = 0.05  # boundary_distances' default half-length of the normal search

@@ -22,7 +22,7 @@ Accuracy, both columns a max over points resampled along the polyline (with
 ``--quick`` the oracle sees only every k-th segment of fine polylines, marked ``~``):
 
 * ``err(oracle)``: the distance along the local normal to the nearest
-  membership change of the exact test :mod:`tracer.mechanisms.serial3r_exact`
+  membership change of the exact test :mod:`oracles.serial3r_exact`
   (the analogue of ``benchmarks/baselines/accuracy.py``; see
   :func:`benchmarks.baselines.serial_baselines.normal_search`), searched
   within +-max(0.05, 1.25 err(arcs) + 1e-3); points whose normal meets no
@@ -61,7 +61,7 @@ if __package__ in (None, ""):  # run as a script: make the repository importable
 import tracer  # noqa: E402
 from benchmarks.baselines import serial_baselines as sb  # noqa: E402
 from tracer.mechanisms import Serial3R  # noqa: E402
-from tracer.mechanisms import serial3r_exact  # noqa: E402
+import oracles.serial3r_exact  # noqa: E402
 
 SEARCH = 0.05  # smallest half-length of the normal search (accuracy.py's)
 N_T1 = 128  # t1 grid of the oracle (points near the boundary are refined by golden section anyway)

@@ -1,7 +1,7 @@
 """Benchmark: the fixed-orientation workspace A[0,0,0] of the 6-3 Stewart platform.
 
 Maps A[0,0,0] three ways and compares each with the exact reference of
-``tracer.mechanisms.stewart63_exact`` (arc-geometry slices, quadrature to 1e-10):
+``oracles.stewart63_exact`` (arc-geometry slices, quadrature to 1e-10):
 
 * **tracer** -- ``map_spatial(FixedIntermediate(Stewart63(), [0, 0, 0]))``: all
   bifurcation points, lines, surfaces, the z range and the volume;
@@ -38,7 +38,7 @@ import warnings  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.optimize import minimize  # noqa: E402
 
-from tracer.mechanisms import stewart63_exact as ex  # noqa: E402
+import oracles.stewart63_exact as ex  # noqa: E402
 from tracer.mechanisms.stewart63 import Stewart63  # noqa: E402
 
 LO, HI = 8.0, 15.0
@@ -50,8 +50,8 @@ GOAL_SECONDS = 5.0
 # ---------------------------------------------------------------------------------------------
 
 def run_tracer(mech: Stewart63) -> dict:
-    from tracer.spatial import map_spatial
-    from tracer.task import FixedIntermediate
+    from tracer.maps.spatial import map_spatial
+    from tracer.tasks.task import FixedIntermediate
 
     t, cpu = time.perf_counter(), time.process_time()
     sm = map_spatial(FixedIntermediate(mech, W))

@@ -30,9 +30,9 @@ from scipy.optimize import least_squares  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from tracer.fan_stewart63 import map_stewart63_fan  # noqa: E402
+from tracer.maps.fan_stewart63 import map_stewart63_fan  # noqa: E402
 from tracer.mechanisms import Stewart63  # noqa: E402
-from tracer.options import MapOptions  # noqa: E402
+from tracer.base.options import MapOptions  # noqa: E402
 
 EXACT_FIXED = 317.8772371
 MECH = Stewart63()

@@ -39,11 +39,11 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 import graphs  # noqa: E402
 import tracer  # noqa: E402
 from graphs.readings import outside_distance  # noqa: E402
-from tracer.dedup import Deduplicated  # noqa: E402
+from tracer.tasks.dedup import Deduplicated  # noqa: E402
 from tracer.mechanisms import Stewart63  # noqa: E402
-from tracer.options import MapOptions  # noqa: E402
-from tracer.slices import vertical_plane  # noqa: E402
-from tracer.task import Accessible  # noqa: E402
+from tracer.base.options import MapOptions  # noqa: E402
+from tracer.tasks.slices import vertical_plane  # noqa: E402
+from tracer.tasks.task import Accessible  # noqa: E402
 
 MECH = Stewart63()
 U0 = np.array([0.0, 7.804])

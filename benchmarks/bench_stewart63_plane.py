@@ -152,9 +152,9 @@ def dist_to_polyline(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
 
 def run_tracer():
     import tracer
-    from tracer.dedup import Deduplicated
-    from tracer.slices import vertical_plane
-    from tracer.task import FixedIntermediate
+    from tracer.tasks.dedup import Deduplicated
+    from tracer.tasks.slices import vertical_plane
+    from tracer.tasks.task import FixedIntermediate
 
     t = time.perf_counter()
     form = Deduplicated(vertical_plane(FixedIntermediate(Stewart63(), [0.0, 0.0], indices=[0, 2]), 0.0))

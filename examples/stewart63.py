@@ -18,9 +18,9 @@ from pathlib import Path
 import graphs
 import tracer
 from tracer.mechanisms import Stewart63
-from tracer.slices import vertical_plane
-from tracer.spatial import map_spatial
-from tracer.task import FixedIntermediate
+from tracer.tasks.slices import vertical_plane
+from tracer.maps.spatial import map_spatial
+from tracer.tasks.task import FixedIntermediate
 
 
 def _tag(deg: float) -> str:

@@ -1,7 +1,7 @@
 """graphs: a traced workspace map as a labeled networkx graph, its exports and plots.
 
 Data flows one way: :func:`build_graph` turns a
-:class:`tracer.result.WorkspaceMap` into a plain ``networkx.MultiGraph``;
+:class:`tracer.base.result.WorkspaceMap` into a plain ``networkx.MultiGraph``;
 :mod:`graphs.io` writes and reads it (node-link JSON, GraphML);
 :mod:`graphs.plot` and :mod:`graphs.overlay` draw it without a display.
 
@@ -15,18 +15,18 @@ Examples
 
 from __future__ import annotations
 
-from .build import END_KIND, boundary_cycle, build_graph, points_table
-from .demo import square_map
-from .dextrous_plot import plot_dextrous, plot_dextrous_family, plot_fixed_in_accessible, set_name
-from .io import from_json_dict, read_graphml, read_json, to_json_dict, write_graphml, write_json
-from .labels import constant_inputs, curve_label, format_value, label_entries, point_label
-from .measures import boundary_polyline, graph_area, polyline_area
-from .naming import letters, naming_order, point_names, reverses_cycle
-from .overlay import FillMode, plot_workspaces
-from .plot import plot_workspace, save_plot
-from .plot3d import plot_spatial, save_spatial_plot
-from .spatial import build_spatial_graph, spatial_summary
-from .summary import summary
+from graphs.build import END_KIND, boundary_cycle, build_graph, points_table
+from graphs.demo import square_map
+from graphs.dextrous_plot import plot_dextrous, plot_dextrous_family, plot_fixed_in_accessible, set_name
+from graphs.io import from_json_dict, read_graphml, read_json, to_json_dict, write_graphml, write_json
+from graphs.labels import constant_inputs, curve_label, format_value, label_entries, point_label
+from graphs.measures import boundary_polyline, graph_area, polyline_area
+from graphs.naming import letters, naming_order, point_names, reverses_cycle
+from graphs.overlay import FillMode, plot_workspaces
+from graphs.plot import plot_workspace, save_plot
+from graphs.plot3d import plot_spatial, save_spatial_plot
+from graphs.spatial import build_spatial_graph, spatial_summary
+from graphs.summary import summary
 
 __all__ = [
     "END_KIND",

@@ -1,4 +1,4 @@
-"""The tracer's :class:`~tracer.result.WorkspaceMap` as a plain ``networkx.MultiGraph``.
+"""The tracer's :class:`~tracer.base.result.WorkspaceMap` as a plain ``networkx.MultiGraph``.
 
 Nodes are the map's points (key: ``MapPoint.index``), edges its curves (key:
 ``MapCurve.index``), inserted in naming order (see :mod:`graphs.naming`), so
@@ -17,14 +17,14 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from tracer.status import PointKind
-from tracer.result import MapCurve, MapPoint, WorkspaceMap
+from tracer.base.status import PointKind
+from tracer.base.result import MapCurve, MapPoint, WorkspaceMap
 
-from ._plain import plain
-from ._plain import rows as _rows
-from ._plain import vec as _vec
-from .labels import constant_inputs, curve_label, point_inputs, point_label
-from .naming import naming_order, point_names, reverses_cycle
+from graphs._plain import plain
+from graphs._plain import rows as _rows
+from graphs._plain import vec as _vec
+from graphs.labels import constant_inputs, curve_label, point_inputs, point_label
+from graphs.naming import naming_order, point_names, reverses_cycle
 
 __all__ = ["END_KIND", "build_graph", "boundary_cycle", "points_table"]
 

@@ -1,4 +1,4 @@
-"""A small hand-made :class:`~tracer.result.WorkspaceMap`: the unit square.
+"""A small hand-made :class:`~tracer.base.result.WorkspaceMap`: the unit square.
 
 Used by the doctests and tests of :mod:`graphs`, and as a template of what
 :func:`graphs.build_graph` expects from the tracer.
@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from tracer.active import ActiveSet
-from tracer.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
-from tracer.status import CurveKind, CurveStatus, PointKind
+from tracer.base.active import ActiveSet
+from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
+from tracer.base.status import CurveKind, CurveStatus, PointKind
 
 __all__ = ["square_map"]
 

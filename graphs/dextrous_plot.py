@@ -22,8 +22,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon
 
-from ._figure import BOUNDARY_COLOR, edge_points, new_axes, node_xy, output_names, short_label
-from .measures import boundary_polyline
+from graphs._figure import BOUNDARY_COLOR, edge_points, new_axes, node_xy, output_names, short_label
+from graphs.measures import boundary_polyline
 
 __all__ = ["set_name", "plot_fixed_in_accessible", "plot_dextrous", "plot_dextrous_family"]
 

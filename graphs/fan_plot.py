@@ -13,14 +13,14 @@ __all__ = ["plot_fan", "save_fan_plot"]
 
 
 def plot_fan(res: Any, title: str | None = None) -> Figure:
-    """Boundaries of the mapped planes of a :class:`tracer.fan.FanResult`, turned by its symmetry period.
+    """Boundaries of the mapped planes of a :class:`tracer.maps.fan.FanResult`, turned by its symmetry period.
 
     Each full plane theta is drawn at theta (rho >= 0 side) and theta + 180°
     (rho <= 0 side) and copied by the fan's symmetry period; planes the fan
     took from another by symmetry are not drawn again.  The left axes show
     the sections in (rho, z), the right axes the 3-D object.
     """
-    from tracer.cycles import boundary_cycles
+    from tracer.geometry.cycles import boundary_cycles
 
     fig = Figure(figsize=(12, 5.5))
     ax2 = fig.add_subplot(1, 2, 1)

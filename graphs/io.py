@@ -15,7 +15,7 @@ from typing import Any
 
 import networkx as nx
 
-from ._plain import is_scalar, plain
+from graphs._plain import is_scalar, plain
 
 __all__ = ["to_json_dict", "from_json_dict", "write_json", "read_json", "write_graphml", "read_graphml"]
 

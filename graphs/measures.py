@@ -5,7 +5,7 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 
-from .build import boundary_cycle
+from graphs.build import boundary_cycle
 
 __all__ = ["polyline_area", "boundary_polyline", "graph_area"]
 

@@ -33,10 +33,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from tracer.result import WorkspaceMap
-from tracer.status import PointKind
+from tracer.base.result import WorkspaceMap
+from tracer.base.status import PointKind
 
-from .labels import label_entries
+from graphs.labels import label_entries
 
 __all__ = ["letters", "lowercase_letters", "reverses_cycle", "boundary_positions", "naming_order", "point_names"]
 

@@ -18,8 +18,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon
 
-from ._figure import edge_points, new_axes, node_xy, output_names
-from .measures import boundary_polyline
+from graphs._figure import edge_points, new_axes, node_xy, output_names
+from graphs.measures import boundary_polyline
 
 __all__ = ["plot_workspaces", "FillMode"]
 

@@ -23,8 +23,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from ._figure import BOUNDARY_COLOR, edge_points, new_axes, node_xy, output_names, short_label
-from .overlay import plot_workspaces
+from graphs._figure import BOUNDARY_COLOR, edge_points, new_axes, node_xy, output_names, short_label
+from graphs.overlay import plot_workspaces
 
 __all__ = ["plot_workspace", "save_plot"]
 

@@ -25,7 +25,7 @@ from matplotlib.patches import Patch
 from mpl_toolkits.mplot3d import proj3d
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from ._figure import short_label
+from graphs._figure import short_label
 
 __all__ = ["LINE_COLORS", "VIEWS", "plot_spatial", "save_spatial_plot"]
 
@@ -44,7 +44,7 @@ _RESAMPLE = 40
 def _as_graph(G_or_smap: Any) -> nx.MultiGraph:
     if isinstance(G_or_smap, nx.Graph):
         return G_or_smap
-    from .spatial import build_spatial_graph
+    from graphs.spatial import build_spatial_graph
 
     return build_spatial_graph(G_or_smap)
 
@@ -364,7 +364,7 @@ def plot_spatial(
 
     Parameters
     ----------
-    G_or_smap : networkx.MultiGraph or tracer.spatial.SpatialMap
+    G_or_smap : networkx.MultiGraph or tracer.maps.spatial.SpatialMap
         A graph from :func:`graphs.spatial.build_spatial_graph` (or read from a
         file), or the map itself (it is converted first).
     contours : list, bool or None, optional

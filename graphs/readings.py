@@ -15,10 +15,10 @@ import networkx as nx
 import numpy as np
 from matplotlib.figure import Figure
 
-from tracer.polygons import inside, polyline_distance
+from tracer.geometry.polygons import inside, polyline_distance
 
-from .measures import boundary_polyline, polyline_area
-from .overlay import plot_workspaces
+from graphs.measures import boundary_polyline, polyline_area
+from graphs.overlay import plot_workspaces
 
 __all__ = ["compare_readings", "plot_readings", "outside_distance"]
 

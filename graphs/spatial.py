@@ -1,4 +1,4 @@
-"""A 3-D workspace (:class:`tracer.spatial.SpatialMap`) as a labeled ``networkx.MultiGraph``.
+"""A 3-D workspace (:class:`tracer.maps.spatial.SpatialMap`) as a labeled ``networkx.MultiGraph``.
 
 Nodes are the bifurcation points (key: position in ``smap.points``), edges the
 bifurcation lines (key: position in ``smap.lines``); the boundary surfaces,
@@ -43,16 +43,16 @@ from typing import TYPE_CHECKING, Any
 import networkx as nx
 import numpy as np
 
-from tracer.active import ActiveSet
+from tracer.base.active import ActiveSet
 
 if TYPE_CHECKING:  # graphs reads the map's plain fields only
-    from tracer.spatial import SpatialMap
+    from tracer.maps.spatial import SpatialMap
 
-from ._plain import plain
-from ._plain import rows as _rows
-from ._plain import vec as _vec
-from .labels import curve_label, point_label
-from .naming import letters
+from graphs._plain import plain
+from graphs._plain import rows as _rows
+from graphs._plain import vec as _vec
+from graphs.labels import curve_label, point_label
+from graphs.naming import letters
 
 __all__ = ["LINE_KINDS", "build_spatial_graph", "edge_order", "line_kind", "spatial_names", "spatial_summary"]
 
@@ -168,7 +168,7 @@ def build_spatial_graph(smap: SpatialMap, *, contours: bool = True, name_suffix:
     Parameters
     ----------
     smap : SpatialMap
-        From :func:`tracer.spatial.map_spatial`.
+        From :func:`tracer.maps.spatial.map_spatial`.
     contours : bool, optional
         Keep the horizontal slice contours (``smap.contours``) as the graph
         attribute ``contours`` (used by :func:`graphs.plot3d.plot_spatial`

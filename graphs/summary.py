@@ -7,7 +7,7 @@ from typing import Any
 
 import networkx as nx
 
-from .build import END_KIND
+from graphs.build import END_KIND
 
 __all__ = ["summary"]
 

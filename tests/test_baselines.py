@@ -10,7 +10,7 @@ import pytest
 from benchmarks.baselines import boundary_error, sampling_baseline
 from benchmarks.baselines.ray_sweep import ray_sweep
 from tracer.mechanisms import MODIFIED_LIMITS, STANDARD_LIMITS, PlanarStewart
-from tracer.mechanisms.planar_stewart_exact import reachable_points
+from oracles.planar_stewart_exact import reachable_points
 
 __all__: list[str] = []
 

@@ -10,7 +10,7 @@ import sys
 import pytest
 
 import graphs
-from tracer.cli import main
+from tracer_cli.main import main
 
 
 def test_map_writes_graph_plot_and_summary(tmp_path, capsys):
@@ -68,9 +68,9 @@ def test_bad_input_gives_clear_error(args, needle, capsys):
 
 
 def test_help_and_module_entry_point():
-    out = subprocess.run([sys.executable, "-m", "tracer", "--help"], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, "-m", "tracer_cli", "--help"], capture_output=True, text=True, check=True).stdout
     assert "map" in out and "workspace" in out
-    out = subprocess.run([sys.executable, "-m", "tracer", "map", "--help"], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, "-m", "tracer_cli", "map", "--help"], capture_output=True, text=True, check=True).stdout
     assert "--limits" in out and "--graphml" in out
 
 
@@ -83,7 +83,7 @@ def test_cli_fan_of_planes_gives_the_volume(tmp_path):
     """--fan: A[0°, 0°, 0°] from 8 planes over 120°; Richardson-extrapolated volume vs Gosselin's 317.8772371."""
     import json
 
-    from tracer.cli import main
+    from tracer_cli.main import main
 
     out = tmp_path / "fan.json"
     assert main(["map", "stewart-6-3", "--fan", "8", "--orientation", "0,0,0", "--json", str(out),

@@ -1,7 +1,7 @@
 """Fixed-orientation and dextrous workspaces (thesis section 2.6.4, Fig. 2.13-2.15).
 
 Every set is mapped once (module fixtures); numbers are checked against the
-independent closed-form membership of :mod:`tracer.mechanisms.planar_stewart_exact`
+independent closed-form membership of :mod:`oracles.planar_stewart_exact`
 and, for envelopes, against a small mechanism with a closed-form dextrous set.
 """
 
@@ -18,13 +18,13 @@ import graphs
 import tracer
 from graphs.dextrous_plot import plot_dextrous, plot_dextrous_family, plot_fixed_in_accessible
 from tracer import InvalidInputError, map_dextrous, map_workspace
-from tracer.cli import main
-from tracer.envelope import EnvelopeTask
-from tracer.limits import Limits
-from tracer.mechanism import ParallelMechanism
+from tracer_cli.main import main
+from tracer.tasks.envelope import EnvelopeTask
+from tracer.base.limits import Limits
+from tracer.base.mechanism import ParallelMechanism
 from tracer.mechanisms import PlanarStewart
-from tracer.mechanisms import planar_stewart_exact as ex
-from tracer.range_check import range_extremes
+import oracles.planar_stewart_exact as ex
+from tracer.maps.range_check import range_extremes
 
 LO, HI = ex.STANDARD
 RAD = math.radians

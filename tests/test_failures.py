@@ -7,7 +7,7 @@ import pytest
 
 import tracer
 from tracer import CurveStatus, MapOptions, TraceOptions
-from tracer.errors import EmptyWorkspaceError, InvalidInputError, InvalidLimitsError, UnreachablePointError
+from tracer.base.errors import EmptyWorkspaceError, InvalidInputError, InvalidLimitsError, UnreachablePointError
 from tracer.mechanisms import PlanarStewart
 
 

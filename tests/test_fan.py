@@ -1,7 +1,7 @@
 """The 6-3 platform's 3-D workspace from a fan of vertical planes (thesis eq. 3.12) and its volume (Pappus).
 
 Reference: the exact fixed-orientation volume of A[0,0,0], 317.8772371
-(``tracer.mechanisms.stewart63_exact``, tracer-independent).  The fan's
+(``oracles.stewart63_exact``, tracer-independent).  The fan's
 ``M(theta) = \\iint |rho| dA`` has kinks at the mirror planes 0° and 60°, so
 the periodic trapezoid rule converges like ``1 / N^2`` (measured relative
 errors, planes over 120°: N = 12: 7.5e-3, 24: 1.9e-3, 32: 1.06e-3, 34: 9.4e-4,
@@ -21,12 +21,12 @@ import pytest
 
 import graphs
 import tracer
-from tracer.options import MapOptions
-import tracer.fan as fan_module
-from tracer.cycles import boundary_cycles, hermite_points, polygon_moments
-from tracer.dedup import Deduplicated
-from tracer.errors import InvalidInputError
-from tracer.fan import (
+from tracer.base.options import MapOptions
+import tracer.maps.fan as fan_module
+from tracer.geometry.cycles import boundary_cycles, hermite_points, polygon_moments
+from tracer.tasks.dedup import Deduplicated
+from tracer.base.errors import InvalidInputError
+from tracer.maps.fan import (
     NUDGE,
     THREE_FOLD,
     fan_angles,
@@ -34,12 +34,12 @@ from tracer.fan import (
     map_fan,
     plane_moments,
 )
-from tracer.fan_stewart63 import map_stewart63_fan, stewart63_section, thesis_plane
+from tracer.maps.fan_stewart63 import map_stewart63_fan, stewart63_section, thesis_plane
 from tracer.mechanisms import Stewart63
-from tracer.mechanisms import stewart63_exact as ex
+import oracles.stewart63_exact as ex
 from tracer.mechanisms.stewart63 import rotation
-from tracer.slices import vertical_plane
-from tracer.task import FixedIntermediate
+from tracer.tasks.slices import vertical_plane
+from tracer.tasks.task import FixedIntermediate
 
 EXACT_A000 = 317.8772371
 A000 = FixedIntermediate(Stewart63(), [0.0, 0.0, 0.0])

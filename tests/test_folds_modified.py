@@ -10,8 +10,8 @@ import pytest
 import graphs
 import tracer
 from tracer.mechanisms import MODIFIED_LIMITS, PlanarStewart
-from tracer.mechanisms import planar_stewart_exact as exact
-from tracer.status import CurveKind, PointKind
+import oracles.planar_stewart_exact as exact
+from tracer.base.status import CurveKind, PointKind
 
 
 @pytest.fixture(scope="module")

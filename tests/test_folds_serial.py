@@ -10,7 +10,7 @@ import pytest
 import graphs
 import tracer
 from tracer.mechanisms import Serial3R
-from tracer.status import PointKind
+from tracer.base.status import PointKind
 
 S3 = math.sqrt(3.0)
 S7 = math.sqrt(7.0)
@@ -131,7 +131,7 @@ def test_coarse_tolerances_still_close_the_boundary(relative):
 
 def test_normal_steps_leave_and_enter_the_set(wmap):
     """Exact membership (closed-form 2R sub-arm over a refined scan of t1) across the boundary."""
-    from tracer.mechanisms import serial3r_exact as exact
+    import oracles.serial3r_exact as exact
 
     delta, checked = 1e-4, 0
     for b in wmap.boundary:

@@ -8,9 +8,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tracer.active import ActiveSet
-from tracer.result import BoundaryPiece, MapCurve, WorkspaceMap
-from tracer.status import CurveKind, CurveStatus
+from tracer.base.active import ActiveSet
+from tracer.base.result import BoundaryPiece, MapCurve, WorkspaceMap
+from tracer.base.status import CurveKind, CurveStatus
 
 from graphs import END_KIND, boundary_cycle, build_graph, points_table, square_map
 

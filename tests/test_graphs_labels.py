@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tracer.active import ActiveSet
+from tracer.base.active import ActiveSet
 
 from graphs.labels import constant_inputs, curve_label, format_value, label_entries, point_label
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tracer.result import BoundaryPiece
+from tracer.base.result import BoundaryPiece
 
 from graphs import boundary_polyline, build_graph, graph_area, polyline_area, square_map
 

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 import tracer
-from tracer.active import ActiveSet
+from tracer.base.active import ActiveSet
 from tracer.mechanisms import MODIFIED_LIMITS, PlanarStewart, get_mechanism
-from tracer.result import WorkspaceMap
-from tracer.status import PointKind
+from tracer.base.result import WorkspaceMap
+from tracer.base.status import PointKind
 
 from graphs import boundary_polyline, build_graph, square_map
 from graphs.naming import boundary_positions, lowercase_letters, naming_order, point_names

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.optimize import fsolve
 
-from tracer.errors import InvalidInputError, InvalidLimitsError
-from tracer.mechanism import ParallelMechanism
+from tracer.base.errors import InvalidInputError, InvalidLimitsError
+from tracer.base.mechanism import ParallelMechanism
 from tracer.mechanisms import REGISTRY, PlanarStewart, Serial3R, Stewart63, get_mechanism
 
 __all__: list[str] = []

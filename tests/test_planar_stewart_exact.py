@@ -10,7 +10,7 @@ from hypothesis import assume, given, strategies as st
 
 from benchmarks.baselines.sampling import forward_kinematics
 from tracer.mechanisms import MODIFIED_LIMITS, STANDARD_LIMITS, PlanarStewart
-from tracer.mechanisms.planar_stewart_exact import (
+from oracles.planar_stewart_exact import (
     BASE,
     ATTACH,
     bounding_box,

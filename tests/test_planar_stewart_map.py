@@ -9,8 +9,8 @@ import pytest
 
 import tracer
 from tracer.mechanisms import PlanarStewart
-from tracer.mechanisms import planar_stewart_exact as exact
-from tracer.status import CurveStatus, PointKind
+import oracles.planar_stewart_exact as exact
+from tracer.base.status import CurveStatus, PointKind
 
 
 def _label(active, n=3):

@@ -11,7 +11,7 @@ from matplotlib.path import Path
 from scipy.optimize import minimize_scalar
 
 from tracer.mechanisms.serial3r import SERIAL_LIMITS, SERIAL_LINKS, Serial3R
-from tracer.mechanisms.serial3r_exact import (  # _branch_margins: the per-branch margin, for Brent
+from oracles.serial3r_exact import (  # _branch_margins: the per-branch margin, for Brent
     HI,
     LINKS,
     LO,

@@ -17,11 +17,11 @@ import pytest
 import graphs
 from graphs.plot3d import plot_spatial, save_spatial_plot
 from graphs.spatial import build_spatial_graph, edge_order, line_kind, spatial_summary
-from tracer.active import ActiveSet
-from tracer.cli import main
+from tracer.base.active import ActiveSet
+from tracer_cli.main import main
 from tracer.mechanisms import Stewart63
-from tracer.spatial import map_spatial
-from tracer.task import FixedIntermediate
+from tracer.maps.spatial import map_spatial
+from tracer.tasks.task import FixedIntermediate
 
 SUFFIX = " [0°, 0°, 0°]"
 Z_TOP = 12.961481

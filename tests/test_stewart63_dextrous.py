@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from tracer.errors import InvalidInputError
+from tracer.base.errors import InvalidInputError
 from tracer.mechanisms import Stewart63
-from tracer.mechanisms import stewart63_exact as exact
-from tracer.spatial_dextrous import map_spatial_dextrous
+import oracles.stewart63_exact as exact
+from tracer.maps.spatial_dextrous import map_spatial_dextrous
 
 MECH = Stewart63()
 RANGE = (math.radians(-30.0), math.radians(30.0))

@@ -1,7 +1,7 @@
 """Fixed-orientation workspaces A[0,0,0] and A[0,0,-30 deg] of the 6-3 Stewart platform.
 
-The tracer's spatial map (``tracer.spatial.map_spatial``) is checked against the
-exact, tracer-independent geometry of ``tracer.mechanisms.stewart63_exact``
+The tracer's spatial map (``tracer.maps.spatial.map_spatial``) is checked against the
+exact, tracer-independent geometry of ``oracles.stewart63_exact``
 (spherical shells, exact arc-geometry slice areas, critical-point extremes and
 closed-form bifurcation lines) and against the thesis (chapter 4, appendix C).
 
@@ -40,7 +40,7 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from tracer.mechanisms import stewart63_exact as ex
+import oracles.stewart63_exact as ex
 from tracer.mechanisms.stewart63 import Stewart63
 
 LO, HI = 8.0, 15.0
@@ -54,8 +54,8 @@ def mech():
 
 
 def _map(w):
-    from tracer.spatial import map_spatial
-    from tracer.task import FixedIntermediate
+    from tracer.maps.spatial import map_spatial
+    from tracer.tasks.task import FixedIntermediate
 
     return map_spatial(FixedIntermediate(Stewart63(), w))
 
@@ -283,18 +283,18 @@ def test_disconnected_slices(sm0, sm30, mech, w, z):
 
     A[0,0,0] in 6.613006 < z < 6.614378: a main piece and three islands (~1e-4 each) that
     merge with it at 6.614378; A[0,0,-30] below 6.93051: three lobes (plus a central piece
-    above 6.53524).  Uses the private helpers of ``tracer.spatial`` (skipped if renamed).
+    above 6.53524).  Uses the private helpers of ``tracer.maps.spatial`` (skipped if renamed).
 
     Known failure (reported): for about 6.6141 < z < 6.6143 the mapper returns only the
     three islands (2.96e-4 instead of 37.8633 at z = 6.61425) with an empty status.
     """
-    from tracer import spatial
-    from tracer.options import MapOptions, TraceOptions
-    from tracer.slices import horizontal_slice
-    from tracer.task import FixedIntermediate
+    from tracer.maps import spatial
+    from tracer.base.options import MapOptions, TraceOptions
+    from tracer.tasks.slices import horizontal_slice
+    from tracer.tasks.task import FixedIntermediate
 
     if not (hasattr(spatial, "_slice_map") and hasattr(spatial, "_crossings")):
-        pytest.skip("tracer.spatial slice helpers not available")
+        pytest.skip("tracer.maps.spatial slice helpers not available")
     sm = sm0 if w is W0 else sm30
     form = FixedIntermediate(Stewart63(), w)
     size = 2.0 * max(float(np.linalg.norm(p.r[:2])) for p in sm.points)

@@ -15,11 +15,11 @@ from scipy.optimize import fsolve
 
 import graphs
 import tracer
-from tracer.dedup import Deduplicated
+from tracer.tasks.dedup import Deduplicated
 from tracer.mechanisms import Stewart63
-from tracer.slices import vertical_plane
-from tracer.status import PointKind
-from tracer.task import FixedIntermediate
+from tracer.tasks.slices import vertical_plane
+from tracer.base.status import PointKind
+from tracer.tasks.task import FixedIntermediate
 
 MECH = Stewart63()
 

@@ -18,11 +18,11 @@ from scipy.optimize import minimize
 import graphs
 import tracer
 from graphs.readings import compare_readings, outside_distance
-from tracer.dedup import Deduplicated
+from tracer.tasks.dedup import Deduplicated
 from tracer.mechanisms import Stewart63
-from tracer.options import MapOptions
-from tracer.slices import vertical_plane
-from tracer.task import Accessible, FixedIntermediate
+from tracer.base.options import MapOptions
+from tracer.tasks.slices import vertical_plane
+from tracer.tasks.task import Accessible, FixedIntermediate
 
 MECH = Stewart63()
 
@@ -138,7 +138,7 @@ def test_readings_mark_shared_boundary_pieces(free, thesis):
 
 
 def test_cli_compares_the_readings(tmp_path, capsys):
-    from tracer.cli import main
+    from tracer_cli.main import main
 
     plot = tmp_path / "readings.png"
     assert main(["map", "stewart-6-3", "--plane", "0", "--compare-readings", "--plot", str(plot),
@@ -153,7 +153,7 @@ def test_cli_compares_the_readings(tmp_path, capsys):
 
 def test_free_fan_of_four_planes_gives_a_volume():
     """The free reading's 3-D set from planes at 0, 30, 60, 90° (two maps by symmetry), every plane verified by probes."""
-    from tracer.fan_stewart63 import map_stewart63_fan
+    from tracer.maps.fan_stewart63 import map_stewart63_fan
 
     res = map_stewart63_fan("free", n_planes=4, options=MapOptions(interior=False, probe_rays=36))
     assert res.failed == []

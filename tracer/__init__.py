@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from .active import ActiveSet
-from .errors import (
+from tracer.base.active import ActiveSet
+from tracer.base.errors import (
     EmptyWorkspaceError,
     InvalidInputError,
     InvalidLimitsError,
@@ -11,17 +11,17 @@ from .errors import (
     UnknownMechanismError,
     UnreachablePointError,
 )
-from .limits import Limits
-from .mechanism import Case, Mechanism, ParallelMechanism, SerialMechanism
-from .result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
-from .standard_form import Evaluation, StandardForm
-from .status import CurveKind, CurveStatus, PointKind, Side
-from .task import Accessible, FixedIntermediate
-from .options import MapOptions, TraceOptions
-from .workspace import map_workspace
-from .dextrous import DextrousResult, map_dextrous
-from .dextrous_pieces import DextrousPiece
-from .envelope import EnvelopeTask
+from tracer.base.limits import Limits
+from tracer.base.mechanism import Case, Mechanism, ParallelMechanism, SerialMechanism
+from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
+from tracer.core.standard_form import Evaluation, StandardForm
+from tracer.base.status import CurveKind, CurveStatus, PointKind, Side
+from tracer.tasks.task import Accessible, FixedIntermediate
+from tracer.base.options import MapOptions, TraceOptions
+from tracer.maps.workspace import map_workspace
+from tracer.maps.dextrous import DextrousResult, map_dextrous
+from tracer.maps.dextrous_pieces import DextrousPiece
+from tracer.tasks.envelope import EnvelopeTask
 
 __all__ = [
     "Accessible",

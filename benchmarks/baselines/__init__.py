@@ -3,7 +3,7 @@
 None of these modules uses the tracer's tracing code; they take only a
 mechanism's kinematics (``inputs``/``inputs_jacobian``) and, for the planar
 Stewart platform, the exact membership test of
-:mod:`tracer.mechanisms.planar_stewart_exact`.
+:mod:`oracles.planar_stewart_exact`.
 
 The sweep itself is ``from benchmarks.baselines.ray_sweep import ray_sweep`` (not
 re-exported here, so that the name keeps meaning the module).
@@ -11,9 +11,9 @@ re-exported here, so that the name keeps meaning the module).
 
 from __future__ import annotations
 
-from .accuracy import boundary_error, resample_polyline
-from .ray_sweep import Corner, RaySweepResult, corner_label, radiating_point
-from .sampling import SamplingResult, forward_kinematics, sampling_baseline
+from benchmarks.baselines.accuracy import boundary_error, resample_polyline
+from benchmarks.baselines.ray_sweep import Corner, RaySweepResult, corner_label, radiating_point
+from benchmarks.baselines.sampling import SamplingResult, forward_kinematics, sampling_baseline
 
 __all__ = [
     "Corner",

@@ -4,7 +4,7 @@ Points are resampled densely along the polyline; along each segment's unit
 normal the nearest change of membership (reachable / not reachable) is found
 by a coarse scan of ``[-search, search]`` and then bisection.  Its distance is
 the point's error.  Membership comes from
-:func:`tracer.mechanisms.planar_stewart_exact.reachable_points`, which shares
+:func:`oracles.planar_stewart_exact.reachable_points`, which shares
 no code with the tracer or the ray sweep.
 """
 
@@ -14,7 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tracer.mechanisms.planar_stewart_exact import reachable_points
+from oracles.planar_stewart_exact import reachable_points
 
 __all__ = ["boundary_distances", "boundary_error", "resample_polyline"]
 

@@ -18,7 +18,7 @@ Everything here is independent of the tracer's tracing code:
   nearest sample.
 * :func:`boundary_distances` / :func:`normal_search` -- the analogue of
   :func:`benchmarks.baselines.accuracy.boundary_distances` with the exact
-  membership test :mod:`tracer.mechanisms.serial3r_exact` (which shares no code
+  membership test :mod:`oracles.serial3r_exact` (which shares no code
   with the tracer): along each resampled point's normal, the nearest change of
   membership.  The margin of that module is a continuous signed function
   (``>= 0`` iff reachable), so instead of a 201-point scan and bisection the
@@ -38,7 +38,7 @@ from typing import Sequence
 import numpy as np
 from scipy.optimize import minimize
 
-from tracer.mechanisms import serial3r_exact as _exact
+import oracles.serial3r_exact as _exact
 
 __all__ = ["LINKS", "LO", "HI", "Arc", "exact_arcs", "exact_polyline", "exact_area", "distance_to_exact",
            "forward", "shoelace", "RaySweepSerial", "ray_sweep_serial", "ray_sweep_thesis", "SamplingSerial", "sampling_serial",
@@ -445,7 +445,7 @@ def boundary_distances(polyline: np.ndarray, per_segment: int = 20, search: floa
     """Distance along the local normal from each resampled point to the nearest membership change.
 
     The serial arm's analogue of :func:`benchmarks.baselines.accuracy.boundary_distances`;
-    membership is ``margin >= -1e-12`` of :func:`tracer.mechanisms.serial3r_exact.configurations`
+    membership is ``margin >= -1e-12`` of :func:`oracles.serial3r_exact.configurations`
     (the tolerance of its ``reachable``).  Returns ``(distances, points, oracle_calls)``;
     points with no change within ``+-search`` get ``search``.
     """

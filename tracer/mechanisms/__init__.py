@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import Callable
 
-from ..errors import UnknownMechanismError
-from ..mechanism import Mechanism
-from .planar_stewart import MODIFIED_LIMITS, STANDARD_LIMITS, PlanarStewart
-from .serial3r import Serial3R
-from .stewart63 import Stewart63
+from tracer.base.errors import UnknownMechanismError
+from tracer.base.mechanism import Mechanism
+from tracer.mechanisms.planar_stewart import MODIFIED_LIMITS, STANDARD_LIMITS, PlanarStewart
+from tracer.mechanisms.serial3r import Serial3R
+from tracer.mechanisms.stewart63 import Stewart63
 
 __all__ = [
     "PlanarStewart",
@@ -41,7 +41,7 @@ def get_mechanism(name: str, **kwargs: object) -> Mechanism:
     >>> get_mechanism("hexapod")
     Traceback (most recent call last):
     ...
-    tracer.errors.UnknownMechanismError: unknown mechanism 'hexapod'; choose one of: planar-stewart, serial-3r, stewart-6-3
+    tracer.base.errors.UnknownMechanismError: unknown mechanism 'hexapod'; choose one of: planar-stewart, serial-3r, stewart-6-3
     """
     try:
         factory = REGISTRY[name]

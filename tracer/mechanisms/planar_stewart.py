@@ -14,8 +14,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..limits import Limits
-from ..mechanism import ParallelMechanism
+from tracer.base.limits import Limits
+from tracer.base.mechanism import ParallelMechanism
 
 __all__ = ["PlanarStewart", "STANDARD_LIMITS", "MODIFIED_LIMITS"]
 

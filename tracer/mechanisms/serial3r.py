@@ -19,9 +19,9 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import InvalidInputError
-from ..limits import Limits
-from ..mechanism import SerialMechanism
+from tracer.base.errors import InvalidInputError
+from tracer.base.limits import Limits
+from tracer.base.mechanism import SerialMechanism
 
 __all__ = ["Serial3R", "SERIAL_LINKS", "SERIAL_LIMITS"]
 

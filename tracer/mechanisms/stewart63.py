@@ -34,9 +34,9 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import InvalidInputError
-from ..limits import Limits
-from ..mechanism import ParallelMechanism
+from tracer.base.errors import InvalidInputError
+from tracer.base.limits import Limits
+from tracer.base.mechanism import ParallelMechanism
 
 __all__ = ["Stewart63", "STEWART63_GEOMETRY", "STEWART63_LIMITS", "LEG_ENDS", "rotation"]
 
@@ -144,7 +144,7 @@ class Stewart63(ParallelMechanism):
                                        and math.isfinite(branch)):
             raise InvalidInputError(f"stewart-6-3: branch = {branch!r} must be a finite number or None")
         #: ``branch = k`` adds ``z - k sin(beta) >= 0``: a selector of the assembly branch of the
-        #: in-plane tilt family (alpha = gamma = 0) that never binds on either branch (see ``tracer.fan_stewart63``).
+        #: in-plane tilt family (alpha = gamma = 0) that never binds on either branch (see ``tracer.maps.fan_stewart63``).
         self.branch = None if branch is None else float(branch)
         self.constraint_names = (("zT1", "zT2", "zT3") if mechanical else ()) + (("branch",) if branch is not None else ())
         for key, val in (("a", a), ("b", b), ("d", d)):

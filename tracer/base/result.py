@@ -1,0 +1,191 @@
+"""What a map returns: points, curves, the boundary cycle (plain data).
+
+These dataclasses are the only thing :mod:`graphs` reads.  Every point and
+curve carries the mechanism coordinates ``u``, ``v``, ``w`` besides the
+standard-form variables ``z`` and outputs ``r``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from tracer.base.active import ActiveSet
+from tracer.base.status import CurveKind, CurveStatus, PointKind
+
+__all__ = ["MapPoint", "MapCurve", "BoundaryPiece", "WorkspaceMap"]
+
+
+@dataclass
+class MapPoint:
+    """A node: a corner (bifurcation point), a transition point or a degenerate point."""
+
+    index: int
+    kind: PointKind
+    active: ActiveSet
+    z: np.ndarray
+    r: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+    g: np.ndarray
+    mode: str
+    on_boundary: bool = False
+    #: Largest violation of the active limits' equations at the point.
+    residual: float = 0.0
+    reason: str = ""
+    #: Letter given by the topology (``"A"``, ``"B"``, ...), or ``""``.
+    name: str = ""
+
+
+@dataclass
+class MapCurve:
+    """A traced curve with a fixed active set: a polyline in z, outputs and coordinates."""
+
+    index: int
+    kind: CurveKind
+    active: ActiveSet
+    z: np.ndarray  #: (n, N)
+    r: np.ndarray  #: (n, k)
+    u: np.ndarray  #: (n, nu)
+    v: np.ndarray  #: (n, nv)
+    w: np.ndarray  #: (n, nw)
+    g: np.ndarray  #: (n, p) values of every bounded function
+    normals: np.ndarray  #: (n, k) unit normal in output space (outward where on the boundary)
+    multipliers: np.ndarray  #: (n, s) multipliers of the active functions
+    status: CurveStatus
+    reason: str
+    start: int | None  #: index of the start point in ``WorkspaceMap.points``
+    end: int | None
+    mode: str
+    on_boundary: bool = False
+    #: Values of the active functions' multipliers agree with the outer-boundary signs.
+    boundary_consistent: bool = False
+    name: str = ""
+    #: (n, k) unit output tangents in the direction of the polyline (empty if unknown).
+    tangents: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+
+    @property
+    def n_points(self) -> int:
+        return int(self.z.shape[0])
+
+    def length(self) -> float:
+        """Arc length of the output polyline."""
+        return float(np.sum(np.linalg.norm(np.diff(self.r, axis=0), axis=1)))
+
+
+_GX, _GW = np.polynomial.legendre.leggauss(3)
+_GX = 0.5 * (_GX + 1.0)
+_GW = 0.5 * _GW
+
+
+def _hermite_green(r: np.ndarray, t: np.ndarray) -> float:
+    """``(1/2) \\int x dy - y dx`` along cubic Hermite segments through ``r`` with unit tangents ``t``."""
+    if r.shape[0] < 2:
+        return 0.0
+    p0, p1 = r[:-1], r[1:]
+    length = np.linalg.norm(p1 - p0, axis=1)[:, None]
+    m0, m1 = t[:-1] * length, t[1:] * length
+    total = 0.0
+    for s, wt in zip(_GX, _GW):
+        h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+        d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
+        pos = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
+        vel = d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1
+        total += wt * float(np.sum(pos[:, 0] * vel[:, 1] - pos[:, 1] * vel[:, 0]))
+    return 0.5 * total
+
+
+@dataclass(frozen=True)
+class BoundaryPiece:
+    """A stretch of one curve on the boundary cycle: polyline indices ``first`` to ``last``.
+
+    ``reversed`` is ``last < first``.  Most pieces are whole curves; a piece
+    that starts or ends where another curve coincides with it is partial.
+    """
+
+    curve: int
+    reversed: bool
+    first: int | None = None
+    last: int | None = None
+
+    def indices(self, n_points: int) -> tuple[int, int]:
+        """``(first, last)`` polyline indices, resolving a whole-curve piece."""
+        if self.first is None or self.last is None:
+            return (n_points - 1, 0) if self.reversed else (0, n_points - 1)
+        return self.first, self.last
+
+    def polyline(self, r: np.ndarray) -> np.ndarray:
+        """The piece's output points in walking order."""
+        first, last = self.indices(r.shape[0])
+        if first <= last:
+            return r[first : last + 1]
+        return r[last : first + 1][::-1]
+
+
+@dataclass
+class WorkspaceMap:
+    """The result of mapping one workspace."""
+
+    mechanism: dict[str, Any]
+    workspace: str
+    task: dict[str, Any]
+    input_names: tuple[str, ...]
+    #: Positions in ``g`` of the mechanism inputs (the label entries), in input order.
+    label_indices: tuple[int, ...]
+    g_names: tuple[str, ...]
+    lo: np.ndarray
+    hi: np.ndarray
+    radiating_point: np.ndarray
+    mode: str
+    points: list[MapPoint] = field(default_factory=list)
+    curves: list[MapCurve] = field(default_factory=list)
+    #: The outer boundary as a closed cycle, counter-clockwise.
+    boundary: list[BoundaryPiece] = field(default_factory=list)
+    #: ``""`` when the boundary closed, else why it did not.
+    boundary_status: str = ""
+    #: Closed boundaries of further components (``all_components=True``), counted in the area.
+    extra_cycles: list[list[BoundaryPiece]] = field(default_factory=list)
+    #: Label suffix of the task, e.g. ``" phi = 0°"``.
+    label_suffix: str = ""
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def boundary_polyline(self) -> np.ndarray:
+        """The closed outer boundary as one ``(n, k)`` array of outputs (CCW)."""
+        parts = []
+        for piece in self.boundary:
+            parts.append(piece.polyline(self.curves[piece.curve].r))
+        if not parts:
+            return np.zeros((0, 2))
+        return np.vstack([p[:-1] for p in parts] + [parts[0][:1]])
+
+    def area(self) -> float:
+        """Area enclosed by the boundary cycle, 0 if open.
+
+        Each polyline segment is replaced by the cubic Hermite curve through
+        its end points with the traced tangents, and Green's formula is
+        integrated exactly on it (3-point Gauss), so the area is accurate to
+        far below the chord tolerance.  Without tangents: the shoelace formula.
+        """
+        if self.boundary_status or not self.boundary:
+            return 0.0
+        return float(sum(abs(self._cycle_area(c)) for c in [self.boundary, *self.extra_cycles]))
+
+    def _cycle_area(self, cycle: list[BoundaryPiece]) -> float:
+        total = 0.0
+        ends = []
+        for piece in cycle:
+            c = self.curves[piece.curve]
+            r = piece.polyline(c.r)
+            ends.append((r[0], r[-1]))
+            if c.tangents.shape[0] == c.n_points:
+                t = piece.polyline(c.tangents) * (-1.0 if piece.reversed else 1.0)
+                total += _hermite_green(r, t)
+            else:
+                total += 0.5 * float(np.dot(r[:-1, 0], r[1:, 1]) - np.dot(r[1:, 0], r[:-1, 1]))
+        # straight closing segments where consecutive pieces meet only approximately
+        for (_, end), (start, _) in zip(ends, ends[1:] + ends[:1]):
+            total += 0.5 * float(end[0] * start[1] - start[0] * end[1])
+        return total

@@ -1,0 +1,317 @@
+"""Curve systems for a fixed active set: residual, Jacobian, tangent, multipliers.
+
+For an active set S the *edge* system is ``g_S(z) = b_S, h(z) = 0``
+(design note, section 3); when ``s + m = N - 1`` its solution set is a curve.
+The multiplier system ``dR^T n = dg_S^T lambda + dh^T nu, |n| = 1`` gives the
+output normal and the boundary-sign test at every point (section 2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tracer.base.active import ActiveSet
+from tracer.core.standard_form import Evaluation, StandardForm
+
+__all__ = [
+    "CurveSystem",
+    "EdgeSystem",
+    "FoldSystem",
+    "Multipliers",
+    "curve_system",
+    "fold_multipliers",
+    "multipliers",
+    "null_vector",
+]
+
+
+@dataclass
+class Multipliers:
+    """Normal and multipliers at a point; ``ok`` is False where they are undefined."""
+
+    normal: np.ndarray  #: (k,) unit output normal
+    lam: np.ndarray  #: (s,) multipliers of the active functions
+    nu: np.ndarray  #: (m,)
+    ok: bool
+    #: Smallest singular value of the multiplier matrix relative to the largest.
+    conditioning: float
+
+
+def null_vector(a: np.ndarray) -> tuple[np.ndarray, float]:
+    """Unit vector spanning the null space of an ``(n - 1, n)`` matrix, and its conditioning.
+
+    The components are the signed maximal minors (a generalized cross
+    product), computed as one batch of determinants.  The conditioning is
+    the norm of that minor vector over the product of the row norms: 1 for
+    orthogonal rows, 0 when the rows lose rank.
+
+    >>> v, c = null_vector(np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]))
+    >>> (v + 0.0).tolist(), c
+    ([0.0, 0.0, 1.0], 1.0)
+    """
+    rows, cols = a.shape
+    if rows != cols - 1:
+        raise ValueError(f"null_vector needs an (n-1, n) matrix, got {a.shape}")
+    if rows == 0:
+        return np.ones(1), 1.0
+    if rows == 2:
+        return _null_2x3(a)
+    if rows == 3:
+        return _null_3x4(a)
+    keep = _minor_columns(cols)
+    minors = np.transpose(a[:, keep], (1, 0, 2))
+    vec = np.linalg.det(minors) * np.where(np.arange(cols) % 2 == 0, 1.0, -1.0)
+    size = float(np.sqrt(vec @ vec))
+    scale = float(np.prod(np.sqrt(np.einsum("ij,ij->i", a, a))))
+    if size == 0.0 or scale == 0.0:
+        return np.zeros(cols), 0.0
+    return vec / size, size / scale
+
+
+def _null_2x3(a: np.ndarray) -> tuple[np.ndarray, float]:
+    """The cross product of the two rows (the common case N = 3), without numpy overhead."""
+    (a0, a1, a2), (b0, b1, b2) = a.tolist()
+    c = (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+    size = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) ** 0.5
+    scale = ((a0 * a0 + a1 * a1 + a2 * a2) * (b0 * b0 + b1 * b1 + b2 * b2)) ** 0.5
+    if size == 0.0 or scale == 0.0:
+        return np.zeros(3), 0.0
+    return np.array((c[0] / size, c[1] / size, c[2] / size)), size / scale
+
+
+def _det3(r0: list, r1: list, r2: list, cols: tuple[int, int, int]) -> float:
+    i, j, k = cols
+    return (r0[i] * (r1[j] * r2[k] - r1[k] * r2[j]) - r0[j] * (r1[i] * r2[k] - r1[k] * r2[i])
+            + r0[k] * (r1[i] * r2[j] - r1[j] * r2[i]))
+
+
+def _null_3x4(a: np.ndarray) -> tuple[np.ndarray, float]:
+    """Signed 3x3 minors of a (3, 4) matrix (the planar multiplier system)."""
+    r0, r1, r2 = a.tolist()
+    c = (_det3(r0, r1, r2, (1, 2, 3)), -_det3(r0, r1, r2, (0, 2, 3)),
+         _det3(r0, r1, r2, (0, 1, 3)), -_det3(r0, r1, r2, (0, 1, 2)))
+    size = (c[0] ** 2 + c[1] ** 2 + c[2] ** 2 + c[3] ** 2) ** 0.5
+    scale = (sum(x * x for x in r0) * sum(x * x for x in r1) * sum(x * x for x in r2)) ** 0.5
+    if size == 0.0 or scale == 0.0:
+        return np.zeros(4), 0.0
+    return np.array(c) / size, size / scale
+
+
+_MINOR_COLUMNS: dict[int, np.ndarray] = {}
+
+
+def _minor_columns(cols: int) -> np.ndarray:
+    """Row j lists the columns kept when column j is deleted."""
+    if cols not in _MINOR_COLUMNS:
+        _MINOR_COLUMNS[cols] = np.array([[c for c in range(cols) if c != j] for j in range(cols)])
+    return _MINOR_COLUMNS[cols]
+
+
+def multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
+    """Solve ``dR^T n - dg_S^T lambda - dh^T nu = 0`` for the normal and multipliers.
+
+    The null vector is scaled to ``|n| = 1``; its sign is arbitrary (callers
+    orient it).  Defined when the matrix has a one-dimensional null space and
+    the null vector has a non-zero normal part.
+    """
+    idx = list(active.indices)
+    k = ev.r.size
+    mat = np.hstack([ev.dr.T, -ev.dg[idx].T, -ev.dh.T])
+    if mat.shape[0] != mat.shape[1] - 1:
+        # not a single null direction: unique multipliers need N = k + s + m - 1
+        return Multipliers(np.zeros(k), np.zeros(len(idx)), np.zeros(ev.h.size), False, 0.0)
+    vec, cond = null_vector(mat)
+    n = vec[:k]
+    nn = float(np.linalg.norm(n))
+    if nn < 1e-10:
+        return Multipliers(np.zeros(k), np.zeros(len(idx)), np.zeros(ev.h.size), False, cond)
+    vec = vec / nn
+    s = len(idx)
+    return Multipliers(vec[:k], vec[k : k + s], vec[k + s :], True, cond)
+
+
+class CurveSystem:
+    """Defining equations of a curve with a fixed active set, in variables X.
+
+    Edge systems use ``X = z``; fold systems augment it with the normal and
+    multipliers, ``X = (z, n, lambda_S, nu)``.  The tracer works on X and reads
+    z, outputs and limits through this interface.
+    """
+
+    kind: str = "edge"
+    #: Whether the Jacobian costs more than the residual (then the corrector freezes it).
+    expensive_jacobian: bool = False
+
+    def __init__(self, form: StandardForm, active: ActiveSet) -> None:
+        self.form = form
+        self.active = active
+        self.idx = np.array(active.indices, dtype=int)
+        self.targets = active.targets(form.lo, form.hi)
+        act = set(active.indices)
+        self.inactive = np.array([i for i in range(form.p) if i not in act], dtype=int)
+        self.n_vars = form.N
+
+    @property
+    def n_equations(self) -> int:
+        raise NotImplementedError
+
+    @property
+    def dimension(self) -> int:
+        """Dimension of the solution set (1 for a curve, 0 for a point)."""
+        return self.n_vars - self.n_equations
+
+    def z_of(self, x: np.ndarray) -> np.ndarray:
+        return x[: self.form.N]
+
+    def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Residual ``F(X)`` and its Jacobian with respect to X."""
+        raise NotImplementedError
+
+    def residual(self, ev: Evaluation, x: np.ndarray) -> np.ndarray:
+        """Residual ``F(X)`` alone."""
+        return self.equations(ev, x)[0]
+
+    def pad(self, rows: np.ndarray) -> np.ndarray:
+        """Rows given with respect to z, extended by zeros to X."""
+        extra = self.n_vars - self.form.N
+        if extra == 0:
+            return rows
+        return np.hstack([rows, np.zeros((rows.shape[0], extra))])
+
+    def multipliers_at(self, ev: Evaluation, x: np.ndarray) -> Multipliers:
+        raise NotImplementedError
+
+    def lift(self, z: np.ndarray, mult: Multipliers | None) -> np.ndarray:
+        """The variables X of a point z (with its multipliers, for folds)."""
+        return np.array(z, dtype=float)
+
+    def tangent(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, float]:
+        """Unit tangent in X and the conditioning of the Jacobian (0 = rank lost)."""
+        return null_vector(self.equations(ev, x)[1])
+
+
+class EdgeSystem(CurveSystem):
+    """The plain system of an active set: ``F(z) = [g_S(z) - b_S; h(z)]``."""
+
+    kind = "edge"
+
+    @property
+    def n_equations(self) -> int:
+        return len(self.active) + self.form.m
+
+    def residual(self, ev: Evaluation, x: np.ndarray | None = None) -> np.ndarray:
+        if not ev.h.size:
+            return ev.g[self.idx] - self.targets
+        return np.concatenate([ev.g[self.idx] - self.targets, ev.h])
+
+    def jacobian(self, ev: Evaluation) -> np.ndarray:
+        if not ev.h.size:
+            return ev.dg[self.idx]
+        return np.vstack([ev.dg[self.idx], ev.dh])
+
+    def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.residual(ev), self.jacobian(ev)
+
+    def multipliers_at(self, ev: Evaluation, x: np.ndarray) -> Multipliers:
+        if self.form.k != 2:
+            # a line of a k >= 3 dimensional set has a cone of normals: not tracked
+            return Multipliers(np.zeros(self.form.k), np.zeros(len(self.active)), np.zeros(self.form.m), True, 1.0)
+        return multipliers(ev, self.active)
+
+
+class FoldSystem(CurveSystem):
+    """The augmented (multiplier) system of section 2 for ``s + m < N - 1``.
+
+    Unknowns ``X = (z, n, lambda_S, nu)``; equations ``g_S = b_S``, ``h = 0``,
+    ``dR^T n - dg_S^T lambda - dh^T nu = 0`` and ``(|n|^2 - 1) / 2 = 0``.
+    The z-derivative of the multiplier equation (second derivatives of the
+    mechanism) is taken by central differences of the analytic Jacobians; the
+    residual itself is exact, so located points are exact too.
+    """
+
+    kind = "fold"
+
+    def __init__(self, form: StandardForm, active: ActiveSet) -> None:
+        super().__init__(form, active)
+        self.s = len(active)
+        self.n_vars = form.N + form.k + self.s + form.m
+
+    @property
+    def n_equations(self) -> int:
+        return self.s + self.form.m + self.form.N + 1
+
+    def _parts(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        n_, k, s = self.form.N, self.form.k, self.s
+        return x[:n_], x[n_ : n_ + k], x[n_ + k : n_ + k + s], x[n_ + k + s :]
+
+    def _stationarity(self, ev: Evaluation, n: np.ndarray, lam: np.ndarray, nu: np.ndarray) -> np.ndarray:
+        return ev.dr.T @ n - ev.dg[self.idx].T @ lam - ev.dh.T @ nu
+
+    expensive_jacobian = True
+
+    def residual(self, ev: Evaluation, x: np.ndarray) -> np.ndarray:
+        _, n, lam, nu = self._parts(x)
+        return np.concatenate([
+            ev.g[self.idx] - self.targets, ev.h, self._stationarity(ev, n, lam, nu), [0.5 * (float(n @ n) - 1.0)]
+        ])
+
+    def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        form = self.form
+        z, n, lam, nu = self._parts(x)
+        big_n, k, s, m = form.N, form.k, self.s, form.m
+        res = np.concatenate([
+            ev.g[self.idx] - self.targets,
+            ev.h,
+            self._stationarity(ev, n, lam, nu),
+            [0.5 * (float(n @ n) - 1.0)],
+        ])
+        jac = np.zeros((self.n_equations, self.n_vars))
+        jac[:s, :big_n] = ev.dg[self.idx]
+        jac[s : s + m, :big_n] = ev.dh
+        row = s + m
+        eps = 1e-7 * (1.0 + float(np.max(np.abs(z))))
+        base = res[row : row + big_n]
+        for j in range(big_n):
+            zp = z.copy()
+            zp[j] += eps
+            jac[row : row + big_n, j] = (self._stationarity(form.evaluate(zp), n, lam, nu) - base) / eps
+        jac[row : row + big_n, big_n : big_n + k] = ev.dr.T
+        jac[row : row + big_n, big_n + k : big_n + k + s] = -ev.dg[self.idx].T
+        jac[row : row + big_n, big_n + k + s :] = -ev.dh.T
+        jac[-1, big_n : big_n + k] = n
+        return res, jac
+
+    def multipliers_at(self, ev: Evaluation, x: np.ndarray) -> Multipliers:
+        _, n, lam, nu = self._parts(x)
+        return Multipliers(n.copy(), lam.copy(), nu.copy(), True, 1.0)
+
+    def lift(self, z: np.ndarray, mult: Multipliers | None) -> np.ndarray:
+        if mult is None:
+            mult = fold_multipliers(self.form.evaluate(np.asarray(z, float)), self.active)
+        return np.concatenate([np.asarray(z, float), mult.normal, mult.lam, mult.nu])
+
+
+def fold_multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
+    """Best multipliers at a point near a fold: the smallest singular vector of the square matrix."""
+    idx = list(active.indices)
+    k = ev.r.size
+    mat = np.hstack([ev.dr.T, -ev.dg[idx].T, -ev.dh.T])
+    _, sv, vt = np.linalg.svd(mat)
+    vec = vt[-1]
+    nn = float(np.linalg.norm(vec[:k]))
+    if nn < 1e-12:
+        return Multipliers(np.zeros(k), np.zeros(len(idx)), np.zeros(ev.h.size), False, 0.0)
+    vec = vec / nn
+    s = len(idx)
+    return Multipliers(vec[:k], vec[k : k + s], vec[k + s :], True, float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0)
+
+
+def curve_system(form: StandardForm, active: ActiveSet) -> CurveSystem:
+    """The edge system when it is one-dimensional, else the fold system."""
+    if len(active) + form.m == form.N - 1:
+        return EdgeSystem(form, active)
+    if len(active) + form.m < form.N - 1 and form.k == 2:
+        return FoldSystem(form, active)
+    raise ValueError(f"active set {active.key()} defines no curve (N={form.N}, m={form.m}, k={form.k})")

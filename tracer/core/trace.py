@@ -1,0 +1,349 @@
+"""Predictor-corrector tracing of one curve with a fixed active set.
+
+Layered as in HomotopyContinuation.jl: :meth:`CurveTracer.correct` (one
+corrector solve), :meth:`CurveTracer.step` (one adaptive predictor-corrector
+step), :meth:`CurveTracer.trace` (iterate until an event or a failure).
+Events: E1 a limit reached (located exactly), E2 a multiplier crossing zero
+(located exactly), E3 closure, E4 degeneracy -- each a :class:`CurveStatus`.
+The same code follows edge curves (``X = z``) and fold curves
+(``X = (z, n, lambda, nu)``) through :class:`~tracer.core.curves.CurveSystem`.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from tracer.base.active import ActiveSet
+from tracer.core.corrector import QPCorrector
+from tracer.core.curves import CurveSystem, Multipliers, curve_system, null_vector
+from tracer.core.events import locate_bound, locate_sign_change, solve_on_system
+from tracer.base.options import TraceOptions
+from tracer.core.standard_form import Evaluation, StandardForm
+from tracer.base.status import CurveStatus
+
+__all__ = ["CurveTracer", "TraceResult", "TraceEvent", "Corrected"]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class Corrected:
+    """A corrected point, or why correction failed."""
+
+    x: np.ndarray
+    ev: Evaluation | None
+    ok: bool
+    reason: str = ""
+    #: Jacobian of the curve system at ``x`` when it was computed there (reused by the step).
+    jac: np.ndarray | None = None
+
+
+@dataclass
+class TraceEvent:
+    """The event that ended a curve."""
+
+    status: CurveStatus
+    x: np.ndarray
+    #: E1: the function that reached a limit and its side; E2: the active
+    #: function whose multiplier vanished (side = its active side).
+    index: int | None = None
+    side: int | None = None
+    reason: str = ""
+    #: Normal and multipliers at the event point (of the traced curve).
+    mult: Multipliers | None = None
+
+
+@dataclass
+class TraceResult:
+    """A traced curve in standard-form terms."""
+
+    active: ActiveSet
+    kind: str
+    z: np.ndarray
+    r: np.ndarray
+    g: np.ndarray
+    normals: np.ndarray
+    lam: np.ndarray
+    event: TraceEvent
+    #: (n, k) unit output tangents in the direction of travel.
+    tangents: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    stats: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def status(self) -> CurveStatus:
+        return self.event.status
+
+
+@dataclass
+class _State:
+    x: np.ndarray
+    ev: Evaluation
+    t: np.ndarray  # unit tangent in X
+    t_out: np.ndarray  # unit tangent in outputs
+    mult: Multipliers
+    h: float
+    jac: np.ndarray  # Jacobian of the curve system at x
+
+
+class _Polyline:
+    """Accumulates the traced points."""
+
+    def __init__(self) -> None:
+        self.z: list[np.ndarray] = []
+        self.r: list[np.ndarray] = []
+        self.g: list[np.ndarray] = []
+        self.n: list[np.ndarray] = []
+        self.lam: list[np.ndarray] = []
+        self.t: list[np.ndarray] = []
+        self.x: list[np.ndarray] = []
+        self.tx: list[np.ndarray] = []
+
+    def add(self, ev: Evaluation, mult: Multipliers, t_out: np.ndarray, x: np.ndarray, tx: np.ndarray) -> None:
+        self.x.append(np.asarray(x, float).copy())
+        self.tx.append(np.asarray(tx, float).copy())
+        self.t.append(np.asarray(t_out, float).copy())
+        self.z.append(ev.z.copy())
+        self.r.append(ev.r.copy())
+        self.g.append(ev.g.copy())
+        self.n.append(mult.normal.copy())
+        self.lam.append(mult.lam.copy())
+
+
+class CurveTracer:
+    """Follows the curve (edge or fold) of one active set.
+
+    Parameters
+    ----------
+    form : StandardForm
+    active : ActiveSet
+    options : TraceOptions
+    system : CurveSystem, optional
+        Defaults to :func:`~tracer.core.curves.curve_system` of ``active``.
+    """
+
+    def __init__(
+        self,
+        form: StandardForm,
+        active: ActiveSet,
+        options: TraceOptions | None = None,
+        system: CurveSystem | None = None,
+    ) -> None:
+        self.form = form
+        self.system = system or curve_system(form, active)
+        self.active = active
+        options = options or TraceOptions()
+        if options.chord_tolerance is None:
+            options = replace(options, chord_tolerance=1e-5)
+        self.options = options
+        self._step_tol = float(options.chord_tolerance) * float(options.coarsening)
+        if self.system.dimension != 1:
+            raise ValueError(f"active set {active.key()} defines a {self.system.dimension}-dimensional set, not a curve")
+        inactive = self.system.inactive
+        self.qp = QPCorrector(self.system.n_vars, self.system.n_equations, inactive.size, eps=self.options.osqp_eps)
+        self._lo_i = form.lo[inactive]
+        self._hi_i = form.hi[inactive]
+
+    # -- layer 1: one corrector solve ---------------------------------------------
+    def correct(self, x_pred: np.ndarray, h: float, frozen: np.ndarray | None = None) -> Corrected:
+        """Newton iterations, each a QP keeping the inactive limits as linear bounds.
+
+        ``frozen`` is a Jacobian to reuse in every iteration (a chord method,
+        for systems whose Jacobian is expensive); the residual is always exact.
+        """
+        opts, sysm, form = self.options, self.system, self.form
+        inactive = sysm.inactive
+        x = x_pred
+        moved = 0.0
+        iters = opts.max_newton + 1 if frozen is None else 2 * opts.max_newton + 1
+        for _ in range(iters):
+            ev = form.evaluate(sysm.z_of(x))
+            if frozen is None:
+                res, jac = sysm.equations(ev, x)
+            else:
+                res, jac = sysm.residual(ev, x), frozen
+            if float(np.max(np.abs(res), initial=0.0)) <= opts.newton_tolerance:
+                return Corrected(x, ev, True, jac=jac if frozen is None else None)
+            g_i = ev.g[inactive]
+            step = self.qp.solve(jac, res, sysm.pad(ev.dg[inactive]), self._lo_i - g_i, self._hi_i - g_i)
+            if not step.ok:
+                return Corrected(x, None, False, reason=step.reason)
+            x = x + step.dz
+            moved += float(np.linalg.norm(step.dz))
+            if moved > 0.5 * h + 1e-10:
+                return Corrected(x, None, False, reason="corrector moved farther than half the step")
+        return Corrected(x, None, False, reason="corrector did not converge")
+
+    # -- helpers ------------------------------------------------------------------
+    def _frame(self, ev: Evaluation, x: np.ndarray, t_prev: np.ndarray | None,
+               jac: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float, float, np.ndarray]:
+        if jac is None:
+            jac = self.system.equations(ev, x)[1]
+        t, cond = null_vector(jac)
+        if t_prev is not None and float(t @ t_prev) < 0.0:
+            t = -t
+        v_out = ev.dr @ self.system.z_of(t)
+        speed = float(np.linalg.norm(v_out))
+        t_out = v_out / speed if speed > 0 else v_out
+        return t, t_out, cond, speed, jac
+
+    def _mult(self, ev: Evaluation, x: np.ndarray, n_prev: np.ndarray | None) -> Multipliers:
+        mult = self.system.multipliers_at(ev, x)
+        if mult.ok and n_prev is not None and float(mult.normal @ n_prev) < 0.0:
+            mult = Multipliers(-mult.normal, -mult.lam, -mult.nu, True, mult.conditioning)
+        return mult
+
+    def _reached(self, g_old: np.ndarray, g_new: np.ndarray) -> list[tuple[int, int]]:
+        """Inactive functions that reached (or passed) a bound on this step."""
+        inactive = self.system.inactive
+        old, new = g_old[inactive], g_new[inactive]
+        tol = 1e-10 * (1.0 + np.abs(new))
+        out = [(int(inactive[r]), 1) for r in np.nonzero((new >= self._hi_i - tol) & (old < self._hi_i - tol))[0]]
+        out += [(int(inactive[r]), 0) for r in np.nonzero((new <= self._lo_i + tol) & (old > self._lo_i + tol))[0]]
+        return out
+
+    # -- layer 2: one adaptive step -------------------------------------------------
+    def step(self, st: _State) -> tuple[_State | None, str]:
+        """Advance by one accepted step, with the chord error below the tolerance."""
+        opts = self.options
+        h = st.h
+        while h >= opts.min_step:
+            corr = self.correct(st.x + h * st.t, h, st.jac if self.system.expensive_jacobian else None)
+            if not corr.ok or corr.ev is None:
+                h *= 0.5
+                continue
+            t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, st.t, corr.jac)
+            chord = float(np.linalg.norm(corr.ev.r - st.ev.r))
+            turn = float(np.linalg.norm(t_out - st.t_out)) if speed > 0 else 0.0
+            err = chord * turn / 8.0
+            if err > self._step_tol or turn > 0.35:
+                h *= 0.5
+                continue
+            factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * self._step_tol / err))))
+            mult = self._mult(corr.ev, corr.x, st.mult.normal if st.mult.ok else None)
+            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac), ""
+        return None, "step size fell below min_step without a converged corrector"
+
+    # -- layer 3: iterate --------------------------------------------------------------
+    def trace(self, x0: np.ndarray, direction: np.ndarray) -> TraceResult:
+        """Trace from ``x0`` (on the curve, in X) with the tangent oriented along ``direction``.
+
+        ``direction`` is a vector in z (or X); only its sign against the tangent matters.
+        """
+        opts, form, sysm = self.options, self.form, self.system
+        x0 = np.asarray(x0, float)
+        ev0 = form.evaluate(sysm.z_of(x0))
+        t0, _ = sysm.tangent(ev0, x0)
+        d = np.asarray(direction, float)
+        if float(t0[: d.size] @ d) < 0:
+            t0 = -t0
+        t, t_out, cond, _, jac0 = self._frame(ev0, x0, t0)
+        mult0 = self._mult(ev0, x0, None)
+        line = _Polyline()
+        line.add(ev0, mult0, t_out, x0, t)
+        if cond < 1e-10:
+            return self._result(line, TraceEvent(CurveStatus.DEGENERATE, x0, reason="the curve's Jacobian has lost rank at its start"))
+        st = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step, jac0)
+        far = 0.0
+        for n_step in range(opts.max_steps):
+            new, why = self.step(st)
+            if new is None:
+                return self._result(line, TraceEvent(CurveStatus.STEP_SIZE_TOO_SMALL, st.x, reason=why))
+            event = self._event(st, new, line)
+            if event is not None:
+                return self._result(line, event)
+            far = max(far, float(np.linalg.norm(new.x - x0)))
+            if n_step >= 2 and far > 4.0 * opts.initial_step and _segment_distance(x0, st.x, new.x) < 0.25 * max(new.h, opts.initial_step):
+                line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)
+                return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))
+            line.add(new.ev, new.mult, new.t_out, new.x, new.t)
+            st = new
+        return self._result(line, TraceEvent(CurveStatus.MAX_STEPS_REACHED, st.x, reason=f"no event within {opts.max_steps} steps"))
+
+    def _event(self, st: _State, new: _State, line: _Polyline) -> TraceEvent | None:
+        """E1, E4 or E2 on the step from ``st`` to ``new`` (None if none)."""
+        form = self.form
+        hit = self._reached(st.ev.g, new.ev.g)
+        if hit:
+            loc = locate_bound(self, st.x, new.x, hit)
+            if loc is None:
+                return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="a limit was crossed but its corner could not be located")
+            ev_e = form.evaluate(self.system.z_of(loc.x))
+            mult = self._mult(ev_e, loc.x, st.mult.normal if st.mult.ok else None)
+            fr = self._frame(ev_e, loc.x, st.t)
+            line.add(ev_e, mult, fr[1], loc.x, fr[0])
+            return TraceEvent(CurveStatus.BOUND_REACHED, loc.x, loc.index, loc.side, mult=mult)
+        if not new.mult.ok:
+            line.add(new.ev, new.mult, new.t_out, new.x, new.t)
+            return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="normal and multipliers undefined (constraint Jacobian rank lost)")
+        if st.mult.ok:
+            crossed = [
+                i for i in range(len(self.active))
+                if st.mult.lam[i] * new.mult.lam[i] < 0.0 and abs(st.mult.lam[i]) > 1e-9
+            ]
+            if crossed:
+                loc = locate_sign_change(self, st.x, new.x, crossed, st.mult.normal)
+                if loc is not None:
+                    ev_e = form.evaluate(self.system.z_of(loc.x))
+                    mult = self._mult(ev_e, loc.x, st.mult.normal)
+                    fr = self._frame(ev_e, loc.x, st.t)
+                    line.add(ev_e, mult, fr[1], loc.x, fr[0])
+                    return TraceEvent(CurveStatus.TRANSITION, loc.x, self.active.indices[loc.index],
+                                      self.active.sides[loc.index], mult=mult)
+        return None
+
+    def _densify(self, line: _Polyline) -> _Polyline:
+        """Insert points between the traced ones so the chord error meets the tolerance.
+
+        The steps were taken at ``coarsening`` times the chord tolerance; each
+        inserted point is the cubic Hermite interpolant in X (through the two
+        neighbours with their tangents) projected back onto the curve by Newton,
+        so it satisfies the curve's equations like a traced point.
+        """
+        tol = float(self.options.chord_tolerance)
+        if self.options.coarsening <= 1.0 or len(line.z) < 2:
+            return line
+        out = _Polyline()
+        form, sysm = self.form, self.system
+        n = len(line.z)
+        for i in range(n):
+            if i > 0:
+                chord = float(np.linalg.norm(line.r[i] - line.r[i - 1]))
+                err = chord * float(np.linalg.norm(line.t[i] - line.t[i - 1])) / 8.0
+                extra = min(64, int(np.ceil(np.sqrt(err / tol))) - 1) if err > tol else 0
+                x0, x1 = line.x[i - 1], line.x[i]
+                length = float(np.linalg.norm(x1 - x0))
+                m0, m1 = line.tx[i - 1] * length, line.tx[i] * length
+                for j in range(1, extra + 1):
+                    sj = j / (extra + 1)
+                    xh = ((2 * sj**3 - 3 * sj**2 + 1) * x0 + (sj**3 - 2 * sj**2 + sj) * m0
+                          + (-2 * sj**3 + 3 * sj**2) * x1 + (sj**3 - sj**2) * m1)
+                    xp, ok, _ = solve_on_system(form, sysm, xh, None, tol=self.options.newton_tolerance, max_iter=8)
+                    if not ok:
+                        continue
+                    ev = form.evaluate(sysm.z_of(xp))
+                    tx, t_out, _, _, _ = self._frame(ev, xp, line.tx[i - 1])
+                    mult = self._mult(ev, xp, line.n[i - 1] if np.any(line.n[i - 1]) else None)
+                    out.add(ev, mult, t_out, xp, tx)
+            out.z.append(line.z[i]); out.r.append(line.r[i]); out.g.append(line.g[i])
+            out.n.append(line.n[i]); out.lam.append(line.lam[i]); out.t.append(line.t[i])
+            out.x.append(line.x[i]); out.tx.append(line.tx[i])
+        return out
+
+    def _result(self, line: _Polyline, event: TraceEvent) -> TraceResult:
+        traced = len(line.z)
+        line = self._densify(line)
+        stats = {"points": len(line.z), "traced": traced, "osqp_calls": self.qp.osqp_calls, "fast_calls": self.qp.fast_calls}
+        return TraceResult(
+            self.active, self.system.kind, np.array(line.z), np.array(line.r), np.array(line.g),
+            np.array(line.n), np.array(line.lam), event, np.array(line.t), stats,
+        )
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    denom = float(ab @ ab)
+    tau = 0.0 if denom == 0 else min(1.0, max(0.0, float((p - a) @ ab) / denom))
+    return float(np.linalg.norm(a + tau * ab - p))

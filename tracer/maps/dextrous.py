@@ -1,0 +1,296 @@
+"""Dextrous workspaces ``A[a - b]``: every value of one intermediate in ``[a, b]`` reachable.
+
+Thesis section 2.6.4.4: the dextrous set is the intersection of all
+fixed-orientation sets ``A[w]``, ``w in [a, b]``, and is approximated by the
+two ends, ``A[a] ∩ A[b]`` (eq. 2.30), checked at the mid value (eq. 2.31).
+:func:`map_dextrous` computes both that intersection and the exact set
+
+    D = {u : every w in [a, b] is feasible at u},
+
+whose boundary also holds *envelope* curves (an input at a limit at an
+interior extreme over w, :mod:`tracer.tasks.envelope`).  D is the union of the faces
+of the arrangement of all candidate curves that pass the exact membership
+test (:mod:`tracer.maps.range_check`); where it differs from the two-set
+intersection, the result says so and by how much.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+import shapely
+from shapely.geometry.base import BaseGeometry
+from shapely.ops import unary_union
+
+from tracer.maps.dextrous_pieces import DextrousPiece, build_pieces, range_suffix, to_workspace_map
+from tracer.tasks.envelope import Envelope, EnvelopeTask, envelope_seeds, full_intermediates, trace_envelope
+from tracer.base.errors import EmptyWorkspaceError, InvalidInputError
+from tracer.base.mechanism import ParallelMechanism
+from tracer.base.options import MapOptions
+from tracer.maps.range_check import DEFAULT_SAMPLES, reaches_range
+from tracer.geometry.regions import (EMPTY, Source, boundary_hausdorff, directed_distance, faces, insert_point,
+                      largest_polygon, ring_ccw, ring_polygon)
+from tracer.base.result import WorkspaceMap
+from tracer.tasks.task import FixedIntermediate
+from tracer.maps.workspace import map_workspace
+
+__all__ = ["DextrousResult", "map_dextrous"]
+
+
+@dataclass
+class DextrousResult:
+    """The dextrous set of one intermediate range, both as eq. 2.30 and exactly.
+
+    ``fixed`` holds the maps ``A[a]``, ``A[b]`` and ``A[(a + b) / 2]`` under the
+    keys ``"min"``, ``"max"``, ``"mid"`` (a key is missing when that set is empty).
+    ``intersection`` and ``exact`` are shapely geometries (``exact`` is None when
+    not computed).  ``check_2_31`` is the largest distance by which the
+    intersection's boundary leaves ``A[mid]`` (0 when inside, eq. 2.31 holds).
+    ``difference_area`` is the area of the symmetric difference of the
+    intersection and the exact set, ``hausdorff`` the Hausdorff distance of their
+    boundaries.  ``pieces`` are the boundary pieces of the exact set (of the
+    intersection when the exact set was not computed), counter-clockwise.
+    """
+
+    mechanism: ParallelMechanism
+    index: int
+    w_range: tuple[float, float]
+    w_base: np.ndarray
+    fixed: dict[str, WorkspaceMap]
+    intersection: BaseGeometry
+    exact: BaseGeometry | None
+    area_intersection: float
+    area_exact: float
+    difference_area: float
+    hausdorff: float
+    check_2_31: float
+    pieces: list[DextrousPiece] = field(default_factory=list)
+    envelopes: list[Envelope] = field(default_factory=list)
+    #: Why the set is empty, or other remarks for the reader.
+    note: str = ""
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def label_suffix(self) -> str:
+        """e.g. ``" phi = (-10°) - (10°)"``."""
+        return range_suffix(self.mechanism, self.index, self.w_range)
+
+    @property
+    def differs(self) -> bool:
+        """Whether the exact set differs from the two-set intersection by more than the tracing accuracy."""
+        tol = 100.0 * float(self.stats.get("chord_tolerance", 1e-6))
+        return self.exact is not None and self.hausdorff > tol
+
+    def to_workspace_map(self) -> WorkspaceMap:
+        """The exact set (else the intersection) as a :class:`~tracer.base.result.WorkspaceMap`."""
+        return to_workspace_map(self)
+
+
+def _check_range(mechanism: ParallelMechanism, w_range: tuple[float, float], index: int) -> tuple[float, float]:
+    try:
+        a, b = (float(x) for x in w_range)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"range {w_range!r} must be two numbers (min, max)") from None
+    name = mechanism.intermediate_names[index] if 0 <= index < mechanism.n_intermediates else f"w[{index}]"
+    if math.isnan(a) or math.isnan(b) or math.isinf(a) or math.isinf(b):
+        raise InvalidInputError(f"range of {name} ({a!r}, {b!r}) holds NaN or infinity; give finite numbers")
+    def show(x: float) -> str:
+        return f"{x:g} rad ({math.degrees(x):.4g}°)" if name in mechanism.angle_names else f"{x:g}"
+
+    if a > b:
+        raise InvalidInputError(f"range of {name}: min {show(a)} is greater than max {show(b)}; give min <= max")
+    lim = mechanism.intermediate_limits
+    if a < lim.lo[index] or b > lim.hi[index]:
+        raise InvalidInputError(
+            f"range of {name} [{show(a)}, {show(b)}] leaves the mechanism's limits [{lim.lo[index]:g}, {lim.hi[index]:g}]"
+        )
+    return a, b
+
+
+def _fixed_map(mechanism: ParallelMechanism, index: int, w_base: np.ndarray, value: float,
+               options: MapOptions) -> WorkspaceMap | None:
+    """``A[value]``, or None when it is empty; raise when its boundary does not close."""
+    nw = mechanism.n_intermediates
+    vals = w_base.copy()
+    vals[index] = value
+    task = FixedIntermediate(mechanism, list(vals), list(range(nw)))
+    try:
+        wmap = map_workspace(task, options=options)
+    except EmptyWorkspaceError:
+        return None
+    if wmap.boundary_status or not wmap.boundary:
+        raise InvalidInputError(
+            f"the boundary of A[{task.label_suffix.strip()}] did not close ({wmap.boundary_status or 'no boundary'}); "
+            "the range may reach orientations the mechanism barely attains: try a narrower range "
+            "or a smaller chord tolerance"
+        )
+    return wmap
+
+
+def _entries(pairs: Mapping[int, int], nv: int) -> str:
+    return "[" + " ".join("1" if pairs.get(i) == 1 else "0" if pairs.get(i) == 0 else "-" for i in range(nv)) + "]"
+
+
+def _fixed_sources(wmap: WorkspaceMap, which: str, w0: float) -> list[Source]:
+    """The boundary pieces of a fixed map as sources sharing their ends exactly."""
+    ring = wmap.boundary_polyline()
+    sources, start = [], 0
+    nv = len(wmap.label_indices)
+    for piece in wmap.boundary:
+        c = wmap.curves[piece.curve]
+        n = piece.polyline(c.r).shape[0]
+        end = start + n - 1
+        pairs = {i: c.active.side_of(g) for i, g in enumerate(wmap.label_indices) if c.active.side_of(g) is not None}
+        i, side = next(iter(pairs.items())) if len(pairs) == 1 else (-1, -1)
+        u = ring[start : end + 1].copy()
+        sources.append(Source(f"{which}:{c.index}", "fixed-orientation", i, side, u, np.full(len(u), w0),
+                              _entries(pairs, nv) + wmap.label_suffix, which, c.index))
+        start = end
+    return sources
+
+
+def _snap(sources: list[Source], p: np.ndarray, w_p: float, tol: float) -> None:
+    """Insert the point ``p`` into the fixed-orientation source it lies on (within ``tol``)."""
+    best, best_d = None, tol
+    for s in sources:
+        if s.kind != "fixed-orientation":
+            continue
+        d = float(s.line().distance(shapely.points(p)))
+        if d <= best_d:
+            best, best_d = s, d
+    if best is not None:
+        best.u, best.w = insert_point(best.u, best.w, p, w_p)
+
+
+def _envelopes(mechanism: ParallelMechanism, index: int, w_base: np.ndarray, a: float, b: float,
+               maps: dict[str, WorkspaceMap], sources: list[Source], options: MapOptions, tol: float) -> list[Envelope]:
+    """Trace every envelope seeded on A[a] or A[b]; snap its ends into the fixed-orientation sources."""
+    out: list[Envelope] = []
+    chord = options.trace
+    for i in range(mechanism.n_inputs):
+        for side in (0, 1):
+            task = EnvelopeTask(mechanism, i, side, a, b, index, {j: w_base[j] for j in range(len(w_base)) if j != index})
+            seeds = envelope_seeds(task, maps["min"], "min", a) + envelope_seeds(task, maps["max"], "max", b)
+            for seed in seeds:
+                if any(np.min(np.linalg.norm(e.u - seed.u, axis=1)) <= tol for e in out):
+                    continue  # already on a traced envelope (traced from its other end)
+                env = trace_envelope(task, seed, chord)
+                if env is None:
+                    continue
+                out.append(env)
+                for row in (0, -1):
+                    _snap(sources, env.u[row], float(env.w[row]), tol)
+    return out
+
+
+def map_dextrous(mechanism: ParallelMechanism, w_range: tuple[float, float], index: int = 0, *,
+                 exact: bool = True, options: MapOptions | None = None,
+                 fixed: Mapping[int, float] | None = None, samples: int = DEFAULT_SAMPLES) -> DextrousResult:
+    """Map the dextrous set ``A[a - b]`` of intermediate ``index`` over ``w_range = (a, b)`` (radians for angles).
+
+    Parameters
+    ----------
+    mechanism : ParallelMechanism
+    w_range : (float, float)
+        The range ``[a, b]`` every point of the set must reach in full.
+    index : int
+        Which intermediate is ranged; the others are held at ``fixed``.
+    exact : bool
+        Also compute the exact set (envelopes and membership test), not only eq. 2.30.
+    options : MapOptions, optional
+        Options of the fixed-orientation maps and of the envelope tracing.
+    fixed : mapping of int to float, optional
+        Values of the other intermediates (required when there are any).
+    samples : int
+        Grid points over the range in the exact membership test.
+
+    Raises
+    ------
+    InvalidInputError
+        For a range with NaN, ``a > b``, outside the intermediate's limits, a
+        serial mechanism, or a fixed-orientation boundary that does not close.
+        An empty dextrous set is not an error: its area is 0.
+
+    Examples
+    --------
+    >>> import math
+    >>> from tracer.mechanisms import PlanarStewart
+    >>> res = map_dextrous(PlanarStewart(), (math.radians(-10), math.radians(10)))
+    >>> round(res.area_exact, 4), round(res.area_intersection, 4), res.check_2_31, len(res.pieces)
+    (0.0986, 0.0986, 0.0, 5)
+    """
+    t0 = time.perf_counter()
+    if not isinstance(mechanism, ParallelMechanism):
+        raise InvalidInputError(f"{getattr(mechanism, 'name', mechanism)!r}: dextrous sets need a parallel mechanism "
+                                "(explicit inputs v(u, w))")
+    if not 0 <= index < mechanism.n_intermediates:
+        raise InvalidInputError(f"intermediate index {index} out of range for {mechanism.name}")
+    a, b = _check_range(mechanism, w_range, index)
+    w_base = full_intermediates(mechanism, index, fixed)
+    options = options or MapOptions()
+    maps: dict[str, WorkspaceMap] = {}
+    empty = []
+    for key, value in (("min", a), ("max", b), ("mid", 0.5 * (a + b))):
+        wmap = _fixed_map(mechanism, index, w_base, value, options)
+        if wmap is None:
+            empty.append(f"A[{mechanism.intermediate_names[index]} = {_fmt(mechanism, index, value)}]")
+        else:
+            maps[key] = wmap
+    t_maps = time.perf_counter()
+    chord = float(max((m.stats.get("chord_tolerance", 1e-6) for m in maps.values()), default=1e-6))
+    tol = 20.0 * chord
+    size = max((float(np.ptp(m.boundary_polyline(), axis=0).max()) for m in maps.values()), default=1.0)
+    res = DextrousResult(mechanism, index, (a, b), w_base, maps, EMPTY, EMPTY if exact else None,
+                         0.0, *((0.0, 0.0, 0.0) if exact else (float("nan"),) * 3), 0.0)
+    res.stats.update({"chord_tolerance": chord, "map_seconds": t_maps - t0})
+    if "min" not in maps or "max" not in maps:
+        res.note = f"{' and '.join(empty)} empty: no position reaches the whole range"
+        res.stats["seconds"] = time.perf_counter() - t0
+        return res
+    src_a, src_b = _fixed_sources(maps["min"], "min", a), _fixed_sources(maps["max"], "max", b)
+    sources = src_a + src_b
+    envs: list[Envelope] = []
+    if exact and b > a:
+        envs = _envelopes(mechanism, index, w_base, a, b, maps, sources, options.resolved(size), tol)
+    ring_a, ring_b = (np.vstack([s.u[:-1] for s in group] + [group[0].u[:1]]) for group in (src_a, src_b))
+    inter = ring_polygon(ring_a).intersection(ring_polygon(ring_b))
+    res.intersection = inter
+    res.area_intersection = float(inter.area)
+    step = 1e-3 * size
+    res.check_2_31 = directed_distance(inter, ring_polygon(maps["mid"].boundary_polyline()) if "mid" in maps else EMPTY, step)
+    for k, e in enumerate(envs):
+        label = f"envelope of {mechanism.input_names[e.input_index]} {'max' if e.side else 'min'}"
+        sources.append(Source(f"env:{k}", "envelope", e.input_index, e.side, e.u, e.w, label))
+    res.envelopes = envs
+    region = inter
+    if exact:
+        if b > a:
+            kept = []
+            for f in faces([s.u for s in sources]):
+                p = f.representative_point()
+                if inter.contains(p) and reaches_range(mechanism, np.array([p.x, p.y]), w_base, index, a, b, samples):
+                    kept.append(f)
+            region = unary_union(kept) if kept else EMPTY
+        res.exact = region
+        res.area_exact = float(region.area)
+        res.difference_area = float(inter.symmetric_difference(region).area)
+        res.hausdorff = boundary_hausdorff(inter, region, 1e-9 * size)
+    poly = largest_polygon(region)
+    if poly is not None:
+        res.pieces = build_pieces(res, ring_ccw(poly), sources, tol)
+        n_parts = len(getattr(region, "geoms", [region]))
+        if n_parts > 1 or len(poly.interiors):
+            res.note = f"the set has {n_parts} parts and {len(poly.interiors)} holes; pieces describe the largest part's outer boundary"
+    else:
+        res.note = "no position reaches the whole range: the dextrous set is empty"
+    res.stats.update({"seconds": time.perf_counter() - t0, "envelopes": len(envs), "sources": len(sources)})
+    return res
+
+
+def _fmt(mechanism: ParallelMechanism, index: int, value: float) -> str:
+    name = mechanism.intermediate_names[index]
+    return f"{math.degrees(value):g}°" if name in mechanism.angle_names else f"{value:g}"

@@ -1,0 +1,329 @@
+"""Three-dimensional workspaces: points, lines and surfaces of a task with 3 outputs.
+
+For a task whose outputs are its variables (a fixed-orientation workspace:
+``R(z) = z``), every feasible point with a limit at its bound is on the
+boundary, so the topology is: bifurcation points (three or more limits at
+bounds), bifurcation lines (two limits at bounds, traced as 3-D curves by the
+same tracer) and boundary surfaces (one limit at a bound, each bounded by the
+lines that carry its limit).  The z range comes from a small optimization and
+the volume from horizontal slices, each mapped as a planar workspace.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable
+
+import numpy as np
+from scipy.optimize import minimize
+
+from tracer.base.active import ActiveSet
+from tracer.topology.corners import all_corners
+from tracer.base.errors import InvalidInputError
+from tracer.topology.explore import Explorer
+from tracer.base.options import MapOptions, TraceOptions
+from tracer.base.result import MapCurve, MapPoint
+from tracer.topology.seed import radiating_point
+from tracer.core.curves import curve_system
+from tracer.topology.seed import active_set_of
+from tracer.tasks.slices import horizontal_slice, vertical_plane
+from tracer.base.status import CurveStatus
+from tracer.core.trace import CurveTracer
+from tracer.core.standard_form import StandardForm
+from tracer.base.status import CurveKind, PointKind
+from tracer.core.newton import newton
+from tracer.maps.workspace import _to_map as workspace_to_map
+
+__all__ = ["Surface", "SpatialMap", "map_spatial", "z_range"]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class Surface:
+    """A boundary surface: one limit at one bound, with the lines and points on its rim."""
+
+    active: ActiveSet
+    lines: list[int]
+    points: list[int]
+
+
+@dataclass
+class SpatialMap:
+    """The topology, extent and volume of a 3-D workspace."""
+
+    mechanism: dict[str, Any]
+    workspace: str
+    task: dict[str, Any]
+    input_names: tuple[str, ...]
+    label_indices: tuple[int, ...]
+    lo: np.ndarray
+    hi: np.ndarray
+    radiating_point: np.ndarray
+    mode: str
+    label_suffix: str
+    points: list[MapPoint] = field(default_factory=list)
+    lines: list[MapCurve] = field(default_factory=list)
+    surfaces: list[Surface] = field(default_factory=list)
+    z_min: float = float("nan")
+    z_max: float = float("nan")
+    #: Configurations ``z`` where the z extremes are attained.
+    z_argmin: np.ndarray | None = None
+    z_argmax: np.ndarray | None = None
+    volume: float = float("nan")
+    #: ``(z, area)`` of the slices the volume was integrated from.
+    slices: list[tuple[float, float]] = field(default_factory=list)
+    #: Boundary of each slice: ``(z, [(active set of the piece, (n, 2) polyline in x, y), ...])``;
+    #: the active set names the surface the piece lies on.
+    contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = field(default_factory=list)
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+def _extreme_z(form: StandardForm, starts: list[np.ndarray], sign: float) -> tuple[float, np.ndarray]:
+    """Minimize ``sign * z`` over the feasible set (SLSQP, several starts)."""
+    lo_mask, hi_mask = np.isfinite(form.lo), np.isfinite(form.hi)
+    cons = [{
+        "type": "ineq",
+        "fun": lambda z: np.concatenate([form.evaluate(z).g[lo_mask] - form.lo[lo_mask],
+                                         form.hi[hi_mask] - form.evaluate(z).g[hi_mask]]),
+        "jac": lambda z: np.vstack([form.evaluate(z).dg[lo_mask], -form.evaluate(z).dg[hi_mask]]),
+    }]
+    best_val, best_z = np.inf, starts[0]
+    for z0 in starts:
+        res = minimize(lambda z: sign * form.evaluate(z).r[2], z0, jac=lambda z: sign * form.evaluate(z).dr[2],
+                       constraints=cons, method="SLSQP", options={"maxiter": 200, "ftol": 1e-14})
+        ev = form.evaluate(res.x)
+        if form.violation(ev.g) <= 1e-9 and sign * ev.r[2] < best_val:
+            best_val, best_z = sign * float(ev.r[2]), res.x
+    return sign * best_val, best_z
+
+
+def z_range(form: StandardForm, starts: list[np.ndarray]) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """Lowest and highest output z of the whole set (not only on the axis)."""
+    lo, z_lo = _extreme_z(form, starts, 1.0)
+    hi, z_hi = _extreme_z(form, starts, -1.0)
+    return lo, hi, z_lo, z_hi
+
+
+def _gauss_volume(area: Callable[[float], float], breaks: list[float], nodes: int) -> tuple[float, list[tuple[float, float]]]:
+    x, wts = np.polynomial.legendre.leggauss(nodes)
+    total, samples = 0.0, []
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        if b - a <= 1e-12:
+            continue
+        for xi, wi in zip(x, wts):
+            z = 0.5 * (a + b) + 0.5 * (b - a) * xi
+            val = area(float(z))
+            samples.append((float(z), val))
+            total += 0.5 * (b - a) * wi * val
+    return total, samples
+
+
+def map_spatial(
+    form: StandardForm,
+    *,
+    options: MapOptions | None = None,
+    volume: bool = True,
+    gauss_nodes: int = 6,
+    slice_tolerance: float = 1e-4,
+    progress: Callable[[str], None] | None = None,
+) -> SpatialMap:
+    """Map a 3-D workspace: every bifurcation point, line and surface, its z range and volume.
+
+    Parameters
+    ----------
+    form : StandardForm
+        A task with three outputs (x, y, z), e.g. ``FixedIntermediate(Stewart63(), [0, 0, 0])``.
+    volume : bool
+        Integrate the volume from horizontal slices (composite Gauss-Legendre,
+        ``gauss_nodes`` per interval between the z values of points and line extremes).
+    slice_tolerance : float
+        Relative chord tolerance of the slices (their areas use the traced
+        tangents, so a coarse tolerance still gives accurate areas).
+    """
+    t0 = time.perf_counter()
+    if form.k != 3:
+        raise InvalidInputError(f"map_spatial needs a task with 3 outputs; this one has {form.k}")
+    options = options or MapOptions()
+    say = progress or (lambda msg: None)
+    rad = radiating_point(form)
+    mode = form.mode(rad.z)
+    z_lo, z_hi, arg_lo, arg_hi = z_range(form, [rad.z])
+    size = 2.0 * max(float(np.linalg.norm(form.evaluate(z).r - rad.r)) for z in (arg_lo, arg_hi))
+    options = options.resolved(size)
+    ex = Explorer(form, options)
+    for z_ext in (arg_hi, arg_lo):
+        for active, z in _corners_near(form, z_ext, options):
+            ex.add_point(z, active, PointKind.BIFURCATION)
+    if not ex.points:
+        # no corner reachable from the extremes: fall back to solving every combination
+        for active, z in all_corners(form, rad.z, mode):
+            ex.add_point(z, active, PointKind.BIFURCATION)
+    say(f"{len(ex.points)} seed corners")
+    ex.trace_interior()
+    say(f"{len(ex.curves)} lines traced")
+    points, lines = _points_and_lines(form, ex)
+    surfaces = _surfaces(points, lines)
+    starts = [rad.z, arg_lo, arg_hi] + [p.z for p in points]
+    z_lo, z_hi, arg_lo, arg_hi = z_range(form, starts)
+    out = SpatialMap(
+        mechanism=getattr(form, "mechanism").describe() if getattr(form, "mechanism", None) else {},
+        workspace=form.workspace, task=form.describe(),
+        input_names=tuple(form.g_names[i] for i in form.label_indices), label_indices=tuple(form.label_indices),
+        lo=form.lo.copy(), hi=form.hi.copy(), radiating_point=rad.r.copy(), mode=mode, label_suffix=form.label_suffix,
+        points=points, lines=lines, surfaces=surfaces, z_min=z_lo, z_max=z_hi, z_argmin=arg_lo, z_argmax=arg_hi,
+    )
+    t_topology = time.perf_counter()
+    if volume:
+        out.volume, out.slices, out.contours = _volume(form, out, gauss_nodes, slice_tolerance, say)
+    out.stats = {"seconds": time.perf_counter() - t0, "topology_seconds": t_topology - t0,
+                 "points_traced": int(sum(c.n_points for c in lines)), "slices": len(out.slices)}
+    return out
+
+
+def _corners_near(form: StandardForm, z0: np.ndarray, options: MapOptions) -> list[tuple[ActiveSet, np.ndarray]]:
+    """Corners reached from a boundary point: itself, or the ends of its line, or of a line
+    met by following its surface in a vertical plane."""
+    active = active_set_of(form, form.evaluate(z0).g, 1e-7)
+    if len(active) + form.m >= form.N:
+        return [(active, z0)]
+    if len(active) + form.m == form.N - 1:
+        out = []
+        system = curve_system(form, active)
+        ev = form.evaluate(z0)
+        t, _ = system.tangent(ev, z0)
+        for sign in (1.0, -1.0):
+            res = CurveTracer(form, active, options.trace, system=system).trace(z0, sign * t)
+            if res.status is CurveStatus.BOUND_REACHED and res.event.index is not None:
+                out.append((res.active.plus(res.event.index, res.event.side or 0), res.z[-1]))
+        return out
+    if len(active) + form.m == form.N - 2 and form.k == 3:
+        r = form.evaluate(z0).r
+        theta = float(np.arctan2(r[1], r[0])) if np.hypot(r[0], r[1]) > 1e-9 else 0.0
+        section = vertical_plane(form, theta)
+        system = curve_system(section, active)
+        ev = section.evaluate(z0)
+        t, _ = system.tangent(ev, z0)
+        res = CurveTracer(section, active, options.trace, system=system).trace(z0, t)
+        if res.status is CurveStatus.BOUND_REACHED and res.event.index is not None:
+            return _corners_near(form, res.z[-1], options)
+    return []
+
+
+def _points_and_lines(form: StandardForm, ex: Explorer) -> tuple[list[MapPoint], list[MapCurve]]:
+    points = []
+    for i, p in enumerate(ex.points):
+        ev = form.evaluate(p.z)
+        u, v, w = form.coordinates(p.z)
+        idx = list(p.active.indices)
+        resid = float(np.max(np.abs(ev.g[idx] - p.active.targets(form.lo, form.hi)))) if idx else 0.0
+        points.append(MapPoint(i, p.kind, p.active, p.z.copy(), ev.r.copy(), u, v, w, ev.g.copy(), form.mode(p.z),
+                               True, resid, p.reason))
+    lines = []
+    for i, c in enumerate(ex.curves):
+        tr = c.trace
+        coords = [form.coordinates(z) for z in tr.z]
+        lines.append(MapCurve(
+            i, CurveKind(tr.kind), c.label_active or tr.active, tr.z, tr.r,
+            np.array([x[0] for x in coords]), np.array([x[1] for x in coords]), np.array([x[2] for x in coords]),
+            tr.g, tr.normals, tr.lam, tr.status, tr.event.reason, c.start, c.end,
+            form.mode(tr.z[tr.z.shape[0] // 2]), True, True,
+        ))
+    return points, lines
+
+
+def _surfaces(points: list[MapPoint], lines: list[MapCurve]) -> list[Surface]:
+    found: dict[tuple[int, int], Surface] = {}
+    for li, c in enumerate(lines):
+        for i, side in zip(c.active.indices, c.active.sides):
+            s = found.setdefault((i, side), Surface(ActiveSet.of({i: side}), [], []))
+            s.lines.append(li)
+    for pi, p in enumerate(points):
+        for i, side in zip(p.active.indices, p.active.sides):
+            if (i, side) in found:
+                found[(i, side)].points.append(pi)
+    return [found[key] for key in sorted(found)]
+
+
+def _crossings(section: StandardForm, lines: list[MapCurve], height: float) -> list[np.ndarray]:
+    """Where the 3-D lines cross the plane: the corners of the slice, solved exactly."""
+    out = []
+    for c in lines:
+        dz = c.r[:, 2] - height
+        for k in np.nonzero(dz[:-1] * dz[1:] <= 0.0)[0]:
+            if dz[k] == dz[k + 1]:
+                continue
+            tau = dz[k] / (dz[k] - dz[k + 1])
+            z0 = c.z[k] + tau * (c.z[k + 1] - c.z[k])
+            idx = list(c.active.indices)
+            targets = c.active.targets(section.lo, section.hi)
+
+            def sq(ev, idx=idx, targets=targets):
+                return np.concatenate([ev.g[idx] - targets, ev.h]), np.vstack([ev.dg[idx], ev.dh])
+
+            res = newton(section, sq, z0, tol=1e-12, max_iter=20)
+            if res.converged and section.violation(res.ev.g) <= 1e-9:
+                out.append(res.z)
+    return out
+
+
+def _slice_map(section: StandardForm, corners: list[np.ndarray], opts: MapOptions, retries: int = 2):
+    """Map a slice from its known corners: trace its curves and walk every component.
+
+    A walk that fails (features finer than the chord tolerance, e.g. islands
+    1e-4 wide beside the main piece) is retried at a 30 times finer tolerance.
+    """
+    if not corners:
+        return None
+    wmap, failed = _slice_once(section, corners, opts)
+    if failed and retries > 0:
+        finer = replace(opts, trace=replace(opts.trace, chord_tolerance=opts.trace.chord_tolerance / 30.0))
+        return _slice_map(section, corners, finer, retries - 1)
+    if wmap is not None and failed:
+        wmap.boundary_status = failed
+    return wmap
+
+
+def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptions):
+    ex = Explorer(section, opts)
+    for z in corners:
+        ex.add_point(z, active_set_of(section, section.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
+    ex.trace_interior()
+    cycles, failed = ex.walk_unvisited(10.0 * float(opts.trace.chord_tolerance) + 1e-9)
+    if not cycles:
+        return None, failed or "no cycle"
+    ex.boundary, ex.extra_cycles = cycles[0], cycles[1:]
+    return workspace_to_map(section, ex, np.zeros(2), section.mode(corners[0])), failed
+
+
+def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, say: Callable[[str], None]):
+    """Integrate slice areas between the z values where the slice topology can change."""
+    breaks = {smap.z_min, smap.z_max}
+    breaks.update(float(p.r[2]) for p in smap.points)
+    for c in smap.lines:
+        breaks.update((float(c.r[:, 2].min()), float(c.r[:, 2].max())))
+    zs = sorted(z for z in breaks if smap.z_min - 1e-12 <= z <= smap.z_max + 1e-12)
+    merged = [zs[0]]
+    for z in zs[1:]:
+        if z - merged[-1] > 1e-3 * (smap.z_max - smap.z_min):
+            merged.append(z)
+    size = 2.0 * max(float(np.linalg.norm(p.r[:2])) for p in smap.points) if smap.points else 1.0
+    opts = MapOptions(trace=TraceOptions(), interior=False, relative_tolerance=rel_tol).resolved(size)
+    contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = []
+
+    def area(z: float) -> float:
+        section = horizontal_slice(form, z)
+        wmap = _slice_map(section, _crossings(section, smap.lines, z), opts)
+        if wmap is None or wmap.boundary_status:
+            logger.warning("slice z = %.6g: %s", z, "no corner" if wmap is None else wmap.boundary_status)
+            return 0.0
+        pieces = [(wmap.curves[b.curve].active, b.polyline(wmap.curves[b.curve].r))
+                  for cycle in [wmap.boundary, *wmap.extra_cycles] for b in cycle]
+        contours.append((z, pieces))
+        say(f"slice {len(contours)} at z = {z:.4f}: area {wmap.area():.6f}")
+        return wmap.area()
+
+    vol, samples = _gauss_volume(area, merged, nodes)
+    return vol, samples, contours

@@ -1,0 +1,321 @@
+"""The public entry point: map a workspace, get points, curves and the boundary."""
+
+from __future__ import annotations
+
+import logging
+import time
+from typing import Sequence
+
+import numpy as np
+
+from tracer.topology.corners import all_corners
+from tracer.base.errors import InvalidInputError
+from tracer.topology.boundary import walk_boundary
+from tracer.topology.explore import Explorer
+from tracer.base.mechanism import Mechanism
+from tracer.base.options import MapOptions
+from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
+from tracer.geometry.polygons import polyline_distance
+from tracer.topology.probe import ProbePoint, probe_boundary, probe_gaps, push_out
+from tracer.topology.seed import SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
+from tracer.core.standard_form import StandardForm
+from tracer.base.status import CurveKind, CurveStatus, PointKind
+from tracer.tasks.task import Accessible
+
+__all__ = ["map_workspace"]
+
+logger = logging.getLogger(__name__)
+
+
+def map_workspace(
+    target: Mechanism | StandardForm,
+    *,
+    radiating_point_at: Sequence[float] | None = None,
+    options: MapOptions | None = None,
+    corners: Sequence[np.ndarray] = (),
+    all_components: bool = False,
+) -> WorkspaceMap:
+    """Map a workspace: seed a boundary point, walk the boundary, trace the interior curves.
+
+    Parameters
+    ----------
+    target : Mechanism or StandardForm
+        A mechanism (its accessible workspace is mapped) or a task built on one
+        (:class:`~tracer.tasks.task.Accessible`, :class:`~tracer.tasks.task.FixedIntermediate`).
+    radiating_point_at : sequence of float, optional
+        The radiating point in output coordinates; by default the outputs of the
+        mid-range configuration (eq. 2.10-2.11).
+    options : MapOptions, optional
+    corners : sequence of arrays, optional
+        Extra known corners (variables z), e.g. where a spatial map's lines cross a slice.
+    all_components : bool
+        Also walk the boundaries of other components reached through known
+        corners (a slice that falls apart into several regions); their cycles
+        are in ``WorkspaceMap.extra_cycles`` and count in the area.
+
+    Returns
+    -------
+    WorkspaceMap
+
+    Examples
+    --------
+    >>> from tracer.mechanisms import PlanarStewart
+    >>> wmap = map_workspace(PlanarStewart())
+    >>> len(wmap.boundary), sum(p.on_boundary for p in wmap.points), len(wmap.points)
+    (6, 6, 8)
+    >>> round(wmap.area(), 4)
+    0.558
+    """
+    t0 = time.perf_counter()
+    options = options or MapOptions()
+    form = target if isinstance(target, StandardForm) else Accessible(target)
+    if not isinstance(form, StandardForm):
+        raise InvalidInputError(f"cannot map {target!r}: give a Mechanism or a StandardForm task")
+    if form.k != 2:
+        raise InvalidInputError(
+            f"{form.k}-dimensional outputs: planar maps need 2 outputs; slice the task first"
+        )
+    rad = radiating_point(form)
+    if radiating_point_at is not None:
+        rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
+    mode = form.mode(rad.z)
+    seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
+    probes: list[ProbePoint] = []
+    if options.probe_rays:
+        probes = probe_boundary(form, rad, options.probe_rays, options.probe_starts, options.probe_seed,
+                                options.seed_direction)
+        if probes and float(probes[0].direction @ seed.direction) > 1 - 1e-12 and probes[0].distance > seed.distance + 1e-9:
+            seed = SeedPoint(probes[0].z, probes[0].active, probes[0].distance, probes[0].direction)
+    logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
+    extra = [np.asarray(z, float) for z in corners]
+    corners = all_corners(form, rad.z, mode) if options.interior else []
+    r_seed = form.evaluate(seed.z).r
+    known = np.array([form.evaluate(z).r for _, z in corners] + [r_seed, rad.r])
+    size = max(float(np.max(np.linalg.norm(known[:, None, :] - known[None, :, :], axis=2))),
+               2.0 * float(np.linalg.norm(r_seed - rad.r)))
+    if size <= 1e-9:  # the radiating point is on the boundary (the stretched serial arm): use the outputs' scale
+        size = max(float(np.linalg.norm(r_seed)), 1.0)
+    options = options.resolved(size)
+    explorer = Explorer(form, options)
+    first, d_in = explorer.trace_seed(seed.z, seed.active, seed.direction)
+    singular_start = first is None and CurveStatus.STEP_SIZE_TOO_SMALL.value in explorer.boundary_status
+    for turn in (3.0, -5.0, 11.0, -17.0) if singular_start else ():
+        # the seed may sit on a singular point of its curve (two branches of a fold crossing):
+        # seed again on a slightly turned ray
+        c, s_ = np.cos(np.radians(turn)), np.sin(np.radians(turn))
+        d0 = np.asarray(options.seed_direction, dtype=float)
+        again = seed_boundary(form, rad, np.array([c * d0[0] - s_ * d0[1], s_ * d0[0] + c * d0[1]]))
+        explorer.boundary_status = ""
+        first, d_in = explorer.trace_seed(again.z, again.active, again.direction)
+        if first is not None:
+            logger.info("seed curve failed; seeded again on a ray turned by %g°", turn)
+            break
+    for other in probes[1:] if first is None else []:
+        # the seed's curve failed (e.g. a singular start): walk from another probe's optimum instead
+        explorer.boundary_status = ""
+        first, d_in = explorer.trace_seed(other.z, other.active, other.direction)
+        if first is not None:
+            logger.info("seed curve failed; seeded again on ray %s", other.direction)
+            break
+    for z in extra:
+        explorer.add_point(z, active_set_of(form, form.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
+    if options.interior:
+        for active, z in corners:
+            explorer.add_point(z, active, PointKind.BIFURCATION)
+    explorer.trace_interior(boundary_only=not options.interior)
+    if probes:
+        _seed_probes(explorer, probes, 10.0 * options.trace.chord_tolerance + 1e-9)
+    t_boundary = time.perf_counter()
+    probe_gap = None
+    n_pushed = 0
+    if first is not None:
+        if d_in is None and explorer.curves and explorer.curves[-1].start == first and explorer.curves[-1].end == first:
+            explorer.boundary = [(len(explorer.curves) - 1, 0, explorer.curves[-1].trace.z.shape[0] - 1)]
+        else:
+            tol = 10.0 * options.trace.chord_tolerance + 1e-9
+            start_dir = d_in if d_in is not None else np.zeros(2)
+            walk, gaps = _walk(explorer, first, start_dir, tol, probes)
+            if probes and not walk.status:
+                # push the walk's vertices out along their outward bisectors (multi-start); a sheet
+                # beyond one (no probe ray reached it) is seeded there and the boundary walked again
+                pushed = _push_vertices(explorer, walk, options, 0.05 * size)
+                for z_out, direction in pushed:
+                    if explorer.add_probe(z_out, active_set_of(form, form.evaluate(z_out).g), direction) is not None:
+                        explorer.trace_interior(boundary_only=not options.interior)
+                if pushed:
+                    walk, gaps = _walk(explorer, first, start_dir, tol, probes)
+                    n_pushed = len(pushed)
+            if gaps.size and not walk.status and float(gaps.max()) > tol:
+                walk.status = (f"the walked boundary misses {int(np.sum(gaps > tol))} of {gaps.size} probe points "
+                               f"(largest gap {float(gaps.max()):.3g})")
+            probe_gap = float(gaps.max()) if gaps.size else None
+            explorer.boundary = walk.pieces
+            explorer.boundary_status = walk.status
+            for v in walk.vertices:
+                explorer.points[v].on_boundary = True
+            for ci, _, _ in walk.pieces:
+                explorer.curves[ci].on_boundary = True
+            _mark_points_on_boundary(explorer, tol)
+            if all_components:
+                explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
+    t_end = time.perf_counter()
+    wmap = _to_map(form, explorer, rad.r, mode)
+    if probes:
+        wmap.stats["probe_rays"] = len(probes)
+        wmap.stats["probe_gap"] = probe_gap
+        wmap.stats["pushed_vertices"] = n_pushed
+    wmap.stats.update(
+        {
+            "seconds": t_end - t0,
+            "boundary_seconds": t_boundary - t0,
+            "curves": len(wmap.curves),
+            "points_traced": int(sum(c.n_points for c in wmap.curves)),
+            "chord_tolerance": options.trace.chord_tolerance,
+        }
+    )
+    logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
+    return wmap
+
+
+def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[ProbePoint]):
+    """The boundary walk from ``first`` (again seeing crossings when it fails or misses probe points)."""
+    walk = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol)
+    gaps = _gaps(explorer, walk, probes)
+    if walk.status or (gaps.size and float(gaps.max()) > tol):
+        # the boundary may change sheet where curves cross: walk again seeing crossings
+        again = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol, crossings=True)
+        again_gaps = _gaps(explorer, again, probes)
+        if not again.status and (walk.status or float(again_gaps.max()) < float(gaps.max())):
+            walk, gaps = again, again_gaps
+    return walk, gaps
+
+
+def _push_vertices(explorer: Explorer, walk, options: MapOptions, window: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Configurations found beyond the walk's vertices along their outward bisectors (independent of the walk)."""
+    form = explorer.form
+    tol = 10.0 * options.trace.chord_tolerance + 1e-9
+    out: list[tuple[np.ndarray, np.ndarray]] = []
+    pieces = walk.pieces
+    for k, (ci, a, b) in enumerate(pieces):
+        nxt_ci, nxt_a, nxt_b = pieces[(k + 1) % len(pieces)]
+        tr, tr_next = explorer.curves[ci].trace, explorer.curves[nxt_ci].trace
+        if tr.r.shape[0] < 2 or tr_next.r.shape[0] < 2:
+            continue
+        d_in = tr.r[b] - tr.r[b - 1 if b > a else b + 1] if a != b else np.zeros(2)
+        d_out = tr_next.r[nxt_a + 1 if nxt_b > nxt_a else nxt_a - 1] - tr_next.r[nxt_a] if nxt_a != nxt_b else np.zeros(2)
+        normal = np.zeros(2)
+        for d in (d_in, d_out):
+            nd = float(np.linalg.norm(d))
+            if nd > 0:
+                normal += np.array([d[1], -d[0]]) / nd  # the outward side is on the right of the walk
+        nn = float(np.linalg.norm(normal))
+        if nn < 1e-9:
+            continue
+        normal /= nn
+        s, z_out = push_out(form, tr.z[b], normal, window, n_starts=options.probe_starts, seed=options.probe_seed + k,
+                            configuration=True)
+        if s > 10.0 * tol and z_out is not None:
+            logger.info("walk vertex at %s pushes out by %.3g: seeding there", tr.r[b], s)
+            out.append((z_out, normal))
+    return out
+
+
+def _polyline_of(explorer: Explorer, pieces) -> list[np.ndarray]:
+    """The walked pieces' output polylines, each in the direction of the walk."""
+    out = []
+    for ci, a, b in pieces:
+        r = explorer.curves[ci].trace.r[min(a, b) : max(a, b) + 1]
+        out.append(r if b >= a else r[::-1])
+    return out
+
+
+def _gaps(explorer: Explorer, walk, probes: list[ProbePoint]) -> np.ndarray:
+    """Distances of the probe points from a walk's pieces (infinite where the walk failed)."""
+    if not probes:
+        return np.zeros(0)
+    if walk.status or not walk.pieces:
+        return np.full(len(probes), np.inf)
+    return probe_gaps(probes, _polyline_of(explorer, walk.pieces), closed=True)
+
+
+def _seed_probes(explorer: Explorer, probes: list[ProbePoint], tol: float, rounds: int = 3) -> None:
+    """Seed every probe point no traced curve passes through, then explore from the new points."""
+    for _ in range(rounds):
+        gaps = probe_gaps(probes, [c.trace.r for c in explorer.curves])
+        known, new = len(explorer.curves), 0
+        for p, gap in zip(probes, gaps):
+            if gap <= tol:
+                continue
+            added = [c.trace.r for c in explorer.curves[known:]]
+            if added and probe_gaps([p], added)[0] <= tol:
+                continue  # explained by a curve seeded in this round
+            if explorer.add_probe(p.z, p.active, p.direction) is not None:
+                new += 1
+                explorer.trace_interior(boundary_only=not explorer.options.interior)
+        logger.info("probes: %d unexplained, %d seeded", int(np.sum(gaps > tol)), new)
+        if not new:
+            return
+
+
+def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:
+    """Points whose outputs lie on the walked boundary (e.g. a corner of a coinciding curve)."""
+    parts = []
+    for ci, first, last in ex.boundary:
+        r = ex.curves[ci].trace.r
+        parts.append(r[min(first, last) : max(first, last) + 1])
+    if not parts:
+        return
+    for p in ex.points:
+        if p.on_boundary:
+            continue
+        r_p = ex.form.evaluate(p.z).r
+        if any(poly.shape[0] > 1 and polyline_distance(r_p, poly) <= tol for poly in parts):
+            p.on_boundary = True
+
+
+def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> WorkspaceMap:
+    mech = getattr(form, "mechanism", None)
+    points = []
+    for i, p in enumerate(ex.points):
+        ev = form.evaluate(p.z)
+        u, v, w = form.coordinates(p.z)
+        idx = list(p.active.indices)
+        resid = float(np.max(np.abs(ev.g[idx] - p.active.targets(form.lo, form.hi)))) if idx else 0.0
+        points.append(MapPoint(i, p.kind, p.active, p.z.copy(), ev.r.copy(), u, v, w, ev.g.copy(), form.mode(p.z),
+                               p.on_boundary, resid, p.reason))
+    curves = []
+    for i, c in enumerate(ex.curves):
+        tr = c.trace
+        coords = [form.coordinates(z) for z in tr.z]
+        u = np.array([x[0] for x in coords])
+        v = np.array([x[1] for x in coords])
+        w = np.array([x[2] for x in coords])
+        signs = tr.active.signs()
+        sl = tr.lam * signs if tr.lam.size else tr.lam
+        normals, lam = tr.normals.copy(), tr.lam.copy()
+        consistent = bool(sl.size and (np.all(sl >= -1e-9) or np.all(sl <= 1e-9)))
+        if sl.size and np.sum(sl) < 0:
+            normals, lam = -normals, -lam
+        mid = tr.z[tr.z.shape[0] // 2]
+        curves.append(MapCurve(i, CurveKind(tr.kind), c.label_active or tr.active, tr.z, tr.r, u, v, w, tr.g, normals, lam, tr.status,
+                               tr.event.reason, c.start, c.end, form.mode(mid), c.on_boundary, consistent,
+                               tangents=tr.tangents))
+    return WorkspaceMap(
+        mechanism=mech.describe() if mech is not None else {"name": type(form).__name__},
+        workspace=form.workspace,
+        task=form.describe(),
+        input_names=tuple(form.g_names[i] for i in form.label_indices),
+        label_indices=tuple(form.label_indices),
+        g_names=tuple(form.g_names),
+        lo=form.lo.copy(),
+        hi=form.hi.copy(),
+        radiating_point=np.asarray(r0, float).copy(),
+        mode=mode,
+        points=points,
+        curves=curves,
+        boundary=[BoundaryPiece(ci, last < first, first, last) for ci, first, last in ex.boundary],
+        extra_cycles=[[BoundaryPiece(ci, last < first, first, last) for ci, first, last in cyc]
+                      for cyc in getattr(ex, "extra_cycles", [])],
+        boundary_status=ex.boundary_status,
+        label_suffix=form.label_suffix,
+    )

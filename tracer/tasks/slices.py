@@ -1,0 +1,115 @@
+"""Planar sections of a task: horizontal slices and vertical planes (design note, section 1).
+
+A section keeps the task's variables and limits, adds the plane as an
+equality on the outputs and keeps two in-plane coordinates as the new
+outputs, so a 3-D workspace question becomes the planar standard form the
+tracer maps.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from tracer.base.errors import InvalidInputError
+from tracer.core.standard_form import Evaluation, StandardForm
+
+__all__ = ["PlaneSection", "horizontal_slice", "vertical_plane"]
+
+
+class PlaneSection(StandardForm):
+    """The section ``n . R(z) = c`` of a task with 3 outputs, in in-plane coordinates ``E^T R``.
+
+    Parameters
+    ----------
+    base : StandardForm
+        A task with ``k = 3`` outputs.
+    normal : array_like
+        Unit normal of the plane in output space.
+    offset : float
+        The plane is ``normal . r = offset``.
+    basis : array_like, shape (3, 2)
+        Orthonormal in-plane axes; the section's outputs are ``basis.T @ r``.
+    output_names : tuple of str
+    suffix : str
+        Label suffix of the section, e.g. ``" [theta_i = 30°]"``.
+    """
+
+    def __init__(self, base: StandardForm, normal, offset: float, basis, output_names: tuple[str, str], suffix: str,
+                 describe: dict[str, Any]) -> None:
+        if base.k != 3:
+            raise InvalidInputError(f"a plane section needs a task with 3 outputs, not {base.k}")
+        self.base = base
+        self.mechanism = getattr(base, "mechanism", None)
+        self.normal = np.asarray(normal, float)
+        self.offset = float(offset)
+        self.basis = np.asarray(basis, float)
+        self.N, self.k, self.p, self.m = base.N, 2, base.p, base.m + 1
+        self.lo, self.hi = base.lo, base.hi
+        self.z_names, self.g_names, self.label_indices = base.z_names, base.g_names, base.label_indices
+        self.workspace = base.workspace
+        self.label_suffix = base.label_suffix + suffix
+        self.output_names = output_names
+        self._describe = describe
+
+    def evaluate(self, z: np.ndarray) -> Evaluation:
+        ev = self.base.evaluate(z)
+        r = self.basis.T @ ev.r
+        dr = self.basis.T @ ev.dr
+        h = np.concatenate([ev.h, [float(self.normal @ ev.r) - self.offset]])
+        dh = np.vstack([ev.dh, self.normal @ ev.dr])
+        return Evaluation(z, r, dr, ev.g, ev.dg, h, dh)
+
+    def coordinates(self, z: np.ndarray):
+        return self.base.coordinates(z)
+
+    def initial_guess(self) -> np.ndarray:
+        z = self.base.initial_guess()
+        # move the guess onto the plane along the normal (exact when R is the identity)
+        ev = self.base.evaluate(z)
+        gap = float(self.normal @ ev.r) - self.offset
+        dz, *_ = np.linalg.lstsq(np.atleast_2d(self.normal @ ev.dr), np.array([-gap]), rcond=None)
+        return z + dz
+
+    def mode(self, z: np.ndarray) -> str:
+        return self.base.mode(z)
+
+    def describe(self) -> dict[str, Any]:
+        out = dict(self.base.describe())
+        out.update(self._describe)
+        out["output_names"] = list(self.output_names)
+        return out
+
+
+def horizontal_slice(base: StandardForm, height: float) -> PlaneSection:
+    """The slice ``z = height`` of a task with outputs (x, y, z); outputs (x, y).
+
+    >>> import math
+    >>> from tracer.mechanisms import Stewart63
+    >>> from tracer.tasks.task import FixedIntermediate
+    >>> s = horizontal_slice(FixedIntermediate(Stewart63(), [0.0, 0.0, 0.0]), 8.0)
+    >>> (s.N, s.k, s.m), s.label_suffix
+    ((3, 2, 1), ' [0°, 0°, 0°] [z = 8]')
+    """
+    if not math.isfinite(height):
+        raise InvalidInputError(f"slice height {height!r} must be finite")
+    basis = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
+    return PlaneSection(base, [0.0, 0.0, 1.0], height, basis, ("x", "y"), f" [z = {height:g}]",
+                        {"section": "horizontal", "z": float(height)})
+
+
+def vertical_plane(base: StandardForm, theta: float) -> PlaneSection:
+    """The vertical half-plane through the z axis at angle ``theta`` (radians, eq. 3.11).
+
+    Outputs are the in-plane coordinates ``(rho, z)`` with
+    ``rho = x cos theta + y sin theta``.
+    """
+    if not math.isfinite(theta):
+        raise InvalidInputError(f"plane angle {theta!r} must be finite")
+    c, s = math.cos(theta), math.sin(theta)
+    basis = np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
+    deg = math.degrees(theta)
+    return PlaneSection(base, [-s, c, 0.0], 0.0, basis, ("rho", "z"), f" [theta_i = {deg:g}°]",
+                        {"section": "vertical", "theta": float(theta), "theta_deg": deg})

@@ -1,0 +1,197 @@
+"""Tasks: reduce a mechanism to the standard form (design note, section 1).
+
+* :class:`Accessible` -- every coordinate free but the limits: the accessible
+  (reachable) workspace of section 2.2.
+* :class:`FixedIntermediate` -- some intermediate coordinates fixed (a fixed
+  orientation, "modified Problem (i)" of section 2.6.4.2).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from tracer.base.errors import InvalidInputError
+from tracer.base.mechanism import Case, Mechanism, ParallelMechanism, SerialMechanism
+from tracer.core.standard_form import Evaluation, StandardForm
+
+__all__ = ["Accessible", "FixedIntermediate"]
+
+
+class _MechanismTask(StandardForm):
+    """Shared plumbing: which intermediates are free, which are bounded."""
+
+    def __init__(self, mechanism: Mechanism, fixed: dict[int, float]) -> None:
+        self.mechanism = mechanism
+        nw = mechanism.n_intermediates
+        for j, val in fixed.items():
+            if not 0 <= j < nw:
+                raise InvalidInputError(f"intermediate index {j} out of range for {mechanism.name}")
+            if not math.isfinite(val):
+                raise InvalidInputError(
+                    f"fixed value of {mechanism.intermediate_names[j]} is {val!r}; give a finite number"
+                )
+        self.fixed = dict(fixed)
+        self.free_w = tuple(j for j in range(nw) if j not in fixed)
+        wl = mechanism.intermediate_limits
+        self.bounded_w = tuple(
+            j for j in self.free_w if math.isfinite(wl.lo[j]) or math.isfinite(wl.hi[j])
+        )
+        nv = mechanism.n_inputs
+        self.nz_main = mechanism.n_outputs if mechanism.case is Case.PARALLEL else nv
+        self.N = self.nz_main + len(self.free_w)
+        self.k = mechanism.n_outputs
+        extra_names = tuple(getattr(mechanism, "constraint_names", ()))
+        self.n_extra = len(extra_names) if isinstance(mechanism, ParallelMechanism) else 0
+        self.p = nv + len(self.bounded_w) + self.n_extra
+        self.m = 0
+        il = mechanism.input_limits
+        c_lo, c_hi = mechanism.constraint_limits() if self.n_extra else (np.zeros(0), np.zeros(0))
+        self.lo = np.concatenate([il.lo, wl.lo[list(self.bounded_w)], c_lo])
+        self.hi = np.concatenate([il.hi, wl.hi[list(self.bounded_w)], c_hi])
+        names_main = mechanism.output_names if mechanism.case is Case.PARALLEL else mechanism.input_names
+        self.z_names = tuple(names_main) + tuple(mechanism.intermediate_names[j] for j in self.free_w)
+        self.g_names = tuple(mechanism.input_names) + tuple(
+            mechanism.intermediate_names[j] for j in self.bounded_w
+        ) + (extra_names if self.n_extra else ())
+        self.label_indices = tuple(range(nv))
+        self._dr_parallel = np.zeros((self.k, self.N))
+        if mechanism.case is Case.PARALLEL:
+            self._dr_parallel[:, : self.nz_main] = np.eye(self.k)
+        self._dr_parallel.setflags(write=False)
+        self._free_list = list(self.free_w)
+        self._eye_v = np.eye(nv)
+        self._w_fixed = np.zeros(nw)
+        for j, val in fixed.items():
+            self._w_fixed[j] = val
+
+    def _w(self, z: np.ndarray) -> np.ndarray:
+        if not self.fixed:
+            return z[self.nz_main :].copy()
+        w = self._w_fixed.copy()
+        w[self._free_list] = z[self.nz_main :]
+        return w
+
+    def evaluate(self, z: np.ndarray) -> Evaluation:
+        mech = self.mechanism
+        w = self._w(z)
+        zm = z[: self.nz_main]
+        free = list(self.free_w)
+        nv = mech.n_inputs
+        g = np.empty(self.p)
+        dg = np.zeros((self.p, self.N))
+        if isinstance(mech, ParallelMechanism):
+            r = zm.copy()
+            dr = self._dr_parallel
+            g[:nv], dv_du, dv_dw = mech.inputs_with_jacobian(zm, w)
+            dg[:nv, : self.nz_main] = dv_du
+            dg[:nv, self.nz_main :] = dv_dw[:, free]
+        else:
+            assert isinstance(mech, SerialMechanism)
+            r, du_dv, du_dw = mech.outputs_with_jacobian(zm, w)
+            dr = np.empty((self.k, self.N))
+            dr[:, : self.nz_main] = du_dv
+            dr[:, self.nz_main :] = du_dw[:, free]
+            g[:nv] = zm
+            dg[:nv, :nv] = self._eye_v
+        for row, j in enumerate(self.bounded_w):
+            g[nv + row] = w[j]
+            dg[nv + row, self.nz_main + free.index(j)] = 1.0
+        if self.n_extra:
+            c, dc_du, dc_dw = mech.constraints(zm, w)
+            start = nv + len(self.bounded_w)
+            g[start:] = c
+            dg[start:, : self.nz_main] = dc_du
+            dg[start:, self.nz_main :] = dc_dw[:, free]
+        return Evaluation(z, r, dr, g, dg, np.zeros(0), np.zeros((0, self.N)))
+
+    def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        mech = self.mechanism
+        w = self._w(z)
+        zm = z[: self.nz_main]
+        if isinstance(mech, ParallelMechanism):
+            return zm.copy(), mech.inputs(zm, w), w
+        assert isinstance(mech, SerialMechanism)
+        return mech.outputs(zm, w), zm.copy(), w
+
+    def initial_guess(self) -> np.ndarray:
+        mech = self.mechanism
+        if isinstance(mech, ParallelMechanism):
+            main, w = mech.home()
+        else:
+            assert isinstance(mech, SerialMechanism)
+            main, w = mech.home()
+        return np.concatenate([np.asarray(main, float), np.asarray(w, float)[list(self.free_w)]])
+
+    def mode(self, z: np.ndarray) -> str:
+        u, v, w = self.coordinates(z)
+        return self.mechanism.mode(u, v, w)
+
+
+class Accessible(_MechanismTask):
+    """The accessible output set A of section 2.2: only the limits constrain.
+
+    Examples
+    --------
+    >>> from tracer.mechanisms import PlanarStewart
+    >>> t = Accessible(PlanarStewart())
+    >>> (t.N, t.k, t.p, t.m), t.z_names
+    ((3, 2, 3, 0), ('x', 'y', 'phi'))
+    """
+
+    workspace = "accessible"
+
+    def __init__(self, mechanism: Mechanism) -> None:
+        super().__init__(mechanism, {})
+
+    def describe(self) -> dict[str, Any]:
+        return {"workspace": self.workspace}
+
+
+class FixedIntermediate(_MechanismTask):
+    """Intermediate coordinates held fixed: the fixed-orientation workspace A[phi_fix].
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+    values : sequence of float
+        One value per fixed intermediate, in radians for angles.
+    indices : sequence of int, optional
+        Which intermediates are fixed; all of them by default.
+    """
+
+    workspace = "fixed-orientation"
+
+    def __init__(self, mechanism: Mechanism, values: Sequence[float], indices: Sequence[int] | None = None) -> None:
+        values = [float(x) for x in np.atleast_1d(np.asarray(values, float))]
+        if indices is None:
+            indices = list(range(mechanism.n_intermediates))
+        if len(indices) != len(values):
+            raise InvalidInputError(
+                f"{mechanism.name}: {len(values)} fixed values given for intermediates "
+                f"{[mechanism.intermediate_names[j] for j in indices]}"
+            )
+        super().__init__(mechanism, dict(zip(indices, values)))
+        self.label_suffix = " " + self._suffix()
+
+    def _suffix(self) -> str:
+        mech = self.mechanism
+        parts = []
+        for j, val in sorted(self.fixed.items()):
+            name = mech.intermediate_names[j]
+            if name in mech.angle_names:
+                parts.append(f"{math.degrees(val):g}°")
+            else:
+                parts.append(f"{val:g}")
+        if len(parts) == 1 and mech.n_intermediates == 1:
+            return f"{mech.intermediate_names[next(iter(self.fixed))]} = {parts[0]}"
+        return "[" + ", ".join(parts) + "]"
+
+    def describe(self) -> dict[str, Any]:
+        mech = self.mechanism
+        return {
+            "workspace": self.workspace,
+            "fixed": {mech.intermediate_names[j]: val for j, val in sorted(self.fixed.items())},
+        }

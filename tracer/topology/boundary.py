@@ -1,0 +1,275 @@
+"""The outer boundary as a counter-clockwise walk over the traced curves.
+
+After every curve through every known point has been traced, the boundary is
+walked in output space from the seed's first vertex.  At each vertex the
+candidates are the curves incident to it and the curves that pass through
+its output position in another configuration (coinciding curves, such as the
+serial arm's inner arc ``[- 1 1]`` over ``[- 0 0]``).  The walk takes the
+candidate that satisfies the boundary-sign test, keeps the outward normal on
+its right and turns least to the left.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from tracer.core.trace import TraceResult
+
+__all__ = ["Leg", "BoundaryWalk", "walk_boundary"]
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass
+class Leg:
+    """Leaving a vertex along traced curve ``curve`` from polyline index ``index``."""
+
+    curve: int
+    index: int
+    step: int  #: +1 along the polyline, -1 against it
+    direction: np.ndarray
+    consistent: bool
+    coincident: bool = False
+
+
+@dataclass
+class BoundaryWalk:
+    """The boundary pieces (curve, first index, last index) and why the walk stopped."""
+
+    pieces: list[tuple[int, int, int]]
+    vertices: list[int]
+    status: str
+
+
+def _sign_test(res: TraceResult, index: int, step: int, direction: np.ndarray) -> bool:
+    """Multipliers of one sign and the outward normal on the right of the walk."""
+    n_pts = res.z.shape[0]
+    probe = min(max(index + step, 0), n_pts - 1)
+    lam = res.lam[probe] if res.lam.ndim == 2 and res.lam.shape[1] else np.zeros(0)
+    if lam.size == 0:
+        return True
+    sl = res.active.signs() * lam
+    if np.all(sl >= -1e-12):
+        n_out = res.normals[probe]
+    elif np.all(sl <= 1e-12):
+        n_out = -res.normals[probe]
+    else:
+        return False
+    return float(direction[0] * n_out[1] - direction[1] * n_out[0]) < 0.0
+
+
+def _turn(d_in: np.ndarray, d: np.ndarray) -> float:
+    angle = math.atan2(d_in[0] * d[1] - d_in[1] * d[0], float(d_in @ d))
+    return math.pi if angle <= -math.pi + 1e-2 else angle
+
+
+def _hermite(p0, p1, m0, m1, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cubic Hermite position, first and second derivative at ``s``."""
+    h = (2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2)
+    d = (6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s)
+    dd = (12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2)
+    return tuple(c[0] * p0 + c[1] * m0 + c[2] * p1 + c[3] * m1 for c in (h, d, dd))  # type: ignore[return-value]
+
+
+def _hermite_distance(res: TraceResult, k: int, r_v: np.ndarray) -> float:
+    """Distance from ``r_v`` to the cubic Hermite curve through the traced points near segment ``k``."""
+    n_pts = res.r.shape[0]
+    best = np.inf
+    for j in range(max(k - 1, 0), min(k + 2, n_pts - 1)):
+        p0, p1 = res.r[j], res.r[j + 1]
+        length = float(np.linalg.norm(p1 - p0))
+        if res.tangents.shape[0] == n_pts:
+            m0, m1 = res.tangents[j] * length, res.tangents[j + 1] * length
+        else:
+            m0 = m1 = p1 - p0
+        grid = np.linspace(0.0, 1.0, 21)
+        s = float(grid[np.argmin([np.linalg.norm(_hermite(p0, p1, m0, m1, g)[0] - r_v) for g in grid])])
+        for _ in range(8):  # Newton on (H(s) - r_v) . H'(s) = 0
+            pos, vel, acc = _hermite(p0, p1, m0, m1, s)
+            f, df = float((pos - r_v) @ vel), float(vel @ vel + (pos - r_v) @ acc)
+            if df <= 0:
+                break
+            s = min(1.0, max(0.0, s - f / df))
+        best = min(best, float(np.linalg.norm(_hermite(p0, p1, m0, m1, s)[0] - r_v)))
+    return best
+
+
+def _legs_at(vertex: int, r_v: np.ndarray, curves: list, tol: float, exact_tol: float) -> list[Leg]:
+    legs: list[Leg] = []
+    for ci, c in enumerate(curves):
+        res: TraceResult = c.trace
+        n_pts = res.z.shape[0]
+        if n_pts < 2:
+            continue
+        incident = False
+        if c.start == vertex:
+            legs.append(Leg(ci, 0, 1, res.tangents[0], _sign_test(res, 0, 1, res.tangents[0])))
+            incident = True
+        if c.end == vertex:
+            d = -res.tangents[-1]
+            legs.append(Leg(ci, n_pts - 1, -1, d, _sign_test(res, n_pts - 1, -1, d)))
+            incident = True
+        if incident:
+            continue
+        # a curve through the vertex's output position in another configuration
+        a, b = res.r[:-1], res.r[1:]
+        ab = b - a
+        denom = np.einsum("ij,ij->i", ab, ab)
+        tau = np.clip(np.einsum("ij,ij->i", r_v - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
+        dist = np.linalg.norm(a + tau[:, None] * ab - r_v, axis=1)
+        k = int(np.argmin(dist))
+        if dist[k] > tol or _hermite_distance(res, k, r_v) > exact_tol:
+            continue
+        fwd, back = res.tangents[min(k + 1, n_pts - 1)], -res.tangents[k]
+        if k + 1 <= n_pts - 1:
+            legs.append(Leg(ci, k + 1, 1, fwd, _sign_test(res, k + 1, 1, fwd), True))
+        legs.append(Leg(ci, k, -1, back, _sign_test(res, k, -1, back), True))
+    return legs
+
+
+def _segment_crossings(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, float]]:
+    """Proper crossings of polylines ``a`` and ``b``: (segment of a, segment of b, parameter on a's segment)."""
+    if a.shape[0] < 2 or b.shape[0] < 2:
+        return []
+    lo_a, hi_a = a.min(axis=0), a.max(axis=0)
+    lo_b, hi_b = b.min(axis=0), b.max(axis=0)
+    if np.any(hi_a < lo_b) or np.any(hi_b < lo_a):
+        return []
+    p, r = a[:-1], a[1:] - a[:-1]
+    q, sv = b[:-1], b[1:] - b[:-1]
+    cross = r[:, None, 0] * sv[None, :, 1] - r[:, None, 1] * sv[None, :, 0]
+    qp = q[None, :, :] - p[:, None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[..., 0] * sv[None, :, 1] - qp[..., 1] * sv[None, :, 0]) / cross
+        u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / cross
+    hit = (np.abs(cross) > 1e-300) & (t > 1e-9) & (t < 1 - 1e-9) & (u > 1e-9) & (u < 1 - 1e-9)
+    ii, jj = np.nonzero(hit)
+    return [(int(i), int(j), float(t[i, j])) for i, j in zip(ii, jj)]
+
+
+def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set) -> tuple | None:
+    """The first crossing along curve ``ci`` (from ``start`` in direction ``step``) where another
+    boundary-consistent curve turns further right (outward); ``None`` if there is none."""
+    res: TraceResult = curves[ci].trace
+    n_pts = res.r.shape[0]
+    order = np.arange(start, n_pts) if step > 0 else np.arange(start, -1, -1)
+    path = res.r[order]
+    hits = []
+    for oc, c in enumerate(curves):
+        if oc == ci or c.trace.r.shape[0] < 2:
+            continue
+        for k, j, t in _segment_crossings(path, c.trace.r):
+            hits.append((k + t, k, oc, j, t))
+    for _, k, oc, j, t in sorted(hits):
+        if k == 0 and t < 1e-6:
+            continue
+        i_here = int(order[k])
+        d_here = res.tangents[i_here] * (1.0 if step > 0 else -1.0)
+        other: TraceResult = curves[oc].trace
+        best = None
+        for jj, st in ((j + 1, 1), (j, -1)):
+            d = other.tangents[jj] * (1.0 if st > 0 else -1.0)
+            if (oc, jj, st) in taken or not _sign_test(other, jj, st, d):
+                continue
+            turn = _turn(d_here, d)
+            if turn < -1e-6 and (best is None or turn < best[0]):
+                best = (turn, jj, st, d)
+        if best is not None:
+            point = path[k] + t * (path[k + 1] - path[k])
+            return int(order[k]), oc, best[1], best[2], best[3], point
+    return None
+
+
+def _closes_at(pieces: list[tuple[int, int, int]], curve: int, index: int, step: int) -> tuple[int, tuple[int, int, int]] | None:
+    """The earlier piece that entering ``curve`` at ``index`` (direction ``step``) walks again, trimmed to start there."""
+    for k, (ci, first, last) in enumerate(pieces[:-1]):
+        if ci != curve or (last - first) * step < 0 or first == last:
+            continue
+        if min(first, last) <= index <= max(first, last):
+            return k, (ci, index, last)
+    return None
+
+
+def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol: float, budget: int = 200,
+                  crossings: bool = False) -> BoundaryWalk:
+    """Walk counter-clockwise from vertex ``first``, arriving with direction ``d_in``.
+
+    ``curves`` are explorer curves (``trace``, ``start``, ``end``); ``points``
+    explorer points (``z``) with outputs ``r`` given by the traces.  With
+    ``crossings`` the walk also leaves a curve where another curve crosses it
+    and turns outward: the boundary of a projection changes sheet there
+    (the 6-3 platform's free-orientation sections).
+    """
+
+    r_of = {}
+    for c in curves:
+        if c.start is not None:
+            r_of[c.start] = c.trace.r[0]
+        if c.end is not None:
+            r_of[c.end] = c.trace.r[-1]
+    pieces: list[tuple[int, int, int]] = []
+    vertices = [first]
+    vertex = first
+    arrived: tuple[int, int] | None = None  # (curve, end index) we came in on
+    scale = max((float(np.linalg.norm(r)) for r in r_of.values()), default=1.0)
+    # the Hermite curve through the traced points is within ~chord_tol^2 / R of the true curve
+    chord = tol / 10.0
+    exact_tol = max(1e-7 * (1.0 + scale), chord * chord)
+    taken: set[tuple[int, int, int]] = set()
+    n_vertices_at: list[int] = []  # per piece: how many vertices the walk had when the piece began
+    for _ in range(budget):
+        r_v = r_of.get(vertex)
+        if r_v is None:
+            return BoundaryWalk(pieces, vertices, f"vertex {vertex} has no traced curve")
+        legs = [
+            leg for leg in _legs_at(vertex, r_v, curves, tol, exact_tol)
+            if not (arrived is not None and leg.curve == arrived[0] and leg.index == arrived[1])
+        ]
+        good = [leg for leg in legs if leg.consistent]
+        if not good:
+            return BoundaryWalk(pieces, vertices, f"no boundary-consistent curve leaves point {vertex}")
+        leg = min(good, key=lambda g: _turn(d_in, g.direction))
+        if (leg.curve, leg.index, leg.step) in taken:
+            return BoundaryWalk(pieces, vertices, f"the boundary walk returned to curve {leg.curve} without closing")
+        taken.add((leg.curve, leg.index, leg.step))
+        c = curves[leg.curve]
+        n_pts = c.trace.z.shape[0]
+        last = n_pts - 1 if leg.step > 0 else 0
+        begin = leg.index if not leg.coincident else leg.index - leg.step
+        switch = _switch_at_crossing(curves, leg.curve, begin, leg.step, taken) if crossings else None
+        while switch is not None:
+            i_cross, oc, j_start, st, d_new, _ = switch
+            pieces.append((leg.curve, begin, i_cross))
+            n_vertices_at.append(len(vertices))
+            closed = _closes_at(pieces, oc, j_start, st)
+            if closed is not None:
+                # the walk crossed back onto a piece it already walked: the cycle starts there
+                # (the first vertex itself may lie inside, on a sheet the boundary left)
+                k, trimmed = closed
+                cycle = [trimmed] + pieces[k + 1 :]
+                return BoundaryWalk(cycle, vertices[n_vertices_at[k] :], "")
+            taken.add((oc, j_start, st))
+            leg = Leg(oc, j_start, st, d_new, True)
+            c = curves[oc]
+            n_pts = c.trace.z.shape[0]
+            last = n_pts - 1 if st > 0 else 0
+            begin = j_start
+            switch = _switch_at_crossing(curves, oc, begin, st, taken)
+            if len(pieces) > budget:
+                return BoundaryWalk(pieces, vertices, "the boundary did not close within the curve budget")
+        pieces.append((leg.curve, begin, last))
+        n_vertices_at.append(len(vertices))
+        nxt = c.end if leg.step > 0 else c.start
+        if nxt is None:
+            return BoundaryWalk(pieces, vertices, f"boundary curve {leg.curve} ends without a point ({c.trace.status.value})")
+        d_in = c.trace.tangents[last] * (1.0 if leg.step > 0 else -1.0)
+        arrived = (leg.curve, last)
+        vertex = nxt
+        if vertex == first:
+            return BoundaryWalk(pieces, vertices, "")
+        vertices.append(vertex)
+    return BoundaryWalk(pieces, vertices, "the boundary did not close within the curve budget")

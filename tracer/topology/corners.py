@@ -1,0 +1,79 @@
+"""All corners (bifurcation points) of the working mode, solved directly.
+
+PLANSTEW's truth table: every choice of ``N - m`` limited functions, each at
+its min or max, gives a square system.  Each is solved by continuation in the
+targets from the radiating configuration, which keeps the solution on the
+working assembly mode's branch; solutions in another mode or violating other
+limits are dropped.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+
+import numpy as np
+
+from tracer.base.active import ActiveSet
+from tracer.core.newton import newton
+from tracer.core.standard_form import Evaluation, StandardForm
+
+__all__ = ["solve_corner_by_continuation", "all_corners"]
+
+logger = logging.getLogger(__name__)
+
+
+def solve_corner_by_continuation(
+    form: StandardForm, active: ActiveSet, z_start: np.ndarray, steps: int = 8, tol: float = 1e-13
+) -> np.ndarray | None:
+    """Move the targets of ``active`` from their values at ``z_start`` to the bounds."""
+    idx = list(active.indices)
+    final = active.targets(form.lo, form.hi)
+    start = form.evaluate(z_start).g[idx]
+    z = np.array(z_start, dtype=float)
+    ts = list(np.linspace(0.0, 1.0, steps + 1)[1:])
+    t_done = 0.0
+    cuts = 0
+    while ts:
+        t = ts[0]
+        target = start + t * (final - start)
+
+        def sq(ev: Evaluation, target: np.ndarray = target) -> tuple[np.ndarray, np.ndarray]:
+            return np.concatenate([ev.g[idx] - target, ev.h]), np.vstack([ev.dg[idx], ev.dh])
+
+        out = newton(form, sq, z, tol=tol if t == 1.0 else 1e-8, max_iter=12, max_step=0.5)
+        if out.converged:
+            z = out.z
+            t_done = t
+            ts.pop(0)
+            continue
+        cuts += 1
+        if cuts > 5:
+            return None
+        ts.insert(0, 0.5 * (t_done + t))
+    return z
+
+
+def all_corners(form: StandardForm, z_start: np.ndarray, mode: str) -> list[tuple[ActiveSet, np.ndarray]]:
+    """Every corner of the working mode reachable by continuation from ``z_start``."""
+    n_act = form.N - form.m
+    limited = [i for i in range(form.p) if np.isfinite(form.lo[i]) or np.isfinite(form.hi[i])]
+    out: list[tuple[ActiveSet, np.ndarray]] = []
+    for combo in itertools.combinations(limited, n_act):
+        for sides in itertools.product((0, 1), repeat=n_act):
+            if any(not np.isfinite(form.hi[i] if s else form.lo[i]) for i, s in zip(combo, sides)):
+                continue
+            active = ActiveSet(tuple(combo), tuple(sides))
+            z = solve_corner_by_continuation(form, active, z_start)
+            if z is None:
+                logger.debug("corner %s: continuation failed", active.key())
+                continue
+            ev = form.evaluate(z)
+            others = [i for i in range(form.p) if i not in combo]
+            if others and (np.any(ev.g[others] < form.lo[others] - 1e-9) or np.any(ev.g[others] > form.hi[others] + 1e-9)):
+                continue
+            if form.mode(z) != mode:
+                logger.debug("corner %s lies in mode %s, not %s", active.key(), form.mode(z), mode)
+                continue
+            out.append((active, z))
+    return out

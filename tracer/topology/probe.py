@@ -1,0 +1,212 @@
+"""Global probes: multi-start ray problems that find every sheet reaching the boundary.
+
+A projection's boundary may switch from one sheet of configurations to
+another where the two cross in output space without sharing a configuration
+(the 6-3 platform's free-orientation sections, thesis Appendix B).  Such a
+sheet is not reached from the seed through events, so the map seeds it:
+on a fan of rays from the radiating point the ray problem (Problem (i)) is
+solved from many starts -- the previous ray's optimum and configurations
+with random angles -- and the best feasible optimum of each ray is a point
+of the global boundary.  Probe points the traced curves do not explain seed
+new curves; afterwards every probe point must lie on the walked boundary
+(`probe_gaps`), an independent check of the walk.
+
+`push_out` is the matching local test of one boundary point: how far along
+its outward normal a multi-start optimization still finds a reachable point.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy.optimize import minimize
+
+from tracer.base.active import ActiveSet
+from tracer.base.errors import InvalidInputError
+from tracer.geometry.polygons import inside, polyline_distance
+from tracer.topology.seed import Radiating, _limit_constraints, _polish, active_set_of
+from tracer.core.standard_form import StandardForm
+
+__all__ = ["ProbePoint", "random_starts", "probe_boundary", "push_out", "probe_gaps"]
+
+logger = logging.getLogger(__name__)
+
+_FEASIBLE = 1e-7
+
+
+@dataclass
+class ProbePoint:
+    """The best optimum of one ray: configuration, outputs, ray and its active set."""
+
+    z: np.ndarray
+    r: np.ndarray
+    direction: np.ndarray
+    distance: float
+    active: ActiveSet
+
+
+def _angle_mask(form: StandardForm) -> np.ndarray:
+    mech = getattr(form, "mechanism", None)
+    names = set(getattr(mech, "angle_names", ()) or ())
+    return np.array([n in names for n in form.z_names], dtype=bool)
+
+
+def random_starts(form: StandardForm, z_ref: np.ndarray, n: int, rng: np.random.Generator) -> list[np.ndarray]:
+    """``n`` starting configurations: ``z_ref`` with its angle variables drawn uniformly in [-pi, pi).
+
+    Variables that are not angles keep their values (the ray equality moves
+    them); a form without angle variables gets small relative perturbations.
+    """
+    z_ref = np.asarray(z_ref, float)
+    mask = _angle_mask(form)
+    out = []
+    for _ in range(n):
+        z = z_ref.copy()
+        if mask.any():
+            z[mask] = rng.uniform(-math.pi, math.pi, int(mask.sum()))
+        else:
+            z = z + rng.normal(0.0, 0.1, z.size) * (1.0 + np.abs(z))
+        out.append(z)
+    return out
+
+
+def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.ndarray, t0: float,
+                 t_max: float = math.inf) -> tuple[np.ndarray, float] | None:
+    """SLSQP on Problem (i) from one start (``t <= t_max``); the optimum if feasible."""
+    n = form.N
+    cons = _limit_constraints(form, offset=0) + [{
+        "type": "eq",
+        "fun": lambda x: form.evaluate(x[:n]).r - r0 - x[n] * d,
+        "jac": lambda x: np.hstack([form.evaluate(x[:n]).dr, -d[:, None]]),
+    }]
+    if math.isfinite(t_max):
+        cap = np.zeros(n + 1)
+        cap[n] = -1.0
+        cons.append({"type": "ineq", "fun": lambda x: np.array([t_max - x[n]]), "jac": lambda x: cap[None, :]})
+    obj_jac = np.zeros(n + 1)
+    obj_jac[n] = -1.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = minimize(lambda x: -x[n], np.concatenate([start, [t0]]), jac=lambda x: obj_jac, constraints=cons,
+                       method="SLSQP", options={"maxiter": 300, "ftol": 1e-12})
+    z, t = res.x[:n], float(res.x[n])
+    ev = form.evaluate(z)
+    if not np.all(np.isfinite(res.x)) or form.violation(ev.g) > _FEASIBLE:
+        return None
+    if ev.h.size and float(np.max(np.abs(ev.h))) > _FEASIBLE:
+        return None
+    if float(np.max(np.abs(ev.r - r0 - t * d))) > _FEASIBLE:
+        return None
+    return z, t
+
+
+def probe_boundary(form: StandardForm, rad: Radiating, n_rays: int = 36, n_starts: int = 8, seed: int = 0,
+                   first_direction: Sequence[float] = (1.0, 0.0)) -> list[ProbePoint]:
+    """The global optimum of the ray problem on ``n_rays`` rays from the radiating point.
+
+    Parameters
+    ----------
+    form : StandardForm
+        A task with two outputs.
+    rad : Radiating
+        The radiating point and a configuration reaching it.
+    n_rays : int
+        Rays at equal angles, counter-clockwise from ``first_direction``.
+    n_starts : int
+        Random-angle starts per ray, besides the radiating configuration and
+        the previous ray's optimum.
+    seed : int
+        Seed of the random starts (maps are deterministic).
+
+    Returns
+    -------
+    list of ProbePoint
+        One per ray that has a feasible optimum.
+
+    Examples
+    --------
+    >>> from tracer.mechanisms import PlanarStewart
+    >>> from tracer.tasks.task import Accessible
+    >>> from tracer.topology.seed import radiating_point
+    >>> form = Accessible(PlanarStewart())
+    >>> pts = probe_boundary(form, radiating_point(form), n_rays=4, n_starts=2)
+    >>> len(pts), all(p.distance > 0 for p in pts)
+    (4, True)
+    """
+    if form.k != 2:
+        raise InvalidInputError(f"probes need a task with 2 outputs, not {form.k}")
+    if int(n_rays) < 1 or int(n_starts) < 0:
+        raise InvalidInputError(f"probe rays {n_rays!r} must be >= 1 and starts {n_starts!r} >= 0")
+    d0 = np.asarray(first_direction, float)
+    phi0 = math.atan2(d0[1], d0[0])
+    rng = np.random.default_rng(seed)
+    out: list[ProbePoint] = []
+    prev: np.ndarray | None = None
+    prev_t = 0.0
+    for j in range(int(n_rays)):
+        phi = phi0 + 2.0 * math.pi * j / int(n_rays)
+        d = np.array([math.cos(phi), math.sin(phi)])
+        starts = [(rad.z, 0.0)] + ([(prev, prev_t)] if prev is not None else [])
+        starts += [(z, 0.0) for z in random_starts(form, rad.z, int(n_starts), rng)]
+        best: tuple[np.ndarray, float] | None = None
+        for z0, t0 in starts:
+            sol = _ray_problem(form, rad.r, d, z0, t0)
+            if sol is not None and (best is None or sol[1] > best[1] + 1e-9):
+                best = sol
+        if best is None:
+            logger.debug("probe ray %d (%.1f°): no feasible optimum", j, math.degrees(phi))
+            prev = None
+            continue
+        z, t = best
+        active = active_set_of(form, form.evaluate(z).g)
+        z, t = _polish(form, z, t, active, rad.r, d)
+        ev = form.evaluate(z)
+        if form.violation(ev.g) > _FEASIBLE:
+            z, t = best
+            ev = form.evaluate(z)
+        out.append(ProbePoint(z, ev.r.copy(), d, t, active_set_of(form, ev.g, 1e-9) or active))
+        prev, prev_t = z, t
+    logger.info("probed %d rays (%d starts each): %d optima", n_rays, n_starts + 2, len(out))
+    return out
+
+
+def push_out(form: StandardForm, z: np.ndarray, normal: np.ndarray, window: float, n_starts: int = 12,
+             seed: int = 0, extra_starts: Sequence[np.ndarray] = (), configuration: bool = False):
+    """How far along ``normal`` from the outputs of ``z`` a reachable point is found (0 if none).
+
+    Maximizes ``s`` in ``[0, window]`` subject to ``R(z') = R(z) + s n`` and the
+    limits, from ``z``, ``extra_starts`` and ``n_starts`` random-angle starts.
+    A boundary point of the global boundary gives ~0.  With ``configuration``
+    returns ``(s, z')`` (``z'`` None when nothing was found beyond ``z``).
+    """
+    r0 = form.evaluate(z).r
+    nrm = np.asarray(normal, float) / float(np.linalg.norm(normal))
+    rng = np.random.default_rng(seed)
+    best, best_z = 0.0, None
+    for z0 in [np.asarray(z, float)] + [np.asarray(s, float) for s in extra_starts] + random_starts(form, z, n_starts, rng):
+        sol = _ray_problem(form, r0, nrm, z0, 0.0, t_max=window)
+        if sol is not None and min(sol[1], window) > best:
+            best, best_z = min(sol[1], window), sol[0]
+    return (best, best_z) if configuration else best
+
+
+def probe_gaps(probes: Sequence[ProbePoint], polylines: Sequence[np.ndarray], closed: bool = False) -> np.ndarray:
+    """Distance of each probe point from the nearest boundary polyline (an independent check of the walk).
+
+    With ``closed`` the polylines are the pieces of one closed boundary in
+    order, and a probe point inside it counts 0: its rays' starts missed the
+    global optimum, which does not contradict the walk.
+    """
+    ring = np.vstack([p for p in polylines if p.shape[0]]) if closed and polylines else None
+    gaps = []
+    for p in probes:
+        if ring is not None and ring.shape[0] >= 3 and inside(p.r, ring):
+            gaps.append(0.0)
+            continue
+        gaps.append(min((polyline_distance(p.r, poly) for poly in polylines if poly.shape[0] >= 2), default=np.inf))
+    return np.array(gaps)

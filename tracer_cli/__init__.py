@@ -1,0 +1,1 @@
+"""The command line: `tracer map ...`, on top of tracer and graphs."""

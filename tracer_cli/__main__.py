@@ -1,0 +1,7 @@
+"""``python -m tracer`` runs the command-line interface."""
+
+import sys
+
+from tracer_cli.main import main
+
+sys.exit(main())
