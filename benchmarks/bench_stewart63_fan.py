@@ -30,7 +30,7 @@ from scipy.optimize import least_squares  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from tracer.maps.fan_stewart63 import map_stewart63_fan  # noqa: E402
+from tracer.maps.fan import map_reading_fan  # noqa: E402
 from tracer.mechanisms import Stewart63  # noqa: E402
 from tracer.base.options import MapOptions  # noqa: E402
 
@@ -66,18 +66,18 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     for n in ((8,) if args.quick else (8, 24)):
-        res = map_stewart63_fan("fixed", n_planes=n)
+        res = map_reading_fan(Stewart63(), "fixed", n_planes=n)
         print(f"fixed A[0,0,0], {n:2d} planes: {res.seconds:6.1f} s, volume {res.volume:.5f} "
               f"(error {res.volume / EXACT_FIXED - 1:+.2e}), Richardson {res.volume_extrapolated:.5f} "
               f"(error {res.volume_extrapolated / EXACT_FIXED - 1:+.2e})")
     for mech in (False, True):
         for n in ((12,) if args.quick else (12, 24)):
-            res = map_stewart63_fan("thesis", mechanical=mech, n_planes=n)
+            res = map_reading_fan(Stewart63(mechanical=mech), "thesis", n_planes=n)
             print(f"thesis reading{' + mechanical' if mech else ''}, {n:2d} planes: {res.seconds:6.1f} s, volume "
                   f"{res.volume:.3f}, Richardson {res.volume_extrapolated:.3f}, failed {res.failed}, nudged "
                   f"{res.summary()['nudged_deg']}")
     for n in ((4,) if args.quick else (4, 8)):
-        res = map_stewart63_fan("free", n_planes=n, options=MapOptions(interior=False, probe_rays=36))
+        res = map_reading_fan(Stewart63(), "free", n_planes=n, options=MapOptions(interior=False, probe_rays=36))
         print(f"free reading, {n:2d} planes: {res.seconds:6.1f} s, volume {res.volume:.3f}, "
               f"Richardson {res.volume_extrapolated:.3f}, failed planes {res.failed}")
     vol, err, secs = monte_carlo(300 if args.quick else 1500)

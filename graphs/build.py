@@ -17,8 +17,8 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from tracer.base.status import PointKind
-from tracer.base.result import MapCurve, MapPoint, WorkspaceMap
+from tracer import PointKind
+from tracer import MapCurve, MapPoint, WorkspaceMap
 
 from graphs._plain import plain
 from graphs._plain import rows as _rows

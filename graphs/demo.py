@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from tracer.base.active import ActiveSet
-from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
-from tracer.base.status import CurveKind, CurveStatus, PointKind
+from tracer import ActiveSet
+from tracer import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
+from tracer import CurveKind, CurveStatus, PointKind
 
 __all__ = ["square_map"]
 

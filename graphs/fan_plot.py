@@ -20,7 +20,7 @@ def plot_fan(res: Any, title: str | None = None) -> Figure:
     took from another by symmetry are not drawn again.  The left axes show
     the sections in (rho, z), the right axes the 3-D object.
     """
-    from tracer.geometry.cycles import boundary_cycles
+    from tracer import boundary_cycles
 
     fig = Figure(figsize=(12, 5.5))
     ax2 = fig.add_subplot(1, 2, 1)

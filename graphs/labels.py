@@ -16,7 +16,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from tracer.base.active import ActiveSet
+from tracer import ActiveSet
 
 __all__ = ["format_value", "label_entries", "point_inputs", "point_label", "curve_label", "constant_inputs"]
 

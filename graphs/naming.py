@@ -33,8 +33,8 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from tracer.base.result import WorkspaceMap
-from tracer.base.status import PointKind
+from tracer import WorkspaceMap
+from tracer import PointKind
 
 from graphs.labels import label_entries
 

@@ -15,7 +15,7 @@ import networkx as nx
 import numpy as np
 from matplotlib.figure import Figure
 
-from tracer.geometry.polygons import inside, polyline_distance
+from tracer import inside, polyline_distance
 
 from graphs.measures import boundary_polyline, polyline_area
 from graphs.overlay import plot_workspaces

@@ -43,10 +43,10 @@ from typing import TYPE_CHECKING, Any
 import networkx as nx
 import numpy as np
 
-from tracer.base.active import ActiveSet
+from tracer import ActiveSet
 
 if TYPE_CHECKING:  # graphs reads the map's plain fields only
-    from tracer.maps.spatial import SpatialMap
+    from tracer import SpatialMap
 
 from graphs._plain import plain
 from graphs._plain import rows as _rows

@@ -27,19 +27,34 @@ from tracer.geometry.cycles import boundary_cycles, hermite_points, polygon_mome
 from tracer.tasks.dedup import Deduplicated
 from tracer.base.errors import InvalidInputError
 from tracer.maps.fan import (
-    NUDGE,
-    THREE_FOLD,
     fan_angles,
     fan_volume,
     map_fan,
+    map_reading_fan,
     plane_moments,
+    reading_section,
 )
-from tracer.maps.fan_stewart63 import map_stewart63_fan, stewart63_section, thesis_plane
 from tracer.mechanisms import Stewart63
+from tracer.mechanisms.stewart63 import THREE_FOLD
+from tracer.tasks.readings import reading_plane
 import oracles.stewart63_exact as ex
 from tracer.mechanisms.stewart63 import rotation
 from tracer.tasks.slices import vertical_plane
 from tracer.tasks.task import FixedIntermediate
+
+def thesis_plane(theta, mechanical=False):
+    """The 6-3 platform's thesis reading of the plane ``theta`` (the one ``--plane`` and ``--fan`` use)."""
+    return reading_plane(Stewart63(mechanical=mechanical), "thesis", theta)
+
+
+def stewart63_section(reading="thesis", orientation=None, mechanical=False):
+    return reading_section(Stewart63(mechanical=mechanical), reading, orientation)
+
+
+def map_stewart63_fan(reading="thesis", *, orientation=None, mechanical=False, n_planes=24, options=None):
+    return map_reading_fan(Stewart63(mechanical=mechanical), reading, orientation=orientation,
+                           n_planes=n_planes, options=options)
+
 
 EXACT_A000 = 317.8772371
 A000 = FixedIntermediate(Stewart63(), [0.0, 0.0, 0.0])
@@ -188,7 +203,7 @@ def test_fixed_orientation_fan_volume(fan24):
     assert fan24.failed == [] and sorted(set(fan24.sources)) == [0, 1, 2, 3, 4, 5, 6]
     assert fan24.sources[12] == 0  # 60°: the 0° plane's mirror image
     err = (fan24.volume - EXACT_A000) / EXACT_A000
-    err12 = (fan_volume(fan24.thetas[::2], fan24.moments[::2]) - EXACT_A000) / EXACT_A000
+    err12 = (fan_volume(fan24.thetas[::2], fan24.moments[::2], THREE_FOLD) - EXACT_A000) / EXACT_A000
     assert err12 == pytest.approx(7.50e-3, rel=0.01)
     assert err == pytest.approx(1.89e-3, rel=0.01)  # 1 / N^2
     assert abs(fan24.volume_extrapolated - EXACT_A000) < 2e-5 * EXACT_A000  # 1.4e-5
@@ -207,10 +222,10 @@ def test_fixed_orientation_fan_of_36_planes_is_within_1e_3():
 def test_fan_rules_on_known_moments():
     # constant M: V = pi M whatever the planes; the periods agree
     assert fan_volume([0.0, 0.3, 1.9], [2.0, 2.0, 2.0], math.pi) == pytest.approx(2 * math.pi)
-    assert fan_volume(fan_angles(5), np.full(5, 2.0)) == pytest.approx(2 * math.pi)
+    assert fan_volume(fan_angles(5, THREE_FOLD), np.full(5, 2.0), THREE_FOLD) == pytest.approx(2 * math.pi)
     # M = 1 + cos(6 theta) is integrated exactly by 7 or more equal planes over 120°
-    th = fan_angles(7)
-    assert fan_volume(th, 1 + np.cos(6 * th)) == pytest.approx(math.pi, abs=1e-13)
+    th = fan_angles(7, THREE_FOLD)
+    assert fan_volume(th, 1 + np.cos(6 * th), THREE_FOLD) == pytest.approx(math.pi, abs=1e-13)
     assert math.isnan(fan_volume([0.0, 1.0], [1.0, math.nan]))
 
 

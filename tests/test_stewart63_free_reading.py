@@ -153,9 +153,9 @@ def test_cli_compares_the_readings(tmp_path, capsys):
 
 def test_free_fan_of_four_planes_gives_a_volume():
     """The free reading's 3-D set from planes at 0, 30, 60, 90° (two maps by symmetry), every plane verified by probes."""
-    from tracer.maps.fan_stewart63 import map_stewart63_fan
+    from tracer.maps.fan import map_reading_fan
 
-    res = map_stewart63_fan("free", n_planes=4, options=MapOptions(interior=False, probe_rays=36))
+    res = map_reading_fan(Stewart63(), "free", n_planes=4, options=MapOptions(interior=False, probe_rays=36))
     assert res.failed == []
     assert res.areas[0] == pytest.approx(306.991, abs=2e-2) and res.areas[1] == pytest.approx(329.872, abs=2e-2)
     assert res.areas[2] == pytest.approx(res.areas[0], abs=1e-9)  # 60° mirrors 0°

@@ -22,6 +22,13 @@ from tracer.maps.workspace import map_workspace
 from tracer.maps.dextrous import DextrousResult, map_dextrous
 from tracer.maps.dextrous_pieces import DextrousPiece
 from tracer.tasks.envelope import EnvelopeTask
+from tracer.base.reading import PlaneReading
+from tracer.geometry.cycles import boundary_cycles
+from tracer.geometry.polygons import inside, polyline_distance
+from tracer.tasks.readings import reading_plane
+from tracer.maps.spatial import SpatialMap, map_spatial
+from tracer.maps.spatial_dextrous import map_spatial_dextrous
+from tracer.maps.fan import FanResult, map_fan, map_reading_fan
 
 __all__ = [
     "Accessible",
@@ -55,5 +62,16 @@ __all__ = [
     "TraceOptions",
     "map_workspace",
     "map_dextrous",
+    "FanResult",
+    "PlaneReading",
+    "SpatialMap",
+    "boundary_cycles",
+    "inside",
+    "map_fan",
+    "map_reading_fan",
+    "map_spatial",
+    "map_spatial_dextrous",
+    "polyline_distance",
+    "reading_plane",
 ]
 __version__ = "0.1.0"

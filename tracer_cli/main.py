@@ -1,27 +1,26 @@
 """Command-line interface: ``tracer map planar-stewart --json out.json --plot out.png``.
 
-The CLI is a thin layer over :func:`tracer.map_workspace` and :mod:`graphs`.
+The CLI is a thin layer over :mod:`tracer` and :mod:`graphs`: this module
+parses the arguments and dispatches to :mod:`tracer_cli.planar` and
+:mod:`tracer_cli.spatial`; :mod:`tracer_cli.common` holds what they share.
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
-import math
 import re
 import sys
-import time
 from pathlib import Path
 from typing import Sequence
 
-import numpy as np
 
-from tracer.base.errors import InvalidInputError, TracerError
-from tracer.base.limits import parse_limit_pairs
-from tracer.mechanisms import get_mechanism, mechanism_names
-from tracer.base.options import MapOptions, TraceOptions
+from tracer.base.errors import TracerError
+from tracer.mechanisms import mechanism_names
 from tracer.tasks.task import FixedIntermediate
-from tracer.maps.workspace import map_workspace
+from tracer_cli.common import intermediates, known_switches, map_options, mechanism_from_args
+from tracer_cli.planar import run_dextrous, run_planar
+from tracer_cli.spatial import plane_target, run_compare, run_fan, run_spatial, run_spatial_dextrous
 
 __all__ = ["main", "build_parser"]
 
@@ -44,16 +43,6 @@ class _Progress(logging.Handler):
             if self.tty:
                 sys.stderr.write("\r" + text[:100].ljust(100))
                 sys.stderr.flush()
-
-
-def _floats(text: str, what: str) -> list[float]:
-    try:
-        vals = [float(x) for x in text.split(",")]
-    except ValueError:
-        raise InvalidInputError(f"{what} {text!r} is not a comma-separated list of numbers") from None
-    if not all(np.isfinite(vals)):
-        raise InvalidInputError(f"{what} {text!r} contains NaN or infinity")
-    return vals
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -103,15 +92,17 @@ def build_parser() -> argparse.ArgumentParser:
              "from the x axis instead of the whole volume, e.g. --plane 30",
     )
     mp.add_argument(
-        "--reading", choices=("thesis", "free"), default="thesis",
-        help="with --plane and no --orientation: 'thesis' keeps alpha = gamma = 0 (the thesis's optimizer did), "
-             "'free' leaves all three angles free (seeded by --probes, default 36; 10-60 s per plane)",
+        "--reading", default=None, metavar="NAME",
+        help="with --plane or --fan and no --orientation: how the free orientation is read in each plane, one of "
+             "the mechanism's readings (stewart-6-3: 'thesis', the default, tilts the platform only within the plane "
+             "as the thesis did; 'free' leaves all three angles free, boundary only, seeded by global probes, "
+             "10-60 s per plane)",
     )
     mp.add_argument(
         "--probes", type=int, metavar="N", default=None,
         help="global probes: solve the ray problem from many starts on N rays; optima no traced curve explains "
-             "seed more curves, and every optimum must lie on the walked boundary (default: 36 with --reading free, "
-             "else 0)",
+             "seed more curves, and every optimum must lie on the walked boundary (default: the reading's, 36 for "
+             "the 6-3 platform's readings, else 0)",
     )
     mp.add_argument(
         "--fan", type=int, metavar="N",
@@ -125,10 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
              "reading; print their areas and containment, overlay them in --plot and write each graph "
              "(--json/--graphml paths get .thesis/.mechanical/.free before the extension)",
     )
-    mp.add_argument(
-        "--mechanical", action="store_true",
-        help="stewart-6-3: keep the platform joints above the base plane (mechanically feasible reading)",
-    )
+    for name, text in known_switches().items():
+        mp.add_argument(f"--{name}", action="store_true", help=f"{text} (where the mechanism offers it)")
     mp.add_argument("--no-volume", action="store_true",
                     help="3-D workspaces: skip the volume (horizontal slices); points, lines, surfaces and z range only")
     mp.add_argument("--json", type=Path, help="write the graph as node-link JSON")
@@ -139,132 +128,25 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _mechanism(args: argparse.Namespace):
-    kwargs = {}
-    if args.limits:
-        proto = get_mechanism(args.mechanism)
-        lo, hi = parse_limit_pairs(args.limits, proto.input_names)
-        kwargs = {"lo": lo, "hi": hi}
-    if args.mechanical:
-        if args.mechanism != "stewart-6-3":
-            raise InvalidInputError(f"--mechanical is defined for stewart-6-3 (platform joints above the base), not {args.mechanism}")
-        kwargs["mechanical"] = True
-    return get_mechanism(args.mechanism, **kwargs)
-
-
-def _intermediates(mech, text: str, what: str) -> list[float]:
-    """Values of the intermediates from the command line: degrees -> radians for angles."""
-    vals = _floats(text, what)
-    if len(vals) != mech.n_intermediates:
-        raise InvalidInputError(
-            f"{what} {text!r}: give {mech.n_intermediates} value(s), one per intermediate {list(mech.intermediate_names)}"
-        )
-    return [math.radians(v) if n in mech.angle_names else v for v, n in zip(vals, mech.intermediate_names)]
-
-
-def _run_dextrous(args: argparse.Namespace, mech, options: MapOptions) -> int:
-    import graphs
-    from tracer.maps.dextrous import map_dextrous
-
-    parts = args.dextrous.strip().split(":")
-    if len(parts) != 2:
-        raise InvalidInputError(f"dextrous range {args.dextrous.strip()!r} must be MIN:MAX, e.g. -10:10")
-    lo, hi = (_floats(p, "dextrous range bound")[0] for p in parts)
-    name = mech.intermediate_names[0] if mech.n_intermediates else "w"
-    if lo > hi:
-        raise InvalidInputError(f"dextrous range {args.dextrous.strip()!r}: min {lo:g} is greater than max {hi:g}")
-    scale = math.radians if name in mech.angle_names else float
-    res = map_dextrous(mech, (scale(lo), scale(hi)), options=options)
-    G = graphs.build_graph(res.to_workspace_map())
-    written = _write_outputs(args, G, res)
-    if not args.quiet:
-        if sys.stderr.isatty():
-            sys.stderr.write("\n")
-        print(graphs.summary(G, elapsed=res.stats.get("seconds")))
-        unit = "°" if name in mech.angle_names else ""
-        print(f"A[{lo:g}{unit}] ∩ A[{hi:g}{unit}] (eq. 2.30): area {res.area_intersection:.6f}")
-        print(f"exact dextrous set (every {name} in range): area {res.area_exact:.6f}")
-        print(f"difference: area {res.difference_area:.3g}, Hausdorff distance {res.hausdorff:.3g}"
-              + (" (the exact set differs from eq. 2.30)" if res.differs else " (eq. 2.30 holds)"))
-        print(f"check (2.31) at {name} = {(lo + hi) / 2:g}{unit}: the intersection leaves A[mid] by {res.check_2_31:.3g}")
-        if res.note:
-            print(f"note: {res.note}")
-        for path in written:
-            print(f"wrote {path}")
-    return 0
-
-
-def _write(args: argparse.Namespace, G, plot) -> list[str]:
-    """Write ``--json``, ``--graphml`` and ``--plot`` (``plot(G, path)`` draws); the paths written."""
-    import graphs
-
-    written = []
-    for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
-        if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            writer(G, path)
-            written.append(str(path))
-    if args.plot is not None:
-        args.plot.parent.mkdir(parents=True, exist_ok=True)
-        plot(G, args.plot)
-        written.append(str(args.plot))
-    return written
-
-
-def _write_outputs(args: argparse.Namespace, G, res) -> list[str]:
-    import graphs
-    from graphs.dextrous_plot import plot_dextrous
-
-    fixed = [graphs.build_graph(res.fixed[k]) for k in ("min", "max") if k in res.fixed]
-    return _write(args, G, lambda g, path: plot_dextrous(g, fixed).savefig(path, dpi=150, bbox_inches="tight"))
-
-
-def _map_options(args: argparse.Namespace) -> MapOptions:
-    """Map options from the command line; the free reading maps its boundary only, seeded by probes."""
-    free = args.reading == "free" and args.plane is not None and args.orientation is None
-    probes = args.probes if args.probes is not None else (36 if free else 0)
-    if probes < 0:
-        raise InvalidInputError(f"--probes {probes} must be 0 or more rays")
-    return MapOptions(trace=TraceOptions(chord_tolerance=args.tolerance), interior=not (args.no_interior or free),
-                      probe_rays=probes)
-
-
 def _run_map(args: argparse.Namespace) -> int:
-    import graphs  # the CLI is where tracer and graphs meet
-
-    from tracer_cli.spatial import _run_compare, _run_fan, _run_spatial, _run_spatial_dextrous, _spatial_section
-
     if args.compare_readings:
-        return _run_compare(args, _map_options(args))
+        return run_compare(args)
+    mech = mechanism_from_args(args)
     if args.fan is not None:
-        return _run_fan(args, _map_options(args))
-    mech = _mechanism(args)
-    options = _map_options(args)
+        return run_fan(args, mech)
     if args.dextrous is not None:
-        return _run_dextrous(args, mech, options)
+        return run_dextrous(args, mech, map_options(args))
     for index, angle in enumerate(("alpha", "beta", "gamma")):
         text = getattr(args, f"dextrous_{angle}")
         if text is not None:
-            return _run_spatial_dextrous(args, mech, index, text, options)
-    rp = _floats(args.radiating_point, "radiating point") if args.radiating_point else None
+            return run_spatial_dextrous(args, mech, index, text, map_options(args))
     target = mech
     if args.orientation is not None:
-        target = FixedIntermediate(mech, _intermediates(mech, args.orientation.strip(), "orientation"))
-    target = _spatial_section(args, target)
+        target = FixedIntermediate(mech, intermediates(mech, args.orientation.strip(), "orientation"))
+    target, options = plane_target(args, target)
     if getattr(target, "k", 2) == 3:
-        return _run_spatial(args, target, options)
-    t0 = time.perf_counter()
-    wmap = map_workspace(target, radiating_point_at=rp, options=options)
-    elapsed = time.perf_counter() - t0
-    G = graphs.build_graph(wmap)
-    written = _write(args, G, graphs.save_plot)
-    if not args.quiet:
-        if sys.stderr.isatty():
-            sys.stderr.write("\n")
-        print(graphs.summary(G, elapsed=elapsed))
-        for path in written:
-            print(f"wrote {path}")
-    return 0 if not wmap.boundary_status else 3
+        return run_spatial(args, target, options)
+    return run_planar(args, target, options)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

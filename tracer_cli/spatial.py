@@ -1,7 +1,7 @@
 """The command line's 3-D runs: volumes, vertical sections and readings, dextrous sets, fans of planes.
 
-Split from :mod:`tracer_cli.main` (which parses the arguments and runs planar maps); the
-CLI is where tracer and graphs meet, so these functions may print.
+:mod:`tracer_cli.main` parses the arguments and dispatches here; the CLI is
+where tracer and graphs meet, so these functions may print.
 """
 
 from __future__ import annotations
@@ -11,51 +11,56 @@ import math
 import sys
 import time
 
-from tracer_cli.main import _floats, _intermediates, _mechanism, _write
 from tracer.base.errors import InvalidInputError
 from tracer.base.mechanism import Mechanism
-from tracer.mechanisms import get_mechanism
 from tracer.base.options import MapOptions
-from tracer.tasks.task import Accessible, FixedIntermediate
+from tracer.core.standard_form import StandardForm
 from tracer.maps.workspace import map_workspace
+from tracer.tasks.readings import FIXED, reading_plane
+from tracer.tasks.slices import vertical_plane
+from tracer_cli.common import floats, intermediates, map_options, mechanism_from_args, write_outputs
 
-__all__: list[str] = []
+__all__ = ["plane_target", "run_spatial", "run_spatial_dextrous", "run_fan", "run_compare"]
 
 
-def _spatial_section(args: argparse.Namespace, target):
-    """``--plane``: the vertical section of a 3-D task (the target itself otherwise)."""
+def default_reading(args: argparse.Namespace, mech: Mechanism) -> str:
+    """``--reading``, or the mechanism's first reading; refused if the mechanism does not offer it."""
+    offered = mech.plane_readings()
+    reading = args.reading if args.reading is not None else (offered[0] if offered else None)
+    if reading is None:
+        raise InvalidInputError(f"{mech.name} has no free intermediates in 3-D to read a plane of; "
+                                f"give --orientation for a fixed-orientation section")
+    if reading not in offered:
+        raise InvalidInputError(f"--reading {reading}: {mech.name} offers {', '.join(offered)}")
+    return reading
+
+
+def plane_target(args: argparse.Namespace, target: Mechanism | StandardForm) -> tuple[Mechanism | StandardForm, MapOptions]:
+    """``--plane``: the vertical section of a 3-D task or a mechanism's reading, and its map options.
+
+    A mechanism (free orientation) is read as ``--reading`` says
+    (:func:`tracer.tasks.readings.reading_plane`, the same reading as every plane of
+    ``--fan``), with the reading's probes and boundary-only default; a task (a
+    fixed orientation) is sectioned as it is.
+    """
     if args.plane is None:
-        return target
-    reading = None
-    if isinstance(target, Mechanism) and target.n_outputs == 3:
-        # free orientation: the thesis's reading keeps the first and last angle at 0 (alpha = gamma = 0)
-        reading = args.reading
-        if reading == "thesis":
-            if target.n_intermediates != 3:
-                raise InvalidInputError(f"--reading thesis needs three orientation angles; {target.name} has {target.n_intermediates}")
-            target = FixedIntermediate(target, [0.0, 0.0], indices=[0, 2])
-        else:
-            target = Accessible(target)
-    if getattr(target, "k", 2) != 3:
-        raise InvalidInputError(
-            f"--plane needs a workspace with 3 outputs, e.g. 'tracer map stewart-6-3 --orientation 0,0,0 --plane 30'; "
-            f"{args.mechanism} gives {getattr(target, 'k', 2)}"
-        )
+        return target, map_options(args)
     if not math.isfinite(args.plane):
         raise InvalidInputError(f"plane angle {args.plane!r} must be finite")
-    from tracer.tasks.dedup import Deduplicated
-    from tracer.tasks.slices import vertical_plane
+    theta = math.radians(args.plane)
+    if isinstance(target, Mechanism) and target.n_outputs == 3:
+        reading = default_reading(args, target)
+        spec = target.plane_reading(reading, theta)
+        return reading_plane(target, reading, theta), map_options(args, spec.probe_rays, spec.boundary_only)
+    if getattr(target, "k", 2) != 3:
+        raise InvalidInputError(
+            f"--plane needs a workspace with 3 outputs, e.g. '--orientation 0,0,0 --plane 30' of a spatial mechanism; "
+            f"{args.mechanism} gives {getattr(target, 'k', 2)}"
+        )
+    return vertical_plane(target, theta), map_options(args)
 
-    section = vertical_plane(target, math.radians(args.plane))
-    if reading is None:
-        return section
-    merged = Deduplicated(section)
-    merged.workspace = "reachable"
-    merged.reading = "thesis: alpha = gamma = 0" if reading == "thesis" else "free: alpha, beta, gamma free"
-    return merged
 
-
-def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
+def run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
     """A 3-D (fixed-orientation) workspace: points, lines, surfaces, z range and volume."""
     from graphs.plot3d import save_spatial_plot
     from graphs.spatial import build_spatial_graph, spatial_summary
@@ -79,7 +84,7 @@ def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
     smap = map_spatial(form, options=options, volume=not args.no_volume, progress=progress)
     elapsed = time.perf_counter() - t0
     G = build_spatial_graph(smap)
-    written = _write(args, G, save_spatial_plot)
+    written = write_outputs(args, G, save_spatial_plot)
     if not args.quiet:
         if tty:
             sys.stderr.write("\n")
@@ -89,7 +94,7 @@ def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
     return 0
 
 
-def _run_spatial_dextrous(args: argparse.Namespace, mech, index: int, text: str, options: MapOptions) -> int:
+def run_spatial_dextrous(args: argparse.Namespace, mech, index: int, text: str, options: MapOptions) -> int:
     """``--dextrous-gamma -30:30``: the intersection of the extreme orientations, checked."""
     from graphs.plot3d import save_spatial_plot
     from graphs.spatial import build_spatial_graph, spatial_summary
@@ -102,15 +107,15 @@ def _run_spatial_dextrous(args: argparse.Namespace, mech, index: int, text: str,
     parts = text.strip().split(":")
     if len(parts) != 2:
         raise InvalidInputError(f"dextrous range {text.strip()!r} must be MIN:MAX in degrees, e.g. -30:30")
-    lo, hi = (_floats(p, "dextrous range bound")[0] for p in parts)
-    fixed = _intermediates(mech, args.orientation.strip(), "orientation") if args.orientation else [0.0] * 3
+    lo, hi = (floats(p, "dextrous range bound")[0] for p in parts)
+    fixed = intermediates(mech, args.orientation.strip(), "orientation") if args.orientation else [0.0] * 3
     t0 = time.perf_counter()
     res = map_spatial_dextrous(mech, fixed, index, (math.radians(lo), math.radians(hi)), options=options,
                                volume=not args.no_volume)
     G = build_spatial_graph(res.result)
     G.graph["mid_violation"] = res.mid_violation
     G.graph["exact_violation"] = res.exact_violation
-    written = _write(args, G, save_spatial_plot)
+    written = write_outputs(args, G, save_spatial_plot)
     if not args.quiet:
         print(spatial_summary(G, elapsed=time.perf_counter() - t0))
         print(f"check (2.31) at the mid angle: the intersection leaves A[mid] by {res.mid_violation:.3g}")
@@ -126,22 +131,23 @@ def _run_spatial_dextrous(args: argparse.Namespace, mech, index: int, text: str,
     return 0
 
 
-def _run_fan(args: argparse.Namespace, options: MapOptions) -> int:
-    """``--fan N``: a fan of vertical planes over one symmetry period and the volume."""
-    from dataclasses import replace
+def run_fan(args: argparse.Namespace, mech: Mechanism) -> int:
+    """``--fan N``: a fan of vertical planes over the mechanism's symmetry period and the volume."""
+    from tracer.maps.fan import map_reading_fan
 
-    from tracer.maps.fan_stewart63 import map_stewart63_fan
-
-    if args.mechanism != "stewart-6-3" or args.plane is not None:
-        raise InvalidInputError("--fan needs 'stewart-6-3' without --plane, e.g. tracer map stewart-6-3 --fan 12")
+    if mech.n_outputs != 3 or args.plane is not None:
+        raise InvalidInputError(f"--fan needs a spatial mechanism without --plane; {args.mechanism} has "
+                                f"{mech.n_outputs} outputs" if mech.n_outputs != 3 else "--fan and --plane exclude each other")
     if args.fan < 1:
         raise InvalidInputError(f"--fan {args.fan}: give at least one plane")
     if args.orientation is not None:
-        reading, orientation = "fixed", _intermediates(get_mechanism("stewart-6-3"), args.orientation.strip(), "orientation")
+        reading, orientation = FIXED, intermediates(mech, args.orientation.strip(), "orientation")
+        probes = 0
     else:
-        reading, orientation = args.reading, None
+        reading, orientation = default_reading(args, mech), None
+        probes = mech.plane_reading(reading, 0.0).probe_rays
     # only the boundaries count for the volume
-    options = replace(options, interior=False, probe_rays=options.probe_rays or (0 if reading == "fixed" else 36))
+    options = map_options(args, probes, boundary_only=True)
     tty = sys.stderr.isatty()
 
     def progress(msg: str) -> None:
@@ -149,28 +155,28 @@ def _run_fan(args: argparse.Namespace, options: MapOptions) -> int:
             sys.stderr.write(("\r" + f"  {msg}"[:100].ljust(100)) if tty and not args.verbose else f"  {msg}\n")
             sys.stderr.flush()
 
-    res = map_stewart63_fan(reading, orientation=orientation, mechanical=args.mechanical, n_planes=args.fan,
-                            options=options, progress=progress)
+    res = map_reading_fan(mech, reading, orientation=orientation, n_planes=args.fan, options=options, progress=progress)
+    switches = [name for name in mech.switches if getattr(mech, name, False)]
+    flags = {name: bool(getattr(mech, name, False)) for name in mech.switches}
+    title = f"{mech.name} reachable workspace, {reading} reading" + "".join(f", {name}" for name in switches)
     written = []
     if args.json is not None:
         import json
 
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"reading": reading, "mechanical": bool(args.mechanical), **res.summary()},
+        args.json.write_text(json.dumps({"reading": reading, **flags, **res.summary()},
                                         indent=1))
         written.append(str(args.json))
     if args.plot is not None:
         from graphs.fan_plot import save_fan_plot
 
         args.plot.parent.mkdir(parents=True, exist_ok=True)
-        save_fan_plot(res, args.plot, title=f"stewart-6-3 reachable workspace, {reading} reading"
-                      + (", mechanical" if args.mechanical else ""))
+        save_fan_plot(res, args.plot, title=title)
         written.append(str(args.plot))
     if not args.quiet:
         if tty:
             sys.stderr.write("\n")
-        print(f"stewart-6-3 reachable workspace, {reading} reading{' (mechanical)' if args.mechanical else ''}: "
-              f"{len(res.thetas)} planes over {math.degrees(res.period):g}°, {res.seconds:.1f} s")
+        print(f"{title}: {len(res.thetas)} planes over {math.degrees(res.period):g}°, {res.seconds:.1f} s")
         for theta, area, moment, status in zip(res.thetas, res.areas, res.moments, res.statuses):
             print(f"  theta = {math.degrees(theta):7.2f}°  area {area:10.4f}  |rho| moment {moment:10.4f}"
                   + (f"  NOT closed: {status}" if status else ""))
@@ -181,24 +187,23 @@ def _run_fan(args: argparse.Namespace, options: MapOptions) -> int:
     return 0 if not res.failed else 3
 
 
-def _run_compare(args: argparse.Namespace, options: MapOptions) -> int:
+def run_compare(args: argparse.Namespace) -> int:
     """``--compare-readings``: three maps of one vertical plane, compared and overlaid."""
-    import copy
-    from dataclasses import replace
-
     import graphs
     from graphs.readings import compare_readings, plot_readings
 
-    if args.plane is None or args.orientation is not None or args.mechanism != "stewart-6-3":
-        raise InvalidInputError("--compare-readings needs 'stewart-6-3 --plane THETA' without --orientation")
+    proto = mechanism_from_args(args, switches=())
+    if args.plane is None or args.orientation is not None or not proto.plane_readings():
+        raise InvalidInputError("--compare-readings needs a spatial mechanism with free orientation and --plane THETA, "
+                                "without --orientation")
     maps = {}
     t0 = time.perf_counter()
-    for name, reading, mechanical in (("thesis", "thesis", False), ("mechanical", "thesis", True), ("free", "free", False)):
-        sub = copy.copy(args)
-        sub.reading, sub.mechanical = reading, mechanical
-        section = _spatial_section(sub, _mechanism(sub))
-        opts = options if reading == "thesis" else replace(options, interior=False, probe_rays=options.probe_rays or 36)
-        wmap = map_workspace(section, options=opts)
+    theta = math.radians(args.plane)
+    for name, reading, switches in proto.reading_comparison():
+        mech = mechanism_from_args(args, switches=switches)
+        spec = mech.plane_reading(reading, theta)
+        wmap = map_workspace(reading_plane(mech, reading, theta),
+                             options=map_options(args, spec.probe_rays, spec.boundary_only))
         if wmap.boundary_status:
             raise InvalidInputError(f"--compare-readings: the {name} reading's boundary did not close "
                                     f"({wmap.boundary_status}); try --tolerance or --probes")
@@ -214,13 +219,13 @@ def _run_compare(args: argparse.Namespace, options: MapOptions) -> int:
                 written.append(str(target))
     if args.plot is not None:
         args.plot.parent.mkdir(parents=True, exist_ok=True)
-        plot_readings(maps, title=f"stewart-6-3: reachable plane theta = {args.plane:g}°").savefig(
+        plot_readings(maps, title=f"{proto.name}: reachable plane theta = {args.plane:g}°").savefig(
             args.plot, dpi=150, bbox_inches="tight")
         written.append(str(args.plot))
     if not args.quiet:
         if sys.stderr.isatty():
             sys.stderr.write("\n")
-        print(f"stewart-6-3 reachable section theta = {args.plane:g}°, three readings "
+        print(f"{proto.name} reachable section theta = {args.plane:g}°, {len(maps)} readings "
               f"({time.perf_counter() - t0:.1f} s):")
         for name, row in table.items():
             others = ", ".join(f"{k.split(':')[1]} {v:.3g}" for k, v in row.items() if k.startswith("outside:"))

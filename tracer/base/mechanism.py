@@ -16,12 +16,16 @@ sees a mechanism.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from enum import Enum
+from typing import Sequence
 
 import numpy as np
 
+from tracer.base.errors import InvalidInputError
 from tracer.base.limits import Limits
+from tracer.base.reading import PlaneReading
 
 __all__ = ["Case", "Mechanism", "ParallelMechanism", "SerialMechanism"]
 
@@ -49,6 +53,9 @@ class Mechanism(ABC):
     intermediate_names: tuple[str, ...] = ()
     #: Intermediate coordinates that are angles (printed in degrees in labels).
     angle_names: tuple[str, ...] = ()
+    #: On/off variants the mechanism's constructor takes as keyword flags, name -> what it does,
+    #: e.g. ``{"mechanical": "keep the platform joints above the base plane"}``; the CLI offers ``--NAME``.
+    switches: dict[str, str] = {}
 
     def __init__(self, input_limits: Limits, intermediate_limits: Limits | None = None) -> None:
         self.input_limits = input_limits
@@ -77,6 +84,56 @@ class Mechanism(ABC):
         Mechanisms with a single mode return ``"default"``.
         """
         return "default"
+
+    # -- readings of a vertical plane (3-D position workspaces with free intermediates) ---------
+
+    def plane_readings(self) -> tuple[str, ...]:
+        """Names of the readings :meth:`plane_reading` offers; ``("free",)`` for 3 outputs with intermediates.
+
+        >>> from tracer.mechanisms import Stewart63
+        >>> Stewart63().plane_readings()
+        ('thesis', 'free')
+        """
+        return ("free",) if self.n_outputs == 3 and self.n_intermediates else ()
+
+    def plane_reading(self, name: str, theta: float) -> PlaneReading:
+        """The reading ``name`` of the vertical plane at ``theta`` (radians); ``"free"`` leaves every intermediate free.
+
+        Raises
+        ------
+        InvalidInputError
+            If the mechanism does not offer ``name`` or ``theta`` is not finite.
+        """
+        theta = self._plane_angle(theta)
+        if name != "free" or "free" not in self.plane_readings():
+            self._unknown_reading(name)
+        return PlaneReading("free", self, (), (), theta, theta,
+                            f"free: {', '.join(self.intermediate_names)} free", boundary_only=True)
+
+    def fan_symmetry(self, reading: str, orientation: Sequence[float] | None = None) -> tuple[float, bool]:
+        """``(period, mirror)`` of the plane moments ``M(theta)`` for :func:`tracer.maps.fan.map_fan`.
+
+        Every mechanism has period ``pi`` (one full plane covers ``theta`` and
+        ``theta + pi``) and no mirror symmetry unless it says so.
+        """
+        return math.pi, False
+
+    def reading_comparison(self) -> tuple[tuple[str, str, tuple[str, ...]], ...]:
+        """The maps ``--compare-readings`` overlays: ``(name, reading, switches)`` per map."""
+        return tuple((name, name, ()) for name in self.plane_readings())
+
+    def _plane_angle(self, theta: float) -> float:
+        try:
+            value = float(theta)
+        except (TypeError, ValueError):
+            value = math.nan
+        if isinstance(theta, bool) or not math.isfinite(value):
+            raise InvalidInputError(f"plane angle {theta!r} must be a finite number of radians")
+        return value
+
+    def _unknown_reading(self, name: str) -> None:
+        offered = ", ".join(repr(r) for r in self.plane_readings()) or "none (it has no free intermediates in 3-D)"
+        raise InvalidInputError(f"reading {name!r}: {self.name} offers {offered}")
 
     def describe(self) -> dict[str, object]:
         """Plain-data description stored with a map."""

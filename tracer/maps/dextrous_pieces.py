@@ -11,24 +11,24 @@ so their active limits (``(1 0 -)``) are read off to full accuracy.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import shapely
 
 from tracer.base.active import ActiveSet
-from tracer.tasks.envelope import EnvelopeTask
+from shapely.geometry.base import BaseGeometry
+
+from tracer.tasks.envelope import Envelope, EnvelopeTask
 from tracer.base.mechanism import ParallelMechanism
 from tracer.maps.range_check import range_extremes
 from tracer.geometry.regions import Source, attribute_ring
 from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.base.status import CurveKind, CurveStatus, PointKind
 
-if TYPE_CHECKING:  # pragma: no cover
-    from tracer.maps.dextrous import DextrousResult
 
-__all__ = ["DextrousPiece", "build_pieces", "range_suffix", "to_workspace_map"]
+__all__ = ["DextrousPiece", "DextrousResult", "build_pieces", "range_suffix", "to_workspace_map"]
 
 
 @dataclass
@@ -224,3 +224,52 @@ def to_workspace_map(res: "DextrousResult") -> WorkspaceMap:
         boundary=[BoundaryPiece(k, False, 0, len(p.u) - 1) for k, p in enumerate(pieces)],
         boundary_status="", label_suffix=res.label_suffix, stats=stats,
     )
+
+
+@dataclass
+class DextrousResult:
+    """The dextrous set of one intermediate range, both as eq. 2.30 and exactly.
+
+    ``fixed`` holds the maps ``A[a]``, ``A[b]`` and ``A[(a + b) / 2]`` under the
+    keys ``"min"``, ``"max"``, ``"mid"`` (a key is missing when that set is empty).
+    ``intersection`` and ``exact`` are shapely geometries (``exact`` is None when
+    not computed).  ``check_2_31`` is the largest distance by which the
+    intersection's boundary leaves ``A[mid]`` (0 when inside, eq. 2.31 holds).
+    ``difference_area`` is the area of the symmetric difference of the
+    intersection and the exact set, ``hausdorff`` the Hausdorff distance of their
+    boundaries.  ``pieces`` are the boundary pieces of the exact set (of the
+    intersection when the exact set was not computed), counter-clockwise.
+    """
+
+    mechanism: ParallelMechanism
+    index: int
+    w_range: tuple[float, float]
+    w_base: np.ndarray
+    fixed: dict[str, WorkspaceMap]
+    intersection: BaseGeometry
+    exact: BaseGeometry | None
+    area_intersection: float
+    area_exact: float
+    difference_area: float
+    hausdorff: float
+    check_2_31: float
+    pieces: list[DextrousPiece] = field(default_factory=list)
+    envelopes: list[Envelope] = field(default_factory=list)
+    #: Why the set is empty, or other remarks for the reader.
+    note: str = ""
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def label_suffix(self) -> str:
+        """e.g. ``" phi = (-10°) - (10°)"``."""
+        return range_suffix(self.mechanism, self.index, self.w_range)
+
+    @property
+    def differs(self) -> bool:
+        """Whether the exact set differs from the two-set intersection by more than the tracing accuracy."""
+        tol = 100.0 * float(self.stats.get("chord_tolerance", 1e-6))
+        return self.exact is not None and self.hausdorff > tol
+
+    def to_workspace_map(self) -> WorkspaceMap:
+        """The exact set (else the intersection) as a :class:`~tracer.base.result.WorkspaceMap`."""
+        return to_workspace_map(self)

@@ -25,9 +25,10 @@ either way).  :attr:`FanResult.volume_extrapolated` (Richardson over every
 other plane) removes that term when the kinks are planes of the half fan
 (``N`` a multiple of 4): 24 planes give 1.4e-5.
 
-Any section plugs in as a callable ``theta -> StandardForm``; the 6-3
-platform's readings (fixed orientation, thesis, free) are in
-:mod:`tracer.maps.fan_stewart63`.
+Any section plugs in as a callable ``theta -> StandardForm``;
+:func:`map_reading_fan` maps a mechanism's own readings (a fixed orientation,
+or one of ``mechanism.plane_readings()``, :mod:`tracer.tasks.readings`) with
+the symmetry the mechanism declares (``mechanism.fan_symmetry``).
 """
 
 from __future__ import annotations
@@ -47,10 +48,13 @@ from tracer.base.options import MapOptions
 from tracer.base.result import WorkspaceMap
 from tracer.core.standard_form import StandardForm
 from tracer.maps.workspace import map_workspace
+from tracer.base.mechanism import Mechanism
+from tracer.tasks.readings import FIXED, reading_plane
 
 __all__ = [
+    "map_reading_fan",
+    "reading_section",
     "NUDGE",
-    "THREE_FOLD",
     "FanResult",
     "fan_angles",
     "fan_volume",
@@ -59,9 +63,6 @@ __all__ = [
 ]
 
 logger = logging.getLogger(__name__)
-
-#: Symmetry period of a three-fold symmetric mechanism (the 6-3 platform): 120°.
-THREE_FOLD = 2.0 * math.pi / 3.0
 
 SectionFactory = Callable[[float], StandardForm]
 
@@ -102,10 +103,10 @@ def plane_moments(wmap: WorkspaceMap, subdivisions: int = 8) -> tuple[float, flo
     return area, moment
 
 
-def fan_angles(n_planes: int, period: float = THREE_FOLD) -> np.ndarray:
+def fan_angles(n_planes: int, period: float = math.pi) -> np.ndarray:
     """Equally spaced plane angles ``theta_i = i / n_planes * period``, ``i = 0 .. n_planes - 1`` (eq. 3.12).
 
-    >>> np.degrees(fan_angles(4)).round(6).tolist()
+    >>> np.degrees(fan_angles(4, 2 * math.pi / 3)).round(6).tolist()
     [0.0, 30.0, 60.0, 90.0]
     """
     if isinstance(n_planes, bool) or not isinstance(n_planes, (int, np.integer)) or n_planes < 1:
@@ -114,7 +115,7 @@ def fan_angles(n_planes: int, period: float = THREE_FOLD) -> np.ndarray:
     return np.arange(int(n_planes)) * (float(period) / int(n_planes))
 
 
-def fan_volume(thetas: Sequence[float], moments: Sequence[float], period: float = THREE_FOLD) -> float:
+def fan_volume(thetas: Sequence[float], moments: Sequence[float], period: float = math.pi) -> float:
     """``(pi / period) \\int_0^period M dtheta`` by the periodic trapezoid rule on the given planes.
 
     The angles are taken modulo ``period`` and need not be equally spaced;
@@ -162,7 +163,7 @@ class FanResult:
     #: ``NaN`` when any plane failed.
     volume: float
     seconds: float
-    period: float = THREE_FOLD
+    period: float = math.pi
     sources: list[int] = field(default_factory=list)
     #: Richardson extrapolation ``(4 V_N - V_{N/2}) / 3`` over every other plane (NaN for odd ``N``).
     volume_extrapolated: float = math.nan
@@ -239,7 +240,7 @@ def map_fan(
     section: SectionFactory,
     thetas: Sequence[float] | int,
     *,
-    period: float = THREE_FOLD,
+    period: float = math.pi,
     mirror: bool = False,
     options: MapOptions | None = None,
     all_components: bool = True,
@@ -256,8 +257,8 @@ def map_fan(
         Plane angles in radians, or a number of planes ``N`` for
         :func:`fan_angles` ``(N, period)``.
     period : float
-        A period of ``M(theta)``: ``2 pi / 3`` (default) for a three-fold
-        symmetric mechanism, ``pi`` for any mechanism.
+        A period of ``M(theta)``: ``pi`` (default) for any mechanism, ``2 pi / 3``
+        for a three-fold symmetric one.
     mirror : bool
         The section is mirror symmetric, ``M(theta) = M(-theta)``: planes
         equivalent to an already mapped one are not mapped again.  Planes equal
@@ -290,7 +291,7 @@ def map_fan(
     >>> from tracer.tasks.slices import vertical_plane
     >>> from tracer.tasks.task import FixedIntermediate
     >>> task = FixedIntermediate(Stewart63(), [0.0, 0.0, 0.0])
-    >>> fan = map_fan(lambda t: vertical_plane(task, t), 8, mirror=True)  # every 15°: 3 planes mapped
+    >>> fan = map_fan(lambda t: vertical_plane(task, t), 8, period=2 * math.pi / 3, mirror=True)  # every 15°: 3 mapped
     >>> len(set(fan.sources)), fan.failed, round(fan.volume, 1), round(fan.volume_extrapolated, 1)
     (3, [], 323.2, 318.2)
 
@@ -388,3 +389,78 @@ def _drop_inner_cycles(wmap: WorkspaceMap) -> None:
             continue
         keep.append(cyc)
     wmap.extra_cycles = keep
+
+
+def reading_section(mechanism: Mechanism, reading: str,
+                    orientation: Sequence[float] | None = None) -> tuple[SectionFactory, float, bool]:
+    """``(section, period, mirror)`` of a mechanism's reading, for :func:`map_fan`.
+
+    ``reading = "fixed"`` sections the fixed orientation ``orientation``
+    (radians for angles); otherwise one of ``mechanism.plane_readings()``
+    (:func:`tracer.tasks.readings.reading_plane`).  The period and mirror are
+    the mechanism's (``mechanism.fan_symmetry``).
+
+    >>> from tracer.mechanisms import Stewart63
+    >>> _, period, mirror = reading_section(Stewart63(), "fixed", [0.0, 0.1, 0.0])
+    >>> round(math.degrees(period)), mirror
+    (180, True)
+    """
+    if reading == FIXED:
+        if orientation is None:
+            orientation = [0.0] * mechanism.n_intermediates
+        try:
+            w = [float(x) for x in orientation]
+        except (TypeError, ValueError):
+            w = []
+        if len(w) != mechanism.n_intermediates or not all(math.isfinite(x) for x in w):
+            raise InvalidInputError(f"orientation {orientation!r}: give {mechanism.n_intermediates} finite values "
+                                    f"({', '.join(mechanism.intermediate_names)}), radians for angles")
+        period, mirror = mechanism.fan_symmetry(FIXED, w)
+        return (lambda t: reading_plane(mechanism, FIXED, t, w)), period, mirror
+    if orientation is not None:
+        raise InvalidInputError(f"reading {reading!r} holds its own intermediates; give no orientation")
+    mechanism.plane_reading(reading, 0.0)  # an unknown reading is refused here, not at the first plane
+    period, mirror = mechanism.fan_symmetry(reading)
+    return (lambda t: reading_plane(mechanism, reading, t)), period, mirror
+
+
+def map_reading_fan(
+    mechanism: Mechanism,
+    reading: str = FIXED,
+    *,
+    orientation: Sequence[float] | None = None,
+    n_planes: int = 24,
+    options: MapOptions | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> FanResult:
+    """A mechanism's 3-D workspace from ``n_planes`` planes over its symmetry period, with the volume.
+
+    Parameters
+    ----------
+    mechanism : Mechanism
+        A mechanism with 3 outputs.
+    reading : str
+        ``"fixed"`` (the orientation ``orientation``, level by default) or one of
+        ``mechanism.plane_readings()`` (e.g. the 6-3 platform's ``"thesis"``
+        and ``"free"``).
+    orientation : sequence of float, optional
+        Radians for angles; ``"fixed"`` only.
+    n_planes : int
+        ``N_P`` of eq. 3.12: planes at ``i / N_P * period``; planes equivalent
+        by symmetry are mapped once.
+    options : MapOptions, optional
+        Default: the boundary only, with the reading's probe rays.
+    progress : callable, optional
+        Called with one line per plane.
+
+    Returns
+    -------
+    FanResult
+    """
+    section, period, mirror = reading_section(mechanism, reading, orientation)
+    if options is None:
+        probes = 0 if reading == FIXED else mechanism.plane_reading(reading, 0.0).probe_rays
+        # only the boundaries count for the volume; sheets the boundary switches to are seeded by probes
+        options = MapOptions(interior=False, probe_rays=probes)
+    return map_fan(section, fan_angles(n_planes, period), period=period, mirror=mirror,
+                   options=options, progress=progress)

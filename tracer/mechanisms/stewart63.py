@@ -37,8 +37,9 @@ import numpy as np
 from tracer.base.errors import InvalidInputError
 from tracer.base.limits import Limits
 from tracer.base.mechanism import ParallelMechanism
+from tracer.base.reading import PlaneReading
 
-__all__ = ["Stewart63", "STEWART63_GEOMETRY", "STEWART63_LIMITS", "LEG_ENDS", "rotation"]
+__all__ = ["Stewart63", "STEWART63_GEOMETRY", "STEWART63_LIMITS", "LEG_ENDS", "THREE_FOLD", "rotation"]
 
 #: Section 3.2 (Liu et al.): a = 10, b = 15, d = 1.
 STEWART63_GEOMETRY = {"a": 10.0, "b": 15.0, "d": 1.0}
@@ -47,6 +48,8 @@ STEWART63_LIMITS = ((8.0,) * 6, (15.0,) * 6)
 #: (base joint, platform joint) of legs 1..6.
 LEG_ENDS = (("B1", "T1"), ("B2", "T1"), ("B3", "T2"), ("B4", "T2"), ("B5", "T3"), ("B6", "T3"))
 _PLATFORM_OF_LEG = np.array([0, 0, 1, 1, 2, 2])
+#: The platform's symmetry period about z: 120°.
+THREE_FOLD = 2.0 * math.pi / 3.0
 _PSI = np.radians([60.0, 180.0, -60.0])
 
 
@@ -144,7 +147,7 @@ class Stewart63(ParallelMechanism):
                                        and math.isfinite(branch)):
             raise InvalidInputError(f"stewart-6-3: branch = {branch!r} must be a finite number or None")
         #: ``branch = k`` adds ``z - k sin(beta) >= 0``: a selector of the assembly branch of the
-        #: in-plane tilt family (alpha = gamma = 0) that never binds on either branch (see ``tracer.maps.fan_stewart63``).
+        #: in-plane tilt family (alpha = gamma = 0) that never binds on either branch (:meth:`Stewart63.plane_reading`).
         self.branch = None if branch is None else float(branch)
         self.constraint_names = (("zT1", "zT2", "zT3") if mechanical else ()) + (("branch",) if branch is not None else ())
         for key, val in (("a", a), ("b", b), ("d", d)):
@@ -283,6 +286,64 @@ class Stewart63(ParallelMechanism):
         out = {f"B{i + 1}": self.base[i].copy() for i in range(6)}
         out.update({f"T{k + 1}": tops[k] for k in range(3)})
         return out
+
+    switches = {"mechanical": "keep the platform joints above the base plane"}
+
+    def plane_readings(self) -> tuple[str, ...]:
+        """``("thesis", "free")``: the thesis's in-plane tilt, and every angle free."""
+        return ("thesis", "free")
+
+    def plane_reading(self, name: str, theta: float) -> PlaneReading:
+        """The reachable plane at ``theta`` (radians) for reading ``name``.
+
+        ``"thesis"``: the platform tilts only within the plane (no twist, no
+        sideways tilt), the reading of the thesis's Fig. 3.2: this platform seen
+        from a frame turned to the plane (``frame = theta``) with alpha = gamma =
+        0, sectioned at its own ``y = 0``, which is the original's plane
+        ``theta`` in the same ``(rho, z)`` coordinates.  The in-plane tilt
+        family has two assembly branches, a pose and its mirror image in the
+        base plane; the selector ``z - k sin(beta) >= 0`` keeps the radiating
+        pose's one.  On a grid of every feasible ``(rho, z, beta)``,
+        ``|z - k sin beta| >= 2.6`` with ``k = 3`` for ``theta`` mod 120° within
+        30° of 0° or 120° and ``k = -3`` within 30° of 60° (tests/test_fan.py):
+        the selector never binds, it only keeps random probe starts on the
+        radiating pose's branch.  ``"free"``: alpha, beta and gamma free.
+
+        >>> spec = Stewart63().plane_reading("thesis", math.radians(30.0))
+        >>> spec.fixed_indices, spec.mechanism.branch, round(math.degrees(spec.mechanism.frame), 9)
+        ((0, 2), 3.0, 30.0)
+        """
+        theta = self._plane_angle(theta)
+        if name == "free":
+            return super().plane_reading(name, theta)
+        if name != "thesis":
+            self._unknown_reading(name)
+        reduced = math.fmod(math.fmod(theta, THREE_FOLD) + THREE_FOLD, THREE_FOLD)
+        k = 3.0 if abs(reduced - math.pi / 3.0) >= math.pi / 6.0 - 1e-12 else -3.0
+        turned = Stewart63(self.a, self.b, self.d, self.input_limits.lo, self.input_limits.hi,
+                           mechanical=self.mechanical, frame=self.frame + theta, branch=k)
+        return PlaneReading("thesis", turned, (0, 2), (0.0, 0.0), 0.0, theta,
+                            "thesis: alpha = gamma = 0 in the plane's frame (the platform tilts within the plane)",
+                            extra={"frame": theta, "tilt": "beta, about the plane's normal"})
+
+    def fan_symmetry(self, reading: str, orientation: Sequence[float] | None = None) -> tuple[float, bool]:
+        """Three-fold with a mirror when every leg has the same limits (and a level or gamma-only orientation).
+
+        >>> Stewart63().fan_symmetry("fixed", [0.2, 0.0, 0.0])
+        (3.141592653589793, False)
+        """
+        equal = bool(np.all(self.input_limits.lo == self.input_limits.lo[0])
+                     and np.all(self.input_limits.hi == self.input_limits.hi[0]))
+        if not equal:
+            return math.pi, False
+        if reading != "fixed":
+            return THREE_FOLD, True
+        w = [0.0, 0.0, 0.0] if orientation is None else [float(x) for x in orientation]
+        return (THREE_FOLD if w[0] == 0.0 and w[1] == 0.0 else math.pi), (w[0] == 0.0 and w[2] == 0.0)
+
+    def reading_comparison(self) -> tuple[tuple[str, str, tuple[str, ...]], ...]:
+        """The thesis reading, the thesis reading with the platform joints above the base, and the free reading."""
+        return (("thesis", "thesis", ()), ("mechanical", "thesis", ("mechanical",)), ("free", "free", ()))
 
     def describe(self) -> dict[str, object]:
         """Plain-data description, with the dimensions a, b, d and the world frame angle (radians)."""

@@ -69,7 +69,8 @@ class Deduplicated(StandardForm):
     (3, (0, 1, 2, 2, 1, 0))
     """
 
-    def __init__(self, base: StandardForm, groups: list[list[int]] | None = None) -> None:
+    def __init__(self, base: StandardForm, groups: list[list[int]] | None = None, *,
+                 workspace: str | None = None, reading: str | None = None) -> None:
         self.base = base
         self.mechanism = getattr(base, "mechanism", None)
         self.groups = groups if groups is not None else coinciding_groups(base)
@@ -81,7 +82,10 @@ class Deduplicated(StandardForm):
         self.z_names = base.z_names
         self.g_names = tuple("=".join(base.g_names[i] for i in grp) for grp in self.groups)
         self.label_indices = tuple(where[i] for i in base.label_indices)
-        self.workspace = base.workspace
+        #: ``workspace`` names the set (``"reachable"`` for a plane of a free orientation);
+        #: ``reading`` says which intermediates are free (:class:`tracer.base.reading.PlaneReading`).
+        self.workspace = base.workspace if workspace is None else workspace
+        self.reading = reading
         self.label_suffix = base.label_suffix
         self.output_names = getattr(base, "output_names", None)
 
@@ -102,6 +106,6 @@ class Deduplicated(StandardForm):
         out = dict(self.base.describe())
         out["coinciding_limits"] = [list(map(int, g)) for g in self.groups if len(g) > 1]
         out["workspace"] = self.workspace
-        if getattr(self, "reading", None):
+        if self.reading:
             out["reading"] = self.reading
         return out

@@ -100,16 +100,25 @@ def horizontal_slice(base: StandardForm, height: float) -> PlaneSection:
                         {"section": "horizontal", "z": float(height)})
 
 
-def vertical_plane(base: StandardForm, theta: float) -> PlaneSection:
+def vertical_plane(base: StandardForm, theta: float, *, label_theta: float | None = None,
+                   extra: dict[str, Any] | None = None) -> PlaneSection:
     """The vertical half-plane through the z axis at angle ``theta`` (radians, eq. 3.11).
 
     Outputs are the in-plane coordinates ``(rho, z)`` with
-    ``rho = x cos theta + y sin theta``.
+    ``rho = x cos theta + y sin theta``.  ``label_theta`` (radians) is the
+    angle the labels and the description name, when ``base`` is described in a
+    frame turned to the plane (:func:`tracer.tasks.readings.reading_plane`);
+    ``extra`` adds to the description.
     """
+    try:
+        theta = float(theta)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"plane angle {theta!r} must be a finite number of radians") from None
     if not math.isfinite(theta):
         raise InvalidInputError(f"plane angle {theta!r} must be finite")
     c, s = math.cos(theta), math.sin(theta)
     basis = np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
-    deg = math.degrees(theta)
+    named = theta if label_theta is None else float(label_theta)
+    deg = math.degrees(named)
     return PlaneSection(base, [-s, c, 0.0], 0.0, basis, ("rho", "z"), f" [theta_i = {deg:g}°]",
-                        {"section": "vertical", "theta": float(theta), "theta_deg": deg})
+                        {"section": "vertical", "theta": named, "theta_deg": deg, **(extra or {})})
