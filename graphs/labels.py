@@ -3,7 +3,7 @@
 One entry per mechanism input, in input order: ``1`` when the input is at its
 maximum, ``0`` at its minimum, ``-`` when it is free, or a number when the
 input is free but constant along a curve at a value that is not a bound
-(design note, section 6; thesis sections 2.5.3 and 2.6.3).  A point shows the
+(docs/method.md, §6; thesis sections 2.5.3 and 2.6.3).  A point shows the
 value of every input that is not active there (:func:`point_inputs`): the
 serial arm's point c is ``(1 0.0 0.0)``.  A task's suffix, such as
 ``" phi = 0°"``, is appended verbatim.

@@ -8,6 +8,7 @@ from typing import Any
 import networkx as nx
 
 from graphs.build import END_KIND
+from tracer import format_intermediate
 
 __all__ = ["summary"]
 
@@ -17,7 +18,7 @@ def _fmt(values: list[float], digits: int = 6) -> str:
 
 
 def _angles(values: list[float], names: list[str]) -> str:
-    return ", ".join(f"{n} = {math.degrees(v):.4f}°" for n, v in zip(names, values))
+    return ", ".join(f"{n} = {format_intermediate(v, True, '.4f')}" for n, v in zip(names, values))
 
 
 def summary(G: nx.MultiGraph, elapsed: float | None = None) -> str:

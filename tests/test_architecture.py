@@ -138,9 +138,12 @@ BUILT_IN = re.compile(r"PlanarStewart|Serial3R|Stewart63|planar-stewart|serial-3
 
 
 @pytest.mark.parametrize("name", sorted(n for n in MODULES
-                                        if n.startswith("tracer.") and layer_of(n)[0] != "mechanisms"))
+                                        if n.startswith(("tracer.", "tracer_cli", "graphs"))
+                                        and layer_of(n)[0] != "mechanisms"))
 def test_only_the_mechanisms_name_a_built_in(name):
+    """Code outside tracer/mechanisms never names a built-in; the CLI's help texts may show one as an example."""
     code = MODULES[name].read_text()
+    strings_allowed = name.startswith(("tracer_cli", "graphs"))
     # docstring examples may use a built-in; code may not
     tree = ast.parse(code)
     for node in ast.walk(tree):
@@ -150,8 +153,11 @@ def test_only_the_mechanisms_name_a_built_in(name):
             pytest.fail(f"{name} names {node.attr} (line {node.lineno})")
         if isinstance(node, ast.alias) and BUILT_IN.search(node.name):
             pytest.fail(f"{name} imports {node.name}")
+        if isinstance(node, ast.Compare) and any(isinstance(c, ast.Constant) and isinstance(c.value, str)
+                                                 and BUILT_IN.search(c.value) for c in node.comparators):
+            pytest.fail(f"{name} compares with a built-in's name (line {node.lineno})")
         if isinstance(node, ast.Constant) and isinstance(node.value, str) and BUILT_IN.search(node.value) \
-                and not _is_docstring(tree, node):
+                and not strings_allowed and not _is_docstring(tree, node):
             pytest.fail(f"{name} names {node.value!r} (line {node.lineno})")
 
 

@@ -23,6 +23,7 @@ from tracer.maps.dextrous import DextrousResult, map_dextrous
 from tracer.maps.dextrous_pieces import DextrousPiece
 from tracer.tasks.envelope import EnvelopeTask
 from tracer.base.reading import PlaneReading
+from tracer.base.units import format_intermediate, format_intermediates
 from tracer.geometry.cycles import boundary_cycles
 from tracer.geometry.polygons import inside, polyline_distance
 from tracer.tasks.readings import reading_plane
@@ -64,6 +65,8 @@ __all__ = [
     "map_dextrous",
     "FanResult",
     "PlaneReading",
+    "format_intermediate",
+    "format_intermediates",
     "SpatialMap",
     "boundary_cycles",
     "inside",

@@ -79,7 +79,7 @@ class Mechanism(ABC):
         return len(self.intermediate_names)
 
     def mode(self, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> str:
-        """Name of the assembly mode of a configuration (section 5 of the design note).
+        """Name of the assembly mode of a configuration (docs/method.md, §5).
 
         Mechanisms with a single mode return ``"default"``.
         """

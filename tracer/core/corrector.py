@@ -1,6 +1,6 @@
 """The corrector: one small convex QP per Newton iteration, solved with OSQP.
 
-Each iteration solves (design note, section 9)::
+Each iteration solves (docs/method.md, §7)::
 
     minimize    0.5 |dz|^2
     subject to  J dz = -F                        (linearized curve equations)

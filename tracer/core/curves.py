@@ -1,7 +1,7 @@
 """Curve systems for a fixed active set: residual, Jacobian, tangent, multipliers.
 
 For an active set S the *edge* system is ``g_S(z) = b_S, h(z) = 0``
-(design note, section 3); when ``s + m = N - 1`` its solution set is a curve.
+(docs/method.md, §3); when ``s + m = N - 1`` its solution set is a curve.
 The multiplier system ``dR^T n = dg_S^T lambda + dh^T nu, |n| = 1`` gives the
 output normal and the boundary-sign test at every point (section 2).
 """

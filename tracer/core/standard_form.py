@@ -1,4 +1,4 @@
-"""The standard form every workspace question is reduced to (design note, section 1).
+"""The standard form every workspace question is reduced to (docs/method.md, §1).
 
 Variables ``z`` in R^N, outputs ``r = R(z)`` in R^k, bounded functions
 ``lo <= g(z) <= hi`` and equalities ``h(z) = 0``.  The tracer only ever sees

@@ -35,6 +35,7 @@ from tracer.geometry.regions import (EMPTY, Source, boundary_hausdorff, directed
 from tracer.base.result import WorkspaceMap
 from tracer.tasks.task import FixedIntermediate
 from tracer.maps.workspace import map_workspace
+from tracer.base.units import format_intermediate
 
 __all__ = ["DextrousResult", "map_dextrous"]
 
@@ -48,7 +49,7 @@ def _check_range(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
     if math.isnan(a) or math.isnan(b) or math.isinf(a) or math.isinf(b):
         raise InvalidInputError(f"range of {name} ({a!r}, {b!r}) holds NaN or infinity; give finite numbers")
     def show(x: float) -> str:
-        return f"{x:g} rad ({math.degrees(x):.4g}°)" if name in mechanism.angle_names else f"{x:g}"
+        return f"{x:g} rad ({format_intermediate(x, True, '.4g')})" if name in mechanism.angle_names else f"{x:g}"
 
     if a > b:
         raise InvalidInputError(f"range of {name}: min {show(a)} is greater than max {show(b)}; give min <= max")
@@ -241,5 +242,4 @@ def map_dextrous(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
 
 
 def _fmt(mechanism: ParallelMechanism, index: int, value: float) -> str:
-    name = mechanism.intermediate_names[index]
-    return f"{math.degrees(value):g}°" if name in mechanism.angle_names else f"{value:g}"
+    return format_intermediate(value, mechanism.intermediate_names[index] in mechanism.angle_names)

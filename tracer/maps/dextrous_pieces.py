@@ -26,6 +26,7 @@ from tracer.maps.range_check import range_extremes
 from tracer.geometry.regions import Source, attribute_ring
 from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.base.status import CurveKind, CurveStatus, PointKind
+from tracer.base.units import format_intermediate
 
 
 __all__ = ["DextrousPiece", "DextrousResult", "build_pieces", "range_suffix", "to_workspace_map"]
@@ -49,14 +50,14 @@ class DextrousPiece:
 
 def _value(mech: ParallelMechanism, index: int, value: float) -> str:
     name = mech.intermediate_names[index]
-    return f"{math.degrees(value):.3g}°" if name in mech.angle_names else f"{value:.4g}"
+    return format_intermediate(value, True, ".3g") if name in mech.angle_names else format_intermediate(value, False, ".4g")
 
 
 def range_suffix(mech: ParallelMechanism, index: int, w_range: tuple[float, float]) -> str:
     """Label suffix of a range, e.g. ``" phi = (-10°) - (10°)"`` (thesis notation)."""
     name = mech.intermediate_names[index]
-    fmt = (lambda x: f"{math.degrees(x):g}°") if name in mech.angle_names else (lambda x: f"{x:g}")
-    return f" {name} = ({fmt(w_range[0])}) - ({fmt(w_range[1])})"
+    lo, hi = (format_intermediate(x, name in mech.angle_names) for x in w_range)
+    return f" {name} = ({lo}) - ({hi})"
 
 
 def _w_along(src: Source, u: np.ndarray) -> np.ndarray:

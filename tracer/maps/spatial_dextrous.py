@@ -22,6 +22,7 @@ from tracer.base.mechanism import Mechanism
 from tracer.base.options import MapOptions
 from tracer.maps.spatial import SpatialMap, map_spatial
 from tracer.tasks.task import FixedIntermediate
+from tracer.base.units import format_intermediates
 
 __all__ = ["SpatialDextrous", "map_spatial_dextrous"]
 
@@ -52,7 +53,7 @@ class SpatialDextrous:
 
 
 def _angles(values: Sequence[float], names: Sequence[str], angle_names: Sequence[str]) -> str:
-    return ", ".join(f"{math.degrees(v):g}°" if n in angle_names else f"{v:g}" for v, n in zip(values, names))
+    return ", ".join(format_intermediates(values, names, angle_names))
 
 
 def map_spatial_dextrous(

@@ -1,4 +1,4 @@
-"""Planar sections of a task: horizontal slices and vertical planes (design note, section 1).
+"""Planar sections of a task: horizontal slices and vertical planes (docs/method.md, §1).
 
 A section keeps the task's variables and limits, adds the plane as an
 equality on the outputs and keeps two in-plane coordinates as the new

@@ -1,4 +1,4 @@
-"""Tasks: reduce a mechanism to the standard form (design note, section 1).
+"""Tasks: reduce a mechanism to the standard form (docs/method.md, §1).
 
 * :class:`Accessible` -- every coordinate free but the limits: the accessible
   (reachable) workspace of section 2.2.
@@ -16,6 +16,7 @@ import numpy as np
 from tracer.base.errors import InvalidInputError
 from tracer.base.mechanism import Case, Mechanism, ParallelMechanism, SerialMechanism
 from tracer.core.standard_form import Evaluation, StandardForm
+from tracer.base.units import format_intermediate
 
 __all__ = ["Accessible", "FixedIntermediate"]
 
@@ -180,11 +181,7 @@ class FixedIntermediate(_MechanismTask):
         mech = self.mechanism
         parts = []
         for j, val in sorted(self.fixed.items()):
-            name = mech.intermediate_names[j]
-            if name in mech.angle_names:
-                parts.append(f"{math.degrees(val):g}°")
-            else:
-                parts.append(f"{val:g}")
+            parts.append(format_intermediate(val, mech.intermediate_names[j] in mech.angle_names))
         if len(parts) == 1 and mech.n_intermediates == 1:
             return f"{mech.intermediate_names[next(iter(self.fixed))]} = {parts[0]}"
         return "[" + ", ".join(parts) + "]"

@@ -2,7 +2,7 @@
 
 From the seed the boundary is walked counter-clockwise: at each corner or
 transition point the curve that continues the boundary is the
-boundary-consistent one (multiplier signs, design note section 2) that turns
+boundary-consistent one (multiplier signs, docs/method.md §2) that turns
 least to the left.  Then every other curve through a known point is traced
 until it ends at a corner or another event (the interior curves of Fig. 2.11).
 """
