@@ -27,6 +27,7 @@ from graphs.plot import plot_workspace, save_plot
 from graphs.plot3d import plot_spatial, save_spatial_plot
 from graphs.spatial import build_spatial_graph, spatial_summary
 from graphs.summary import summary
+from graphs.thin import json_size, thin_graph
 
 __all__ = [
     "END_KIND",
@@ -62,6 +63,8 @@ __all__ = [
     "spatial_summary",
     "square_map",
     "summary",
+    "json_size",
+    "thin_graph",
     "to_json_dict",
     "write_graphml",
     "write_json",

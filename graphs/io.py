@@ -16,8 +16,15 @@ from typing import Any
 import networkx as nx
 
 from graphs._plain import is_scalar, plain
+from graphs.atomic import write_atomic
+from tracer import TracerError
 
-__all__ = ["to_json_dict", "from_json_dict", "write_json", "read_json", "write_graphml", "read_graphml"]
+__all__ = ["GraphFileError", "to_json_dict", "from_json_dict", "write_json", "read_json", "write_graphml",
+           "read_graphml"]
+
+
+class GraphFileError(TracerError, ValueError):
+    """A graph file that cannot be read: not JSON/GraphML, or not a graph this package wrote."""
 
 PathLike = str | os.PathLike[str]
 
@@ -70,8 +77,13 @@ def write_json(G: nx.MultiGraph, path: PathLike, indent: int | None = None) -> N
     >>> read_json(path).nodes[0]["label"]
     '(1 1 1)'
     """
-    with open(path, "w", encoding="utf-8") as f:
-        json.dump(to_json_dict(G), f, indent=indent, ensure_ascii=False)
+    text = json.dumps(to_json_dict(G), indent=indent, ensure_ascii=False)
+
+    def write(tmp: os.PathLike[str]) -> None:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+
+    write_atomic(path, write)
 
 
 def read_json(path: PathLike) -> nx.MultiGraph:
@@ -88,8 +100,16 @@ def read_json(path: PathLike) -> nx.MultiGraph:
     >>> sorted(H.nodes)[:3], H.graph["area"], H.edges[1, 0, 3]["name"]
     ([0, 1, 2], 1.0, 'AB')
     """
-    with open(path, encoding="utf-8") as f:
-        return from_json_dict(json.load(f))
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise GraphFileError(f"{os.fspath(path)}: not a JSON graph file ({exc})") from None
+    try:
+        return from_json_dict(data)
+    except (KeyError, TypeError, ValueError, AttributeError, nx.NetworkXError) as exc:
+        raise GraphFileError(f"{os.fspath(path)}: not a workspace graph written by graphs.write_json "
+                             f"({type(exc).__name__}: {exc})") from None
 
 
 def _encoded_keys(dicts: list[dict[str, Any]]) -> list[str]:
@@ -142,7 +162,7 @@ def write_graphml(G: nx.MultiGraph, path: PathLike) -> None:
         H.add_node(n, **_encode(d, keys["node"]))
     for u, v, k, d in edges:
         H.add_edge(u, v, key=k, **_encode(d, keys["edge"]))
-    nx.write_graphml(H, path)
+    write_atomic(path, lambda tmp: nx.write_graphml(H, tmp))
 
 
 def read_graphml(path: PathLike) -> nx.MultiGraph:
@@ -159,7 +179,10 @@ def read_graphml(path: PathLike) -> nx.MultiGraph:
     >>> sorted(H.edges(keys=True))[0], H.graph["boundary"][0], H.nodes[3]["on_boundary"]
     ((0, 1, 3), [0, False, 0, 10], True)
     """
-    H = nx.read_graphml(path, node_type=int, edge_key_type=int, force_multigraph=True)
+    try:
+        H = nx.read_graphml(path, node_type=int, edge_key_type=int, force_multigraph=True)
+    except (ValueError, TypeError, nx.NetworkXError, SyntaxError) as exc:  # ElementTree's ParseError is a SyntaxError
+        raise GraphFileError(f"{os.fspath(path)}: not a GraphML graph file ({type(exc).__name__}: {exc})") from None
     graph = dict(H.graph)
     for extra in ("node_default", "edge_default"):
         graph.pop(extra, None)

@@ -137,8 +137,12 @@ def _legend_handles(G: nx.MultiGraph) -> list[Line2D]:
 
 def _default_title(G: nx.MultiGraph) -> str:
     """``"<mechanism>: <workspace><suffix>, area = <area>"``."""
+    head = f"{G.graph.get('mechanism', '')}: {G.graph.get('workspace', '')}{G.graph.get('label_suffix', '')}"
+    status = G.graph.get("boundary_status") or G.graph.get("status")
+    if status:  # a map that failed says so, and shows no area as if it were a result
+        return f"{head}\nNOT COMPLETE: {status}"
     area = float(G.graph.get("area", 0.0))
-    return f"{G.graph.get('mechanism', '')}: {G.graph.get('workspace', '')}{G.graph.get('label_suffix', '')}, area = {area:.5g}"
+    return f"{head}, area = {area:.5g}"
 
 
 def plot_workspace(

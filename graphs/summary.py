@@ -33,8 +33,10 @@ def summary(G: nx.MultiGraph, elapsed: float | None = None) -> str:
     g: dict[str, Any] = G.graph
     info = g.get("mechanism_info", {})
     w_names = list(info.get("intermediates", []))
+    failed = g.get("boundary_status") or g.get("status")
+    area = "area not computed (the map is not complete)" if failed else f"area {g.get('area', 0.0):.6f}"
     lines = [
-        f"{g.get('mechanism', '?')} workspace ({g.get('workspace', '?')}): area {g.get('area', 0.0):.6f}, "
+        f"{g.get('mechanism', '?')} workspace ({g.get('workspace', '?')}): {area}, "
         f"{sum(1 for _, d in G.nodes(data=True) if d['kind'] != END_KIND)} points, {G.number_of_edges()} curves"
     ]
     if g.get("boundary_status"):

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 from typing import Callable
 
@@ -17,12 +18,18 @@ from tracer.base.limits import parse_limit_pairs
 from tracer.base.mechanism import Mechanism
 from tracer.base.options import MapOptions, TraceOptions
 from tracer.mechanisms import REGISTRY, get_mechanism
+from tracer_cli.outputs import Output, commit
 
 __all__ = ["floats", "intermediates", "mechanism_from_args", "known_switches", "map_options", "write_outputs"]
 
 
+#: The finest ``--tolerance`` accepted, relative to the workspace size (documented in ``--help``).
+FINEST_RELATIVE = 1e-9
+
+
 def floats(text: str, what: str) -> list[float]:
     """Comma-separated finite numbers; the error names ``what`` and the text."""
+    text = text.strip()
     try:
         vals = [float(x) for x in text.split(",")]
     except ValueError:
@@ -68,30 +75,43 @@ def intermediates(mech: Mechanism, text: str, what: str) -> list[float]:
         raise InvalidInputError(
             f"{what} {text!r}: give {mech.n_intermediates} value(s), one per intermediate {list(mech.intermediate_names)}"
         )
+    for v, n in zip(vals, mech.intermediate_names):
+        if n in mech.angle_names and abs(v) > 360.0:
+            raise InvalidInputError(f"{what} {text!r}: {n} = {v:g}° is outside -360°..360°; give degrees")
     return [math.radians(v) if n in mech.angle_names else v for v, n in zip(vals, mech.intermediate_names)]
 
 
 def map_options(args: argparse.Namespace, probes: int = 0, boundary_only: bool = False) -> MapOptions:
     """Map options from the command line; ``probes`` and ``boundary_only`` are the reading's defaults."""
+    if args.tolerance is not None and not (math.isfinite(args.tolerance) and args.tolerance > 0):
+        raise InvalidInputError(f"--tolerance {args.tolerance!r}: give a positive finite chord tolerance "
+                                f"(output units; the finest accepted is {FINEST_RELATIVE:g} of the workspace size)")
     probe_rays = args.probes if args.probes is not None else probes
     if probe_rays < 0:
         raise InvalidInputError(f"--probes {probe_rays} must be 0 or more rays")
     return MapOptions(trace=TraceOptions(chord_tolerance=args.tolerance),
-                      interior=not (args.no_interior or boundary_only), probe_rays=probe_rays)
+                      interior=not (args.no_interior or boundary_only), probe_rays=probe_rays,
+                      finest_relative=FINEST_RELATIVE)
 
 
 def write_outputs(args: argparse.Namespace, G, plot: Callable[[object, Path], None]) -> list[str]:
-    """Write ``--json``, ``--graphml`` and ``--plot`` (``plot(G, path)`` draws); the paths written."""
+    """Write ``--json``, ``--graphml`` and ``--plot`` (``plot(G, path)`` draws) all or nothing; the paths written."""
     import graphs
+    from graphs.thin import LARGE_EXPORT
 
-    written = []
-    for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
-        if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            writer(G, path)
-            written.append(str(path))
+    if getattr(args, "max_points", None) is not None:
+        G = graphs.thin_graph(G, args.max_points)
+    if args.json is not None or args.graphml is not None:
+        size = graphs.json_size(G)
+        if size > LARGE_EXPORT:
+            print(f"tracer: warning: the graph export is about {size / 1e6:.0f} MB "
+                  f"({sum(len(d.get('u', [])) for *_, d in G.edges(data=True))} polyline points); "
+                  f"--max-points N thins every curve to N points, a coarser --tolerance makes fewer", file=sys.stderr)
+    outputs = []
+    if args.json is not None:
+        outputs.append(Output("json", args.json, lambda path: graphs.write_json(G, path)))
+    if args.graphml is not None:
+        outputs.append(Output("graphml", args.graphml, lambda path: graphs.write_graphml(G, path)))
     if args.plot is not None:
-        args.plot.parent.mkdir(parents=True, exist_ok=True)
-        plot(G, args.plot)
-        written.append(str(args.plot))
-    return written
+        outputs.append(Output("plot", args.plot, lambda path: plot(G, path)))
+    return commit(outputs, quiet=args.quiet)

@@ -10,21 +10,40 @@ from __future__ import annotations
 import argparse
 import logging
 import re
+import signal
 import sys
+import threading
+import traceback
 from pathlib import Path
 from typing import Sequence
 
-
-from tracer.base.errors import TracerError
+from tracer.base.errors import InvalidInputError, TracerError
 from tracer.mechanisms import mechanism_names
 from tracer.tasks.task import FixedIntermediate
 from tracer_cli.common import intermediates, known_switches, map_options, mechanism_from_args
+from tracer_cli.outputs import OutputError, check_outputs
 from tracer_cli.planar import run_dextrous, run_planar
 from tracer_cli.spatial import plane_target, run_compare, run_fan, run_spatial, run_spatial_dextrous
 
 __all__ = ["main", "build_parser"]
 
 logger = logging.getLogger("tracer")
+
+
+#: Exit codes of the ``tracer`` command (README, ``--help``).
+EXIT_CODES = {
+    0: "success",
+    1: "internal error (a bug: the message says where; please report it)",
+    2: "bad input: an option, a value or a file named in the message",
+    3: "the map is not complete: its boundary did not close or it failed its self-check",
+    4: "an output cannot be written (nothing of the run was written)",
+    130: "interrupted (Ctrl-C)",
+    143: "terminated (SIGTERM)",
+}
+
+_EPILOG = ("examples:\n  tracer map planar-stewart --json out.json --graphml out.graphml --plot out.png\n"
+           "  tracer map planar-stewart --orientation 0\n  tracer map planar-stewart --dextrous -10:10 --plot d.png\n\n"
+           "exit codes:\n" + "".join(f"  {code:>3}  {text}\n" for code, text in EXIT_CODES.items()))
 
 
 class _Progress(logging.Handler):
@@ -53,12 +72,13 @@ def build_parser() -> argparse.ArgumentParser:
             "Map the workspace of a manipulator exactly: boundary and interior curves, "
             "bifurcation points and their (X1 ... Xn) / [X1 ... Xn] labels, as a graph."
         ),
-        epilog="Examples: tracer map planar-stewart --json out.json --graphml out.graphml --plot out.png; "
-               "tracer map planar-stewart --orientation 0; tracer map planar-stewart --dextrous -10:10 --plot d.png",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="list the built-in mechanisms")
-    mp = sub.add_parser("map", help="map a workspace and write its graph and plot")
+    mp = sub.add_parser("map", help="map a workspace and write its graph and plot", epilog=_EPILOG,
+                        formatter_class=argparse.RawDescriptionHelpFormatter)
     mp.add_argument("mechanism", help=f"one of: {', '.join(mechanism_names())}")
     mp.add_argument(
         "--limits", nargs="+", metavar="MIN,MAX",
@@ -67,7 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--radiating-point", metavar="X,Y", help="radiating point (default: mid-range configuration)")
     mp.add_argument(
         "--tolerance", type=float, default=None,
-        help="chord tolerance of the curves in output units (default: 1e-5 times the workspace size)",
+        help="chord tolerance of the curves in output units (default: 1e-5 times the workspace size; at least 1e-9 "
+             "times the size, finer ones only make huge polylines)",
     )
     mp.add_argument("--no-interior", action="store_true", help="trace the boundary only")
     which = mp.add_mutually_exclusive_group()
@@ -120,6 +141,9 @@ def build_parser() -> argparse.ArgumentParser:
         mp.add_argument(f"--{name}", action="store_true", help=f"{text} (where the mechanism offers it)")
     mp.add_argument("--no-volume", action="store_true",
                     help="3-D workspaces: skip the volume (horizontal slices); points, lines, surfaces and z range only")
+    mp.add_argument("--max-points", type=int, metavar="N", default=None,
+                    help="thin every curve of the exported graph to at most N polyline points (N >= 2); "
+                         "the area and the labels stay as mapped")
     mp.add_argument("--json", type=Path, help="write the graph as node-link JSON")
     mp.add_argument("--graphml", type=Path, help="write the graph as GraphML")
     mp.add_argument("--plot", type=Path, help="write a plot (PNG, PDF or SVG by extension)")
@@ -149,13 +173,31 @@ def _run_map(args: argparse.Namespace) -> int:
     return run_planar(args, target, options)
 
 
+#: A value such as "-1.047,1.047", "-inf" or "-nan,2" is a value, not an option.
+_NEGATIVE = re.compile(r"^-(?:[0-9.]|inf|nan|infinity)", re.IGNORECASE)
+
+
+class _Terminated(Exception):
+    """SIGTERM arrived."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise _Terminated()
+
+
+def _output_paths(args: argparse.Namespace) -> list[tuple[str, Path | None]]:
+    return [(name, getattr(args, name, None)) for name in ("json", "graphml", "plot", "html")]
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``tracer`` command."""
+    """Entry point of the ``tracer`` command; returns its exit code (:data:`EXIT_CODES`)."""
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
-    # negative numbers such as "-1.047,1.047" are values, not options
-    argv = [" " + a if re.match(r"^-[0-9.]", a) else a for a in argv]
-    args = parser.parse_args(argv)
+    argv = [" " + a if _NEGATIVE.match(a) else a for a in argv]
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse has printed its message (exit 2) or the help (exit 0)
+        return int(exc.code or 0)
     if args.command == "list":
         for name in mechanism_names():
             print(name)
@@ -169,14 +211,44 @@ def main(argv: Sequence[str] | None = None) -> int:
         progress = _Progress()
         logging.getLogger("tracer").addHandler(progress)
         logging.getLogger("tracer").setLevel(logging.INFO)
-    try:
-        return _run_map(args)
-    except TracerError as exc:
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+
+    def say(message: str) -> None:
         if progress is not None and progress.tty:
             sys.stderr.write("\n")
-        print(f"tracer: error: {exc}", file=sys.stderr)
+        print(f"tracer: {message}", file=sys.stderr)
+
+    try:
+        if args.max_points is not None and args.max_points < 2:
+            raise InvalidInputError(f"--max-points {args.max_points}: give 2 or more points per curve")
+        check_outputs(_output_paths(args), quiet=args.quiet)
+        code = _run_map(args)
+        if code == 3:
+            say("the map is not complete (see its status above); exit code 3")
+        return code
+    except OutputError as exc:
+        say(f"error: {exc}")
+        return 4
+    except TracerError as exc:
+        say(f"error: {exc}")
         return 2
+    except KeyboardInterrupt:
+        say("interrupted; nothing was written")
+        return 130
+    except _Terminated:
+        say("terminated; nothing was written")
+        return 143
+    except Exception as exc:  # a bug: one line, not a traceback
+        where = traceback.extract_tb(exc.__traceback__)[-1]
+        say(f"internal error: {type(exc).__name__}: {exc} (at {Path(where.filename).name}:{where.lineno}); "
+            f"please report it")
+        logging.getLogger("tracer").debug("internal error", exc_info=True)
+        return 1
     finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
         if progress is not None:
             logging.getLogger("tracer").removeHandler(progress)
 

@@ -19,6 +19,7 @@ from tracer.maps.workspace import map_workspace
 from tracer.tasks.readings import FIXED, reading_plane
 from tracer.tasks.slices import vertical_plane
 from tracer_cli.common import floats, intermediates, map_options, mechanism_from_args, write_outputs
+from tracer_cli.outputs import Output, commit
 
 __all__ = ["plane_target", "run_spatial", "run_spatial_dextrous", "run_fan", "run_compare"]
 
@@ -159,20 +160,17 @@ def run_fan(args: argparse.Namespace, mech: Mechanism) -> int:
     switches = [name for name in mech.switches if getattr(mech, name, False)]
     flags = {name: bool(getattr(mech, name, False)) for name in mech.switches}
     title = f"{mech.name} reachable workspace, {reading} reading" + "".join(f", {name}" for name in switches)
-    written = []
+    outputs = []
     if args.json is not None:
         import json
 
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"reading": reading, **flags, **res.summary()},
-                                        indent=1))
-        written.append(str(args.json))
+        text = json.dumps({"reading": reading, **flags, **res.summary()}, indent=1)
+        outputs.append(Output("json", args.json, lambda path: path.write_text(text)))
     if args.plot is not None:
         from graphs.fan_plot import save_fan_plot
 
-        args.plot.parent.mkdir(parents=True, exist_ok=True)
-        save_fan_plot(res, args.plot, title=title)
-        written.append(str(args.plot))
+        outputs.append(Output("plot", args.plot, lambda path: save_fan_plot(res, path, title=title)))
+    written = commit(outputs, quiet=args.quiet)
     if not args.quiet:
         if tty:
             sys.stderr.write("\n")
@@ -209,19 +207,16 @@ def run_compare(args: argparse.Namespace) -> int:
                                     f"({wmap.boundary_status}); try --tolerance or --probes")
         maps[name] = graphs.build_graph(wmap)
     table = compare_readings(maps)
-    written = []
+    outputs = []
     for name, G in maps.items():
-        for path, writer in ((args.json, graphs.write_json), (args.graphml, graphs.write_graphml)):
+        for option, path, writer in (("json", args.json, graphs.write_json), ("graphml", args.graphml, graphs.write_graphml)):
             if path is not None:
-                target = path.with_name(f"{path.stem}.{name}{path.suffix}")
-                target.parent.mkdir(parents=True, exist_ok=True)
-                writer(G, target)
-                written.append(str(target))
+                outputs.append(Output(option, path.with_name(f"{path.stem}.{name}{path.suffix}"),
+                                      lambda target, G=G, writer=writer: writer(G, target)))
     if args.plot is not None:
-        args.plot.parent.mkdir(parents=True, exist_ok=True)
-        plot_readings(maps, title=f"{proto.name}: reachable plane theta = {args.plane:g}°").savefig(
-            args.plot, dpi=150, bbox_inches="tight")
-        written.append(str(args.plot))
+        figure = plot_readings(maps, title=f"{proto.name}: reachable plane theta = {args.plane:g}°")
+        outputs.append(Output("plot", args.plot, lambda path: figure.savefig(path, dpi=150, bbox_inches="tight")))
+    written = commit(outputs, quiet=args.quiet)
     if not args.quiet:
         if sys.stderr.isatty():
             sys.stderr.write("\n")

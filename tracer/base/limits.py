@@ -108,7 +108,9 @@ def parse_limit_pairs(pairs: Sequence[str], names: Sequence[str]) -> tuple[list[
         try:
             a, b = float(parts[0]), float(parts[1])
         except ValueError:
-            raise InvalidLimitsError(f"limit of {name}: {pair!r} is not two numbers") from None
+            raise InvalidLimitsError(f"limit of {name}: {pair.strip()!r} is not two numbers") from None
+        if not (np.isfinite(a) and np.isfinite(b)):
+            raise InvalidLimitsError(f"limit of {name}: {pair.strip()!r} holds NaN or infinity; give finite min,max")
         lo.append(a)
         hi.append(b)
     return lo, hi

@@ -11,8 +11,13 @@ __all__ = ["TraceOptions", "MapOptions"]
 
 
 def _positive(name: str, val: object) -> None:
-    if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
+    if isinstance(val, bool) or not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
         raise InvalidInputError(f"{name} = {val!r}; give a positive finite number")
+
+
+def _count(name: str, val: object, least: int) -> None:
+    if isinstance(val, bool) or not isinstance(val, int) or val < least:
+        raise InvalidInputError(f"{name} = {val!r}; give a whole number >= {least}")
 
 
 @dataclass(frozen=True)
@@ -61,8 +66,10 @@ class TraceOptions:
             raise InvalidInputError(
                 f"TraceOptions.min_step {self.min_step:g} > max_step {self.max_step:g}; give min <= max"
             )
-        if self.max_steps < 2 or self.max_newton < 1:
-            raise InvalidInputError("TraceOptions.max_steps must be >= 2 and max_newton >= 1")
+        _count("TraceOptions.max_steps", self.max_steps, 2)
+        _count("TraceOptions.max_newton", self.max_newton, 1)
+        _positive("TraceOptions.osqp_eps", self.osqp_eps)
+        _positive("TraceOptions.coarsening", self.coarsening)
 
 
 @dataclass(frozen=True)
@@ -102,17 +109,44 @@ class MapOptions:
     probe_rays: int = 0
     probe_starts: int = 8
     probe_seed: int = 0
+    #: The finest chord tolerance accepted, relative to the workspace size (0: no bound). Finer ones only
+    #: make huge polylines (1e-13 of the size takes minutes and writes 100 MB); the CLI sets 1e-9.
+    finest_relative: float = 0.0
 
     def __post_init__(self) -> None:
-        _positive("relative_tolerance", self.relative_tolerance)
-        if not (isinstance(self.probe_rays, int) and self.probe_rays >= 0):
-            raise InvalidInputError(f"MapOptions.probe_rays = {self.probe_rays!r}; give an integer >= 0")
-        if not (isinstance(self.probe_starts, int) and self.probe_starts >= 0):
-            raise InvalidInputError(f"MapOptions.probe_starts = {self.probe_starts!r}; give an integer >= 0")
+        if not isinstance(self.trace, TraceOptions):
+            raise InvalidInputError(f"MapOptions.trace = {self.trace!r}; give a TraceOptions")
+        _positive("MapOptions.relative_tolerance", self.relative_tolerance)
+        _count("MapOptions.max_curves", self.max_curves, 1)
+        _count("MapOptions.probe_rays", self.probe_rays, 0)
+        _count("MapOptions.probe_starts", self.probe_starts, 0)
+        _count("MapOptions.probe_seed", self.probe_seed, 0)
+        if isinstance(self.finest_relative, bool) or not isinstance(self.finest_relative, (int, float)) \
+                or not 0.0 <= self.finest_relative < 1.0:
+            raise InvalidInputError(f"MapOptions.finest_relative = {self.finest_relative!r}; give a number in [0, 1)")
+        if not isinstance(self.interior, bool):
+            raise InvalidInputError(f"MapOptions.interior = {self.interior!r}; give True or False")
+        try:
+            direction = tuple(float(x) for x in self.seed_direction)
+        except (TypeError, ValueError):
+            direction = ()
+        if len(direction) < 2 or not all(math.isfinite(x) for x in direction) or not any(direction):
+            raise InvalidInputError(f"MapOptions.seed_direction = {self.seed_direction!r}; give a finite non-zero vector")
 
     def resolved(self, size: float) -> "MapOptions":
-        """These options with an absolute chord tolerance for a workspace of ``size``."""
+        """These options with an absolute chord tolerance for a workspace of ``size``.
+
+        Raises
+        ------
+        InvalidInputError
+            If the chord tolerance is finer than :attr:`finest_relative` times ``size``.
+        """
         if self.trace.chord_tolerance is not None:
+            tol = self.trace.chord_tolerance
+            if size > 0 and tol < self.finest_relative * size:
+                raise InvalidInputError(
+                    f"chord tolerance {tol:g} is {tol / size:.2g} of the workspace size {size:.4g}; the finest "
+                    f"accepted is {self.finest_relative:g} of it ({self.finest_relative * size:.3g}); give a coarser one")
             return self
         tol = self.relative_tolerance * max(size, 1e-12)
         return replace(self, trace=replace(self.trace, chord_tolerance=tol))

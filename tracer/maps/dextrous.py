@@ -36,6 +36,7 @@ from tracer.base.result import WorkspaceMap
 from tracer.tasks.task import FixedIntermediate
 from tracer.maps.workspace import map_workspace
 from tracer.base.units import format_intermediate
+from tracer.base.checks import check_count, check_options
 
 __all__ = ["DextrousResult", "map_dextrous"]
 
@@ -179,6 +180,8 @@ def map_dextrous(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
                                 "(explicit inputs v(u, w))")
     if not 0 <= index < mechanism.n_intermediates:
         raise InvalidInputError(f"intermediate index {index} out of range for {mechanism.name}")
+    check_count("samples", samples)
+    check_options(options, MapOptions)
     a, b = _check_range(mechanism, w_range, index)
     w_base = full_intermediates(mechanism, index, fixed)
     options = options or MapOptions()

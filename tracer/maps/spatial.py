@@ -35,6 +35,7 @@ from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, PointKind
 from tracer.core.newton import newton
 from tracer.maps.workspace import _to_map as workspace_to_map
+from tracer.base.checks import check_count, check_options, check_positive
 
 __all__ = ["Surface", "SpatialMap", "map_spatial", "z_range"]
 
@@ -144,9 +145,14 @@ def map_spatial(
         tangents, so a coarse tolerance still gives accurate areas).
     """
     t0 = time.perf_counter()
+    if not isinstance(form, StandardForm):
+        raise InvalidInputError(f"map_spatial needs a task with 3 outputs (e.g. FixedIntermediate(mechanism, angles)), "
+                                f"not {form!r}")
     if form.k != 3:
         raise InvalidInputError(f"map_spatial needs a task with 3 outputs; this one has {form.k}")
-    options = options or MapOptions()
+    check_count("gauss_nodes", gauss_nodes)
+    check_positive("slice_tolerance", slice_tolerance)
+    options = check_options(options, MapOptions) or MapOptions()
     say = progress or (lambda msg: None)
     rad = radiating_point(form)
     mode = form.mode(rad.z)

@@ -23,6 +23,7 @@ from tracer.base.options import MapOptions
 from tracer.maps.spatial import SpatialMap, map_spatial
 from tracer.tasks.task import FixedIntermediate
 from tracer.base.units import format_intermediates
+from tracer.base.checks import check_count
 
 __all__ = ["SpatialDextrous", "map_spatial_dextrous"]
 
@@ -79,7 +80,11 @@ def map_spatial_dextrous(
     >>> len(d.result.points), len(d.result.lines), len(d.result.surfaces), d.mid_violation, d.exact_difference
     (8, 18, 12, 0.0, 0.0)
     """
-    a, b = (float(x) for x in w_range)
+    check_count("angle_samples", angle_samples, 2)
+    try:
+        a, b = (float(x) for x in w_range)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"w_range = {w_range!r}; give two numbers (min, max) in radians") from None
     nw = mechanism.n_intermediates
     base = [float(x) for x in fixed]
     if len(base) != nw:

@@ -21,6 +21,7 @@ from tracer.topology.seed import SeedPoint, active_set_of, locate_point, radiati
 from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, CurveStatus, PointKind
 from tracer.tasks.task import Accessible
+from tracer.base.checks import check_options
 
 __all__ = ["map_workspace"]
 
@@ -67,10 +68,11 @@ def map_workspace(
     0.558
     """
     t0 = time.perf_counter()
-    options = options or MapOptions()
+    options = check_options(options, MapOptions) or MapOptions()
+    if not isinstance(target, (StandardForm, Mechanism)):
+        raise InvalidInputError(f"cannot map {target!r}: give a Mechanism (e.g. tracer.mechanisms.get_mechanism(name)) "
+                                f"or a task built on one")
     form = target if isinstance(target, StandardForm) else Accessible(target)
-    if not isinstance(form, StandardForm):
-        raise InvalidInputError(f"cannot map {target!r}: give a Mechanism or a StandardForm task")
     if form.k != 2:
         raise InvalidInputError(
             f"{form.k}-dimensional outputs: planar maps need 2 outputs; slice the task first"
