@@ -1,7 +1,7 @@
-"""``python -m tracer`` runs the command-line interface."""
+"""``python -m tracer_cli`` runs the command-line interface."""
 
 import sys
 
-from tracer_cli.main import main
+from tracer_cli import main
 
 sys.exit(main())

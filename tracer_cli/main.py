@@ -21,6 +21,7 @@ from tracer.base.errors import InvalidInputError, TracerError
 from tracer.mechanisms import mechanism_names
 from tracer.tasks.task import FixedIntermediate
 from tracer_cli.common import intermediates, known_switches, map_options, mechanism_from_args
+from tracer_cli import Terminated, _on_sigterm
 from tracer_cli.outputs import OutputError, check_outputs
 from tracer_cli.planar import run_dextrous, run_planar
 from tracer_cli.spatial import plane_target, run_compare, run_fan, run_spatial, run_spatial_dextrous
@@ -177,14 +178,6 @@ def _run_map(args: argparse.Namespace) -> int:
 _NEGATIVE = re.compile(r"^-(?:[0-9.]|inf|nan|infinity)", re.IGNORECASE)
 
 
-class _Terminated(Exception):
-    """SIGTERM arrived."""
-
-
-def _on_sigterm(signum: int, frame: object) -> None:
-    raise _Terminated()
-
-
 def _output_paths(args: argparse.Namespace) -> list[tuple[str, Path | None]]:
     return [(name, getattr(args, name, None)) for name in ("json", "graphml", "plot", "html")]
 
@@ -237,7 +230,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         say("interrupted; nothing was written")
         return 130
-    except _Terminated:
+    except Terminated:
         say("terminated; nothing was written")
         return 143
     except Exception as exc:  # a bug: one line, not a traceback
