@@ -84,10 +84,6 @@ class Limits:
         """The bound of coordinate ``index`` on ``side`` (0 = min, 1 = max)."""
         return float(self.hi[index] if side else self.lo[index])
 
-    def with_values(self, lo: Sequence[float], hi: Sequence[float]) -> "Limits":
-        """A copy with new bounds (validated)."""
-        return Limits(np.asarray(lo, float), np.asarray(hi, float), self.names, self.positive)
-
 
 def parse_limit_pairs(pairs: Sequence[str], names: Sequence[str]) -> tuple[list[float], list[float]]:
     """Parse CLI pairs like ``"1.41421356,2"`` into lists of minima and maxima.

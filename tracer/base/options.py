@@ -7,12 +7,40 @@ from dataclasses import dataclass, field, replace
 
 from tracer.base.errors import InvalidInputError
 
-__all__ = ["TraceOptions", "MapOptions"]
+__all__ = ["TraceOptions", "MapOptions", "parse_qp_backend"]
 
 
 def _positive(name: str, val: object) -> None:
     if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
         raise InvalidInputError(f"{name} = {val!r}; give a positive finite number")
+
+
+def parse_qp_backend(backend: object) -> tuple[str, str | None]:
+    """Split and check a corrector backend name: ``("osqp", None)`` or ``("qpsolvers", solver)``.
+
+    ``"qpsolvers:<solver>"`` needs ``solver`` in ``qpsolvers.available_solvers``.
+
+    >>> parse_qp_backend("osqp")
+    ('osqp', None)
+    >>> parse_qp_backend("cvxopt")
+    Traceback (most recent call last):
+    ...
+    tracer.base.errors.InvalidInputError: TraceOptions.qp_backend = 'cvxopt'; give 'osqp' or 'qpsolvers:<solver>'
+    """
+    if backend == "osqp":
+        return "osqp", None
+    prefix = "qpsolvers:"
+    if isinstance(backend, str) and backend.startswith(prefix) and len(backend) > len(prefix):
+        import qpsolvers
+
+        solver = backend[len(prefix):]
+        if solver not in qpsolvers.available_solvers:
+            raise InvalidInputError(
+                f"TraceOptions.qp_backend = {backend!r}: qpsolvers has no installed solver {solver!r}; "
+                f"give one of {[prefix + s for s in qpsolvers.available_solvers]} or 'osqp'"
+            )
+        return "qpsolvers", solver
+    raise InvalidInputError(f"TraceOptions.qp_backend = {backend!r}; give 'osqp' or 'qpsolvers:<solver>'")
 
 
 @dataclass(frozen=True)
@@ -37,6 +65,16 @@ class TraceOptions:
         Corrector iterations before the step is cut.
     event_tolerance : float
         Accuracy to which event points (corners, transitions) are located.
+    osqp_eps : float
+        Tolerance of the corrector's QP solver (OSQP's ``eps_abs`` and ``eps_rel``).
+    coarsening : float
+        Steps are taken at this multiple of the chord tolerance, and the
+        polyline densified back to it.
+    qp_backend : str
+        The corrector's QP solver when a linearized limit binds: ``"osqp"``
+        (the default; a persistent warm-started workspace) or
+        ``"qpsolvers:<solver>"`` for any solver in ``qpsolvers.available_solvers``
+        (e.g. ``"qpsolvers:quadprog"``).
     """
 
     chord_tolerance: float | None = None
@@ -51,8 +89,10 @@ class TraceOptions:
     #: Steps are taken at this multiple of the chord tolerance; the polyline is then
     #: densified (Hermite interpolation projected onto the curve) back to the tolerance.
     coarsening: float = 1.0
+    qp_backend: str = "osqp"
 
     def __post_init__(self) -> None:
+        parse_qp_backend(self.qp_backend)
         if self.chord_tolerance is not None:
             _positive("chord_tolerance", self.chord_tolerance)
         for name in ("initial_step", "min_step", "max_step", "newton_tolerance", "event_tolerance"):

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from tracer.base.active import ActiveSet
+from tracer.base.hermite import HermiteCurve
 from tracer.base.status import CurveKind, CurveStatus, PointKind
 
 __all__ = ["MapPoint", "MapCurve", "BoundaryPiece", "WorkspaceMap"]
@@ -74,28 +75,6 @@ class MapCurve:
     def length(self) -> float:
         """Arc length of the output polyline."""
         return float(np.sum(np.linalg.norm(np.diff(self.r, axis=0), axis=1)))
-
-
-_GX, _GW = np.polynomial.legendre.leggauss(3)
-_GX = 0.5 * (_GX + 1.0)
-_GW = 0.5 * _GW
-
-
-def _hermite_green(r: np.ndarray, t: np.ndarray) -> float:
-    """``(1/2) \\int x dy - y dx`` along cubic Hermite segments through ``r`` with unit tangents ``t``."""
-    if r.shape[0] < 2:
-        return 0.0
-    p0, p1 = r[:-1], r[1:]
-    length = np.linalg.norm(p1 - p0, axis=1)[:, None]
-    m0, m1 = t[:-1] * length, t[1:] * length
-    total = 0.0
-    for s, wt in zip(_GX, _GW):
-        h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-        d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
-        pos = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
-        vel = d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1
-        total += wt * float(np.sum(pos[:, 0] * vel[:, 1] - pos[:, 1] * vel[:, 0]))
-    return 0.5 * total
 
 
 @dataclass(frozen=True)
@@ -166,8 +145,10 @@ class WorkspaceMap:
 
         Each polyline segment is replaced by the cubic Hermite curve through
         its end points with the traced tangents, and Green's formula is
-        integrated exactly on it (3-point Gauss), so the area is accurate to
-        far below the chord tolerance.  Without tangents: the shoelace formula.
+        integrated exactly on it (3-point Gauss,
+        :meth:`~tracer.base.hermite.HermiteCurve.green_area`), so the area is
+        accurate to far below the chord tolerance.  Without tangents the
+        segments are straight (the shoelace formula).
         """
         if self.boundary_status or not self.boundary:
             return 0.0
@@ -180,12 +161,11 @@ class WorkspaceMap:
             c = self.curves[piece.curve]
             r = piece.polyline(c.r)
             ends.append((r[0], r[-1]))
+            t = None
             if c.tangents.shape[0] == c.n_points:
                 t = piece.polyline(c.tangents) * (-1.0 if piece.reversed else 1.0)
-                total += _hermite_green(r, t)
-            else:
-                total += 0.5 * float(np.dot(r[:-1, 0], r[1:, 1]) - np.dot(r[1:, 0], r[:-1, 1]))
+            total += HermiteCurve(r, t).green_area()
         # straight closing segments where consecutive pieces meet only approximately
         for (_, end), (start, _) in zip(ends, ends[1:] + ends[:1]):
-            total += 0.5 * float(end[0] * start[1] - start[0] * end[1])
+            total += HermiteCurve(np.array([end, start])).green_area()
         return total

@@ -27,11 +27,6 @@ class CurveStatus(str, Enum):
     #: The step budget was exhausted before any event.
     MAX_STEPS_REACHED = "max_steps_reached"
 
-    @property
-    def is_event(self) -> bool:
-        """True when the curve ended at a located event (E1, E2, E3)."""
-        return self in (CurveStatus.BOUND_REACHED, CurveStatus.TRANSITION, CurveStatus.CLOSED)
-
 
 class PointKind(str, Enum):
     """What a node of the topology is."""

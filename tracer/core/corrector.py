@@ -1,16 +1,24 @@
-"""The corrector: one small convex QP per Newton iteration, solved with OSQP.
+"""The corrector: one small convex QP per Newton iteration, behind one interface.
 
-Each iteration solves (design note, section 9)::
+Each iteration solves the minimum-norm corrector QP::
 
     minimize    0.5 |dz|^2
     subject to  J dz = -F                        (linearized curve equations)
                 lo - g_I <= dg_I dz <= hi - g_I  (linearized inactive limits)
 
-The equality rows are stacked with the inequality rows as two-sided rows with
-``l = u``.  One :class:`osqp.OSQP` object is kept per curve (the sparsity
-pattern is dense and fixed), its data updated and warm-started.  When the
-minimum-norm Newton step already satisfies the linearized limits it *is* the
-QP's solution (all inequality multipliers zero), and OSQP is skipped.
+When the minimum-norm Newton step already satisfies the linearized limits it
+*is* the QP's solution (all inequality multipliers zero), and no QP solver is
+called.  Otherwise a backend solves it:
+
+- ``"osqp"`` (the default, :class:`OSQPCorrector`): the equality rows are
+  stacked with the inequality rows as two-sided rows with ``l = u``; one
+  :class:`osqp.OSQP` object is kept per curve (the sparsity pattern is dense
+  and fixed), its data updated and warm-started, the result polished.
+- ``"qpsolvers:<solver>"`` (:class:`QpsolversCorrector`): any solver that
+  :mod:`qpsolvers` has installed (``qpsolvers.available_solvers``), e.g. the
+  active-set ``quadprog``.
+
+:func:`make_corrector` builds the one named by ``TraceOptions.qp_backend``.
 """
 
 from __future__ import annotations
@@ -22,7 +30,11 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-__all__ = ["QPCorrector", "QPStep", "min_norm_step"]
+from tracer.base.options import parse_qp_backend
+
+__all__ = [
+    "QPCorrector", "OSQPCorrector", "QpsolversCorrector", "QPStep", "make_corrector", "min_norm_step",
+]
 
 logger = logging.getLogger(__name__)
 
@@ -51,62 +63,37 @@ def min_norm_step(jac: np.ndarray, res: np.ndarray) -> np.ndarray:
 
 @dataclass
 class QPStep:
-    """Result of one corrector QP."""
+    """Result of one corrector QP: the step ``dz``, or why it failed."""
 
     dz: np.ndarray
     ok: bool
-    #: Positions (in the inequality rows) of limits the step lands on.
-    active_rows: tuple[int, ...] = ()
-    used_osqp: bool = False
     reason: str = ""
 
 
 class QPCorrector:
-    """Minimum-norm corrector QP with a persistent OSQP workspace.
+    """The minimum-norm corrector QP; subclasses solve it when a linearized limit binds.
 
     Parameters
     ----------
     n_vars, n_eq, n_ineq : int
         Shape of the problem; fixed for the life of the object.
     eps : float
-        OSQP absolute/relative tolerance (polishing makes the result exact).
+        Solver tolerance, for backends that take one.
 
-    Examples
-    --------
-    >>> import numpy as np
-    >>> qp = QPCorrector(2, 1, 1)
-    >>> step = qp.solve(np.array([[1.0, 1.0]]), np.array([-2.0]),
-    ...                 np.array([[1.0, 0.0]]), np.array([-np.inf]), np.array([0.5]))
-    >>> step.dz.round(9).tolist(), step.active_rows
-    ([0.5, 1.5], (0,))
+    Attributes
+    ----------
+    qp_calls, fast_calls : int
+        Solves that needed the QP solver, and those the minimum-norm step answered.
     """
+
+    #: The backend's name as written in ``TraceOptions.qp_backend``.
+    backend = ""
 
     def __init__(self, n_vars: int, n_eq: int, n_ineq: int, eps: float = 1e-9) -> None:
         self.n, self.me, self.mi = n_vars, n_eq, n_ineq
         self.eps = eps
-        self._solver: osqp.OSQP | None = None
-        rows = n_eq + n_ineq
-        self._rows = np.tile(np.arange(rows), n_vars)
-        self._cols = np.repeat(np.arange(n_vars), rows)
-        self.osqp_calls = 0
+        self.qp_calls = 0
         self.fast_calls = 0
-
-    def _setup(self, a: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
-        mat = sp.csc_matrix((a.ravel(order="F"), (self._rows, self._cols)), shape=a.shape)
-        self._solver = osqp.OSQP()
-        self._solver.setup(
-            sp.identity(self.n, format="csc"),
-            np.zeros(self.n),
-            mat,
-            lo,
-            hi,
-            verbose=False,
-            polishing=True,
-            warm_starting=True,
-            eps_abs=self.eps,
-            eps_rel=self.eps,
-            max_iter=20000,
-        )
 
     def solve(
         self,
@@ -126,17 +113,68 @@ class QPCorrector:
         if np.all(lin >= low - slack) and np.all(lin <= high + slack):
             self.fast_calls += 1
             return QPStep(dz0, True)
-        return self._solve_osqp(jac, res, dg_inactive, low, high)
+        self.qp_calls += 1
+        step = self._solve_qp(jac, res, dg_inactive, low, high)
+        if step.ok:
+            # residual check: a solver can report success on a poor iterate (e.g. osqp #790)
+            err = _violation(step.dz, jac, res, dg_inactive, low, high)
+            if err > 1e-8 * (1.0 + float(np.max(np.abs(res), initial=0.0))):
+                return QPStep(np.zeros(self.n), False, reason=f"{self.backend} residual {err:.1e}")
+        return step
 
-    def _solve_osqp(
-        self,
-        jac: np.ndarray,
-        res: np.ndarray,
-        dg_inactive: np.ndarray,
-        low: np.ndarray,
-        high: np.ndarray,
-    ) -> QPStep:
-        self.osqp_calls += 1
+    def _solve_qp(self, jac: np.ndarray, res: np.ndarray, dg_inactive: np.ndarray, low: np.ndarray,
+                  high: np.ndarray) -> QPStep:
+        raise NotImplementedError
+
+
+def _violation(dz: np.ndarray, jac: np.ndarray, res: np.ndarray, dg: np.ndarray, low: np.ndarray,
+               high: np.ndarray) -> float:
+    eq_err = float(np.max(np.abs(jac @ dz + res), initial=0.0))
+    lin = dg @ dz
+    return max(eq_err, float(np.max(low - lin, initial=0.0)), float(np.max(lin - high, initial=0.0)))
+
+
+class OSQPCorrector(QPCorrector):
+    """The corrector QP with a persistent, warm-started OSQP workspace (the default backend).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> qp = OSQPCorrector(2, 1, 1)
+    >>> step = qp.solve(np.array([[1.0, 1.0]]), np.array([-2.0]),
+    ...                 np.array([[1.0, 0.0]]), np.array([-np.inf]), np.array([0.5]))
+    >>> step.dz.round(9).tolist(), qp.qp_calls
+    ([0.5, 1.5], 1)
+    """
+
+    backend = "osqp"
+
+    def __init__(self, n_vars: int, n_eq: int, n_ineq: int, eps: float = 1e-9) -> None:
+        super().__init__(n_vars, n_eq, n_ineq, eps)
+        self._solver: osqp.OSQP | None = None
+        rows = n_eq + n_ineq
+        self._rows = np.tile(np.arange(rows), n_vars)
+        self._cols = np.repeat(np.arange(n_vars), rows)
+
+    def _setup(self, a: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
+        mat = sp.csc_matrix((a.ravel(order="F"), (self._rows, self._cols)), shape=a.shape)
+        self._solver = osqp.OSQP()
+        self._solver.setup(
+            sp.identity(self.n, format="csc"),
+            np.zeros(self.n),
+            mat,
+            lo,
+            hi,
+            verbose=False,
+            polishing=True,
+            warm_starting=True,
+            eps_abs=self.eps,
+            eps_rel=self.eps,
+            max_iter=20000,
+        )
+
+    def _solve_qp(self, jac: np.ndarray, res: np.ndarray, dg_inactive: np.ndarray, low: np.ndarray,
+                  high: np.ndarray) -> QPStep:
         a = np.vstack([jac, dg_inactive])
         lo = np.concatenate([-res, low])
         hi = np.concatenate([-res, high])
@@ -149,16 +187,60 @@ class QPCorrector:
         info = out.info
         if info.status_val != 1 or info.status_polish != 1:
             return QPStep(np.zeros(self.n), False, reason=f"OSQP status {info.status} (polish {info.status_polish})")
-        dz = np.asarray(out.x, dtype=float)
-        # residual check: polishing can report success on a poor iterate (osqp #790)
-        eq_err = float(np.max(np.abs(jac @ dz + res), initial=0.0))
-        lin = dg_inactive @ dz
-        scale = 1.0 + float(np.max(np.abs(res), initial=0.0))
-        tol = 1e-8 * scale
-        bound_err = float(max(np.max(low - lin, initial=0.0), np.max(lin - high, initial=0.0)))
-        if eq_err > tol or bound_err > tol:
-            return QPStep(np.zeros(self.n), False, reason=f"OSQP residual {max(eq_err, bound_err):.1e}")
-        y = np.asarray(out.y, dtype=float)[self.me :]
-        near = (np.abs(lin - low) <= tol) | (np.abs(lin - high) <= tol)
-        active = tuple(int(i) for i in np.nonzero(near & (np.abs(y) > 1e-12))[0])
-        return QPStep(dz, True, active, used_osqp=True)
+        return QPStep(np.asarray(out.x, dtype=float), True)
+
+
+class QpsolversCorrector(QPCorrector):
+    """The corrector QP solved by a :mod:`qpsolvers` solver (a fresh dense problem each call).
+
+    Parameters
+    ----------
+    solver : str
+        One of ``qpsolvers.available_solvers``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> qp = QpsolversCorrector(2, 1, 1, solver="quadprog")
+    >>> step = qp.solve(np.array([[1.0, 1.0]]), np.array([-2.0]),
+    ...                 np.array([[1.0, 0.0]]), np.array([-np.inf]), np.array([0.5]))
+    >>> step.dz.round(6).tolist()
+    [0.5, 1.5]
+    """
+
+    def __init__(self, n_vars: int, n_eq: int, n_ineq: int, eps: float = 1e-9, solver: str = "quadprog") -> None:
+        super().__init__(n_vars, n_eq, n_ineq, eps)
+        parse_qp_backend(f"qpsolvers:{solver}")
+        self.solver = solver
+        self.backend = f"qpsolvers:{solver}"
+        self._kwargs: dict = {"eps_abs": eps, "eps_rel": eps, "polishing": True} if solver == "osqp" else {}
+
+    def _solve_qp(self, jac: np.ndarray, res: np.ndarray, dg_inactive: np.ndarray, low: np.ndarray,
+                  high: np.ndarray) -> QPStep:
+        import qpsolvers
+
+        up, dn = np.isfinite(high), np.isfinite(low)
+        g_mat = np.vstack([dg_inactive[up], -dg_inactive[dn]])
+        h_vec = np.concatenate([high[up], -low[dn]])
+        problem = qpsolvers.Problem(np.eye(self.n), np.zeros(self.n), g_mat if h_vec.size else None,
+                                    h_vec if h_vec.size else None, jac, -res)
+        try:
+            out = qpsolvers.solve_problem(problem, solver=self.solver, **self._kwargs)
+        except Exception as exc:  # solver-specific failures (infeasible, singular) become a status
+            return QPStep(np.zeros(self.n), False, reason=f"{self.backend} failed: {exc}")
+        if not out.found or out.x is None or not np.all(np.isfinite(out.x)):
+            return QPStep(np.zeros(self.n), False, reason=f"{self.backend} found no solution")
+        return QPStep(np.asarray(out.x, dtype=float), True)
+
+
+def make_corrector(backend: str, n_vars: int, n_eq: int, n_ineq: int, eps: float = 1e-9) -> QPCorrector:
+    """The corrector of ``backend`` (``"osqp"`` or ``"qpsolvers:<solver>"``) for one curve.
+
+    >>> make_corrector("osqp", 3, 2, 1).backend
+    'osqp'
+    """
+    kind, solver = parse_qp_backend(backend)
+    if kind == "osqp":
+        return OSQPCorrector(n_vars, n_eq, n_ineq, eps)
+    assert solver is not None
+    return QpsolversCorrector(n_vars, n_eq, n_ineq, eps, solver=solver)

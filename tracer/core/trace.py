@@ -17,12 +17,15 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from tracer.base.active import ActiveSet
-from tracer.core.corrector import QPCorrector
+from tracer.base.hermite import HermiteCurve
+from tracer.core.corrector import make_corrector
 from tracer.core.curves import CurveSystem, Multipliers, curve_system, null_vector
-from tracer.core.events import locate_bound, locate_sign_change, solve_on_system
+from tracer.core.events import locate_bound, locate_sign_change
+from tracer.core.newton import solve_on_curve
 from tracer.base.options import TraceOptions
 from tracer.core.standard_form import Evaluation, StandardForm
 from tracer.base.status import CurveStatus
+from tracer.geometry.polygons import segment_distance
 
 __all__ = ["CurveTracer", "TraceResult", "TraceEvent", "Corrected"]
 
@@ -142,7 +145,8 @@ class CurveTracer:
         if self.system.dimension != 1:
             raise ValueError(f"active set {active.key()} defines a {self.system.dimension}-dimensional set, not a curve")
         inactive = self.system.inactive
-        self.qp = QPCorrector(self.system.n_vars, self.system.n_equations, inactive.size, eps=self.options.osqp_eps)
+        self.qp = make_corrector(options.qp_backend, self.system.n_vars, self.system.n_equations, inactive.size,
+                                 eps=options.osqp_eps)
         self._lo_i = form.lo[inactive]
         self._hi_i = form.hi[inactive]
 
@@ -153,21 +157,21 @@ class CurveTracer:
         ``frozen`` is a Jacobian to reuse in every iteration (a chord method,
         for systems whose Jacobian is expensive); the residual is always exact.
         """
-        opts, sysm, form = self.options, self.system, self.form
-        inactive = sysm.inactive
+        opts, system, form = self.options, self.system, self.form
+        inactive = system.inactive
         x = x_pred
         moved = 0.0
         iters = opts.max_newton + 1 if frozen is None else 2 * opts.max_newton + 1
         for _ in range(iters):
-            ev = form.evaluate(sysm.z_of(x))
+            ev = form.evaluate(system.z_of(x))
             if frozen is None:
-                res, jac = sysm.equations(ev, x)
+                res, jac = system.equations(ev, x)
             else:
-                res, jac = sysm.residual(ev, x), frozen
+                res, jac = system.residual(ev, x), frozen
             if float(np.max(np.abs(res), initial=0.0)) <= opts.newton_tolerance:
                 return Corrected(x, ev, True, jac=jac if frozen is None else None)
             g_i = ev.g[inactive]
-            step = self.qp.solve(jac, res, sysm.pad(ev.dg[inactive]), self._lo_i - g_i, self._hi_i - g_i)
+            step = self.qp.solve(jac, res, system.pad(ev.dg[inactive]), self._lo_i - g_i, self._hi_i - g_i)
             if not step.ok:
                 return Corrected(x, None, False, reason=step.reason)
             x = x + step.dz
@@ -205,24 +209,24 @@ class CurveTracer:
         return out
 
     # -- layer 2: one adaptive step -------------------------------------------------
-    def step(self, st: _State) -> tuple[_State | None, str]:
+    def step(self, state: _State) -> tuple[_State | None, str]:
         """Advance by one accepted step, with the chord error below the tolerance."""
         opts = self.options
-        h = st.h
+        h = state.h
         while h >= opts.min_step:
-            corr = self.correct(st.x + h * st.t, h, st.jac if self.system.expensive_jacobian else None)
+            corr = self.correct(state.x + h * state.t, h, state.jac if self.system.expensive_jacobian else None)
             if not corr.ok or corr.ev is None:
                 h *= 0.5
                 continue
-            t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, st.t, corr.jac)
-            chord = float(np.linalg.norm(corr.ev.r - st.ev.r))
-            turn = float(np.linalg.norm(t_out - st.t_out)) if speed > 0 else 0.0
+            t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, state.t, corr.jac)
+            chord = float(np.linalg.norm(corr.ev.r - state.ev.r))
+            turn = float(np.linalg.norm(t_out - state.t_out)) if speed > 0 else 0.0
             err = chord * turn / 8.0
             if err > self._step_tol or turn > 0.35:
                 h *= 0.5
                 continue
             factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * self._step_tol / err))))
-            mult = self._mult(corr.ev, corr.x, st.mult.normal if st.mult.ok else None)
+            mult = self._mult(corr.ev, corr.x, state.mult.normal if state.mult.ok else None)
             return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac), ""
         return None, "step size fell below min_step without a converged corrector"
 
@@ -232,10 +236,10 @@ class CurveTracer:
 
         ``direction`` is a vector in z (or X); only its sign against the tangent matters.
         """
-        opts, form, sysm = self.options, self.form, self.system
+        opts, form, system = self.options, self.form, self.system
         x0 = np.asarray(x0, float)
-        ev0 = form.evaluate(sysm.z_of(x0))
-        t0, _ = sysm.tangent(ev0, x0)
+        ev0 = form.evaluate(system.z_of(x0))
+        t0, _ = system.tangent(ev0, x0)
         d = np.asarray(direction, float)
         if float(t0[: d.size] @ d) < 0:
             t0 = -t0
@@ -245,50 +249,50 @@ class CurveTracer:
         line.add(ev0, mult0, t_out, x0, t)
         if cond < 1e-10:
             return self._result(line, TraceEvent(CurveStatus.DEGENERATE, x0, reason="the curve's Jacobian has lost rank at its start"))
-        st = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step, jac0)
+        state = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step, jac0)
         far = 0.0
         for n_step in range(opts.max_steps):
-            new, why = self.step(st)
+            new, why = self.step(state)
             if new is None:
-                return self._result(line, TraceEvent(CurveStatus.STEP_SIZE_TOO_SMALL, st.x, reason=why))
-            event = self._event(st, new, line)
+                return self._result(line, TraceEvent(CurveStatus.STEP_SIZE_TOO_SMALL, state.x, reason=why))
+            event = self._event(state, new, line)
             if event is not None:
                 return self._result(line, event)
             far = max(far, float(np.linalg.norm(new.x - x0)))
-            if n_step >= 2 and far > 4.0 * opts.initial_step and _segment_distance(x0, st.x, new.x) < 0.25 * max(new.h, opts.initial_step):
+            if n_step >= 2 and far > 4.0 * opts.initial_step and segment_distance(x0, state.x, new.x) < 0.25 * max(new.h, opts.initial_step):
                 line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)
                 return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))
             line.add(new.ev, new.mult, new.t_out, new.x, new.t)
-            st = new
-        return self._result(line, TraceEvent(CurveStatus.MAX_STEPS_REACHED, st.x, reason=f"no event within {opts.max_steps} steps"))
+            state = new
+        return self._result(line, TraceEvent(CurveStatus.MAX_STEPS_REACHED, state.x, reason=f"no event within {opts.max_steps} steps"))
 
-    def _event(self, st: _State, new: _State, line: _Polyline) -> TraceEvent | None:
-        """E1, E4 or E2 on the step from ``st`` to ``new`` (None if none)."""
-        form = self.form
-        hit = self._reached(st.ev.g, new.ev.g)
+    def _event(self, state: _State, new: _State, line: _Polyline) -> TraceEvent | None:
+        """E1, E4 or E2 on the step from ``state`` to ``new`` (None if none)."""
+        form, system = self.form, self.system
+        hit = self._reached(state.ev.g, new.ev.g)
         if hit:
-            loc = locate_bound(self, st.x, new.x, hit)
+            loc = locate_bound(form, system, state.x, new.x, hit, tol=self.options.event_tolerance)
             if loc is None:
                 return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="a limit was crossed but its corner could not be located")
-            ev_e = form.evaluate(self.system.z_of(loc.x))
-            mult = self._mult(ev_e, loc.x, st.mult.normal if st.mult.ok else None)
-            fr = self._frame(ev_e, loc.x, st.t)
+            ev_e = form.evaluate(system.z_of(loc.x))
+            mult = self._mult(ev_e, loc.x, state.mult.normal if state.mult.ok else None)
+            fr = self._frame(ev_e, loc.x, state.t)
             line.add(ev_e, mult, fr[1], loc.x, fr[0])
             return TraceEvent(CurveStatus.BOUND_REACHED, loc.x, loc.index, loc.side, mult=mult)
         if not new.mult.ok:
             line.add(new.ev, new.mult, new.t_out, new.x, new.t)
             return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="normal and multipliers undefined (constraint Jacobian rank lost)")
-        if st.mult.ok:
+        if state.mult.ok:
             crossed = [
                 i for i in range(len(self.active))
-                if st.mult.lam[i] * new.mult.lam[i] < 0.0 and abs(st.mult.lam[i]) > 1e-9
+                if state.mult.lam[i] * new.mult.lam[i] < 0.0 and abs(state.mult.lam[i]) > 1e-9
             ]
             if crossed:
-                loc = locate_sign_change(self, st.x, new.x, crossed, st.mult.normal)
+                loc = locate_sign_change(form, system, state.x, new.x, crossed, state.mult.normal)
                 if loc is not None:
-                    ev_e = form.evaluate(self.system.z_of(loc.x))
-                    mult = self._mult(ev_e, loc.x, st.mult.normal)
-                    fr = self._frame(ev_e, loc.x, st.t)
+                    ev_e = form.evaluate(system.z_of(loc.x))
+                    mult = self._mult(ev_e, loc.x, state.mult.normal)
+                    fr = self._frame(ev_e, loc.x, state.t)
                     line.add(ev_e, mult, fr[1], loc.x, fr[0])
                     return TraceEvent(CurveStatus.TRANSITION, loc.x, self.active.indices[loc.index],
                                       self.active.sides[loc.index], mult=mult)
@@ -306,24 +310,20 @@ class CurveTracer:
         if self.options.coarsening <= 1.0 or len(line.z) < 2:
             return line
         out = _Polyline()
-        form, sysm = self.form, self.system
+        form, system = self.form, self.system
         n = len(line.z)
         for i in range(n):
             if i > 0:
                 chord = float(np.linalg.norm(line.r[i] - line.r[i - 1]))
                 err = chord * float(np.linalg.norm(line.t[i] - line.t[i - 1])) / 8.0
                 extra = min(64, int(np.ceil(np.sqrt(err / tol))) - 1) if err > tol else 0
-                x0, x1 = line.x[i - 1], line.x[i]
-                length = float(np.linalg.norm(x1 - x0))
-                m0, m1 = line.tx[i - 1] * length, line.tx[i] * length
+                segment = HermiteCurve(np.array([line.x[i - 1], line.x[i]]), np.array([line.tx[i - 1], line.tx[i]]))
                 for j in range(1, extra + 1):
-                    sj = j / (extra + 1)
-                    xh = ((2 * sj**3 - 3 * sj**2 + 1) * x0 + (sj**3 - 2 * sj**2 + sj) * m0
-                          + (-2 * sj**3 + 3 * sj**2) * x1 + (sj**3 - sj**2) * m1)
-                    xp, ok, _ = solve_on_system(form, sysm, xh, None, tol=self.options.newton_tolerance, max_iter=8)
-                    if not ok:
+                    xh = segment.value(0, j / (extra + 1))
+                    solved = solve_on_curve(form, system, xh, tol=self.options.newton_tolerance, max_iter=7)
+                    if not solved.converged:
                         continue
-                    ev = form.evaluate(sysm.z_of(xp))
+                    xp, ev = solved.x, solved.ev
                     tx, t_out, _, _, _ = self._frame(ev, xp, line.tx[i - 1])
                     mult = self._mult(ev, xp, line.n[i - 1] if np.any(line.n[i - 1]) else None)
                     out.add(ev, mult, t_out, xp, tx)
@@ -335,15 +335,9 @@ class CurveTracer:
     def _result(self, line: _Polyline, event: TraceEvent) -> TraceResult:
         traced = len(line.z)
         line = self._densify(line)
-        stats = {"points": len(line.z), "traced": traced, "osqp_calls": self.qp.osqp_calls, "fast_calls": self.qp.fast_calls}
+        stats = {"points": len(line.z), "traced": traced, "qp_calls": self.qp.qp_calls, "fast_calls": self.qp.fast_calls}
         return TraceResult(
             self.active, self.system.kind, np.array(line.z), np.array(line.r), np.array(line.g),
             np.array(line.n), np.array(line.lam), event, np.array(line.t), stats,
         )
 
-
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    ab = b - a
-    denom = float(ab @ ab)
-    tau = 0.0 if denom == 0 else min(1.0, max(0.0, float((p - a) @ ab) / denom))
-    return float(np.linalg.norm(a + tau * ab - p))

@@ -14,7 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 from tracer.base.errors import InvalidInputError
+from tracer.base.hermite import HermiteCurve
 from tracer.base.result import BoundaryPiece, WorkspaceMap
+from tracer.geometry.polygons import shoelace_area
 
 __all__ = ["boundary_cycles", "cycle_polyline", "cycles_problem", "hermite_points", "polygon_moments"]
 
@@ -22,8 +24,8 @@ __all__ = ["boundary_cycles", "cycle_polyline", "cycles_problem", "hermite_point
 def hermite_points(r: np.ndarray, t: np.ndarray, subdivisions: int) -> np.ndarray:
     """Points of the cubic Hermite curve through ``r`` (n, 2) with unit tangents ``t`` (n, 2).
 
-    Each segment ``r[i] -> r[i+1]`` (tangents scaled by the chord length, as
-    in ``WorkspaceMap.area``) is sampled at ``subdivisions`` equal parameter
+    Each segment ``r[i] -> r[i+1]`` of the :class:`~tracer.base.hermite.HermiteCurve`
+    (tangents scaled by the chord length, as in ``WorkspaceMap.area``) is sampled at ``subdivisions`` equal parameter
     steps; the result starts at ``r[0]`` and ends at ``r[-1]``.
 
     >>> r = np.array([[1.0, 0.0], [0.0, 1.0]])
@@ -33,16 +35,7 @@ def hermite_points(r: np.ndarray, t: np.ndarray, subdivisions: int) -> np.ndarra
     """
     if subdivisions < 1:
         raise InvalidInputError(f"subdivisions = {subdivisions!r}: give at least 1")
-    r = np.asarray(r, float)
-    if r.shape[0] < 2 or subdivisions == 1:
-        return r.copy()
-    p0, p1 = r[:-1], r[1:]
-    length = np.linalg.norm(p1 - p0, axis=1)[:, None]
-    m0, m1 = t[:-1] * length, t[1:] * length
-    s = (np.arange(subdivisions) / subdivisions)[None, :, None]
-    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-    pts = h00 * p0[:, None] + h10 * m0[:, None] + h01 * p1[:, None] + h11 * m1[:, None]
-    return np.vstack([pts.reshape(-1, r.shape[1]), r[-1:]])
+    return HermiteCurve(r, t).sample(subdivisions)
 
 
 def cycle_polyline(wmap: WorkspaceMap, cycle: list[BoundaryPiece], subdivisions: int = 8) -> np.ndarray:
@@ -69,8 +62,7 @@ def cycle_polyline(wmap: WorkspaceMap, cycle: list[BoundaryPiece], subdivisions:
     pts = pts[keep]
     if pts.shape[0] > 1 and np.all(pts[0] == pts[-1]):
         pts = pts[:-1]
-    x, y = pts[:, 0], pts[:, 1]
-    if float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)) < 0.0:
+    if shoelace_area(pts) < 0.0:
         pts = pts[::-1]
     return np.vstack([pts, pts[:1]])
 
@@ -132,7 +124,7 @@ def polygon_moments(poly: np.ndarray) -> tuple[float, float]:
         return 0.0, 0.0
     x0, y0 = p[:, 0], p[:, 1]
     x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
-    area = 0.5 * float(np.sum(x0 * y1 - x1 * y0))
+    area = shoelace_area(p)
     cross = (x0 * x1) < 0.0
     # split the edges that cross x = 0 at (0, yc)
     with np.errstate(divide="ignore", invalid="ignore"):

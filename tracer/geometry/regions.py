@@ -16,6 +16,8 @@ from shapely.geometry import LineString, MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import polygonize, unary_union
 
+from tracer.geometry.polygons import segment_distances, segment_projections
+
 __all__ = ["Source", "polygonal", "ring_polygon", "insert_point", "faces", "boundary_hausdorff",
            "directed_distance", "largest_polygon", "attribute_ring", "ring_ccw", "EMPTY"]
 
@@ -65,11 +67,7 @@ def ring_polygon(ring: np.ndarray) -> BaseGeometry:
 
 def insert_point(poly: np.ndarray, w: np.ndarray, p: np.ndarray, w_p: float) -> tuple[np.ndarray, np.ndarray]:
     """``poly`` with the point ``p`` inserted into its nearest segment (or replacing a coincident vertex)."""
-    a, b = poly[:-1], poly[1:]
-    ab = b - a
-    den = np.einsum("ij,ij->i", ab, ab)
-    tau = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.where(den > 0, den, 1.0), 0.0, 1.0)
-    dist = np.linalg.norm(a + tau[:, None] * ab - p, axis=1)
+    dist, tau = segment_projections(p, poly[:-1], poly[1:])
     s = int(np.argmin(dist))
     near = np.linalg.norm(poly - p, axis=1)
     k = int(np.argmin(near))
@@ -108,15 +106,6 @@ def directed_distance(geom: BaseGeometry, region: BaseGeometry, step: float) -> 
     return float(np.max(shapely.distance(shapely.points(pts), region)))
 
 
-def _segment_distances(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distances ``(m, k)`` of the points ``p`` (m, 2) to the segments ``[a_j, b_j]`` (k, 2)."""
-    ab = b - a
-    den = np.einsum("ij,ij->i", ab, ab)
-    ap = p[:, None, :] - a[None, :, :]
-    tau = np.clip(np.einsum("mkj,kj->mk", ap, ab) / np.where(den > 0, den, 1.0), 0.0, 1.0)
-    return np.linalg.norm(ap - tau[:, :, None] * ab[None, :, :], axis=2)
-
-
 def _directed_hausdorff(x: np.ndarray, ya: np.ndarray, yb: np.ndarray, tol: float) -> float:
     """``max over the polyline x of the distance to the segments [ya, yb]``, by branch and bound.
 
@@ -125,7 +114,7 @@ def _directed_hausdorff(x: np.ndarray, ya: np.ndarray, yb: np.ndarray, tol: floa
     of x whose bound beats the best value found by more than ``tol`` are halved.
     """
     a, b = x[:-1], x[1:]
-    da, db = _segment_distances(a, ya, yb), _segment_distances(b, ya, yb)
+    da, db = segment_distances(a, ya, yb), segment_distances(b, ya, yb)
     best = float(max(da.min(axis=1).max(), db.min(axis=1).max()))
     for _ in range(80):
         keep = np.min(np.maximum(da, db), axis=1) > best + tol
@@ -133,7 +122,7 @@ def _directed_hausdorff(x: np.ndarray, ya: np.ndarray, yb: np.ndarray, tol: floa
             break
         a, b, da, db = a[keep], b[keep], da[keep], db[keep]
         m = 0.5 * (a + b)
-        dm = _segment_distances(m, ya, yb)
+        dm = segment_distances(m, ya, yb)
         best = max(best, float(dm.min(axis=1).max()))
         a, b = np.vstack([a, m]), np.vstack([m, b])
         da, db = np.vstack([da, dm]), np.vstack([dm, db])

@@ -260,10 +260,10 @@ def _crossings(section: StandardForm, lines: list[MapCurve], height: float) -> l
             idx = list(c.active.indices)
             targets = c.active.targets(section.lo, section.hi)
 
-            def sq(ev, idx=idx, targets=targets):
+            def at_limits(ev, _z, idx=idx, targets=targets):
                 return np.concatenate([ev.g[idx] - targets, ev.h]), np.vstack([ev.dg[idx], ev.dh])
 
-            res = newton(section, sq, z0, tol=1e-12, max_iter=20)
+            res = newton(section, at_limits, z0, tol=1e-12, max_iter=20)
             if res.converged and section.violation(res.ev.g) <= 1e-9:
                 out.append(res.z)
     return out

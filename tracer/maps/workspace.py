@@ -16,7 +16,7 @@ from tracer.base.mechanism import Mechanism
 from tracer.base.options import MapOptions
 from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.geometry.polygons import polyline_distance
-from tracer.topology.probe import ProbePoint, probe_boundary, probe_gaps, push_out
+from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.topology.seed import SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, CurveStatus, PointKind
@@ -80,12 +80,12 @@ def map_workspace(
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
     mode = form.mode(rad.z)
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
-    probes: list[ProbePoint] = []
+    probes: list[SeedPoint] = []
     if options.probe_rays:
         probes = probe_boundary(form, rad, options.probe_rays, options.probe_starts, options.probe_seed,
                                 options.seed_direction)
         if probes and float(probes[0].direction @ seed.direction) > 1 - 1e-12 and probes[0].distance > seed.distance + 1e-9:
-            seed = SeedPoint(probes[0].z, probes[0].active, probes[0].distance, probes[0].direction)
+            seed = probes[0]
     logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
     extra = [np.asarray(z, float) for z in corners]
     corners = all_corners(form, rad.z, mode) if options.interior else []
@@ -171,13 +171,14 @@ def map_workspace(
             "curves": len(wmap.curves),
             "points_traced": int(sum(c.n_points for c in wmap.curves)),
             "chord_tolerance": options.trace.chord_tolerance,
+            "qp_calls": int(sum(c.trace.stats.get("qp_calls", 0) for c in explorer.curves)),
         }
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
     return wmap
 
 
-def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[ProbePoint]):
+def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint]):
     """The boundary walk from ``first`` (again seeing crossings when it fails or misses probe points)."""
     walk = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol)
     gaps = _gaps(explorer, walk, probes)
@@ -229,7 +230,7 @@ def _polyline_of(explorer: Explorer, pieces) -> list[np.ndarray]:
     return out
 
 
-def _gaps(explorer: Explorer, walk, probes: list[ProbePoint]) -> np.ndarray:
+def _gaps(explorer: Explorer, walk, probes: list[SeedPoint]) -> np.ndarray:
     """Distances of the probe points from a walk's pieces (infinite where the walk failed)."""
     if not probes:
         return np.zeros(0)
@@ -238,7 +239,7 @@ def _gaps(explorer: Explorer, walk, probes: list[ProbePoint]) -> np.ndarray:
     return probe_gaps(probes, _polyline_of(explorer, walk.pieces), closed=True)
 
 
-def _seed_probes(explorer: Explorer, probes: list[ProbePoint], tol: float, rounds: int = 3) -> None:
+def _seed_probes(explorer: Explorer, probes: list[SeedPoint], tol: float, rounds: int = 3) -> None:
     """Seed every probe point no traced curve passes through, then explore from the new points."""
     for _ in range(rounds):
         gaps = probe_gaps(probes, [c.trace.r for c in explorer.curves])

@@ -81,11 +81,6 @@ class Intersection(StandardForm):
     def mode(self, z: np.ndarray) -> str:
         return self.members[0].mode(z)
 
-    def member_of(self, index: int) -> tuple[int, int]:
-        """``(member, local index)`` of bounded function ``index``."""
-        member = int(np.searchsorted(self.offsets, index, side="right") - 1)
-        return member, int(index - self.offsets[member])
-
     def describe(self) -> dict[str, Any]:
         return {"workspace": self.workspace, "members": [f.describe() for f in self.members],
                 "member_names": self.member_names}

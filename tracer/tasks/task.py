@@ -117,12 +117,7 @@ class _MechanismTask(StandardForm):
         return mech.outputs(zm, w), zm.copy(), w
 
     def initial_guess(self) -> np.ndarray:
-        mech = self.mechanism
-        if isinstance(mech, ParallelMechanism):
-            main, w = mech.home()
-        else:
-            assert isinstance(mech, SerialMechanism)
-            main, w = mech.home()
+        main, w = self.mechanism.home()
         return np.concatenate([np.asarray(main, float), np.asarray(w, float)[list(self.free_w)]])
 
     def mode(self, z: np.ndarray) -> str:

@@ -17,16 +17,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tracer.base.hermite import HermiteCurve
 from tracer.core.trace import TraceResult
+from tracer.geometry.polygons import segment_distances
 
-__all__ = ["Leg", "BoundaryWalk", "walk_boundary"]
+__all__ = ["Exit", "BoundaryWalk", "walk_boundary"]
 
 logger = logging.getLogger(__name__)
 
 
 @dataclass
-class Leg:
-    """Leaving a vertex along traced curve ``curve`` from polyline index ``index``."""
+class Exit:
+    """A way out of a vertex: along traced curve ``curve`` from polyline index ``index``."""
 
     curve: int
     index: int
@@ -52,10 +54,10 @@ def _sign_test(res: TraceResult, index: int, step: int, direction: np.ndarray) -
     lam = res.lam[probe] if res.lam.ndim == 2 and res.lam.shape[1] else np.zeros(0)
     if lam.size == 0:
         return True
-    sl = res.active.signs() * lam
-    if np.all(sl >= -1e-12):
+    signed = res.active.signs() * lam
+    if np.all(signed >= -1e-12):
         n_out = res.normals[probe]
-    elif np.all(sl <= 1e-12):
+    elif np.all(signed <= 1e-12):
         n_out = -res.normals[probe]
     else:
         return False
@@ -67,39 +69,15 @@ def _turn(d_in: np.ndarray, d: np.ndarray) -> float:
     return math.pi if angle <= -math.pi + 1e-2 else angle
 
 
-def _hermite(p0, p1, m0, m1, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Cubic Hermite position, first and second derivative at ``s``."""
-    h = (2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2)
-    d = (6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s)
-    dd = (12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2)
-    return tuple(c[0] * p0 + c[1] * m0 + c[2] * p1 + c[3] * m1 for c in (h, d, dd))  # type: ignore[return-value]
-
-
 def _hermite_distance(res: TraceResult, k: int, r_v: np.ndarray) -> float:
     """Distance from ``r_v`` to the cubic Hermite curve through the traced points near segment ``k``."""
-    n_pts = res.r.shape[0]
-    best = np.inf
-    for j in range(max(k - 1, 0), min(k + 2, n_pts - 1)):
-        p0, p1 = res.r[j], res.r[j + 1]
-        length = float(np.linalg.norm(p1 - p0))
-        if res.tangents.shape[0] == n_pts:
-            m0, m1 = res.tangents[j] * length, res.tangents[j + 1] * length
-        else:
-            m0 = m1 = p1 - p0
-        grid = np.linspace(0.0, 1.0, 21)
-        s = float(grid[np.argmin([np.linalg.norm(_hermite(p0, p1, m0, m1, g)[0] - r_v) for g in grid])])
-        for _ in range(8):  # Newton on (H(s) - r_v) . H'(s) = 0
-            pos, vel, acc = _hermite(p0, p1, m0, m1, s)
-            f, df = float((pos - r_v) @ vel), float(vel @ vel + (pos - r_v) @ acc)
-            if df <= 0:
-                break
-            s = min(1.0, max(0.0, s - f / df))
-        best = min(best, float(np.linalg.norm(_hermite(p0, p1, m0, m1, s)[0] - r_v)))
-    return best
+    curve = HermiteCurve(res.r, res.tangents)
+    return min((curve.segment_distance(j, r_v) for j in range(max(k - 1, 0), min(k + 2, curve.n_segments))),
+               default=np.inf)
 
 
-def _legs_at(vertex: int, r_v: np.ndarray, curves: list, tol: float, exact_tol: float) -> list[Leg]:
-    legs: list[Leg] = []
+def _exits_at(vertex: int, r_v: np.ndarray, curves: list, tol: float, exact_tol: float) -> list[Exit]:
+    exits: list[Exit] = []
     for ci, c in enumerate(curves):
         res: TraceResult = c.trace
         n_pts = res.z.shape[0]
@@ -107,28 +85,24 @@ def _legs_at(vertex: int, r_v: np.ndarray, curves: list, tol: float, exact_tol: 
             continue
         incident = False
         if c.start == vertex:
-            legs.append(Leg(ci, 0, 1, res.tangents[0], _sign_test(res, 0, 1, res.tangents[0])))
+            exits.append(Exit(ci, 0, 1, res.tangents[0], _sign_test(res, 0, 1, res.tangents[0])))
             incident = True
         if c.end == vertex:
             d = -res.tangents[-1]
-            legs.append(Leg(ci, n_pts - 1, -1, d, _sign_test(res, n_pts - 1, -1, d)))
+            exits.append(Exit(ci, n_pts - 1, -1, d, _sign_test(res, n_pts - 1, -1, d)))
             incident = True
         if incident:
             continue
         # a curve through the vertex's output position in another configuration
-        a, b = res.r[:-1], res.r[1:]
-        ab = b - a
-        denom = np.einsum("ij,ij->i", ab, ab)
-        tau = np.clip(np.einsum("ij,ij->i", r_v - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
-        dist = np.linalg.norm(a + tau[:, None] * ab - r_v, axis=1)
+        dist = segment_distances(r_v, res.r[:-1], res.r[1:])
         k = int(np.argmin(dist))
         if dist[k] > tol or _hermite_distance(res, k, r_v) > exact_tol:
             continue
         fwd, back = res.tangents[min(k + 1, n_pts - 1)], -res.tangents[k]
         if k + 1 <= n_pts - 1:
-            legs.append(Leg(ci, k + 1, 1, fwd, _sign_test(res, k + 1, 1, fwd), True))
-        legs.append(Leg(ci, k, -1, back, _sign_test(res, k, -1, back), True))
-    return legs
+            exits.append(Exit(ci, k + 1, 1, fwd, _sign_test(res, k + 1, 1, fwd), True))
+        exits.append(Exit(ci, k, -1, back, _sign_test(res, k, -1, back), True))
+    return exits
 
 
 def _segment_crossings(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, float]]:
@@ -171,13 +145,13 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
         d_here = res.tangents[i_here] * (1.0 if step > 0 else -1.0)
         other: TraceResult = curves[oc].trace
         best = None
-        for jj, st in ((j + 1, 1), (j, -1)):
-            d = other.tangents[jj] * (1.0 if st > 0 else -1.0)
-            if (oc, jj, st) in taken or not _sign_test(other, jj, st, d):
+        for jj, way in ((j + 1, 1), (j, -1)):
+            d = other.tangents[jj] * (1.0 if way > 0 else -1.0)
+            if (oc, jj, way) in taken or not _sign_test(other, jj, way, d):
                 continue
             turn = _turn(d_here, d)
             if turn < -1e-6 and (best is None or turn < best[0]):
-                best = (turn, jj, st, d)
+                best = (turn, jj, way, d)
         if best is not None:
             point = path[k] + t * (path[k + 1] - path[k])
             return int(order[k]), oc, best[1], best[2], best[3], point
@@ -225,49 +199,49 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
         r_v = r_of.get(vertex)
         if r_v is None:
             return BoundaryWalk(pieces, vertices, f"vertex {vertex} has no traced curve")
-        legs = [
-            leg for leg in _legs_at(vertex, r_v, curves, tol, exact_tol)
-            if not (arrived is not None and leg.curve == arrived[0] and leg.index == arrived[1])
+        exits = [
+            e for e in _exits_at(vertex, r_v, curves, tol, exact_tol)
+            if not (arrived is not None and e.curve == arrived[0] and e.index == arrived[1])
         ]
-        good = [leg for leg in legs if leg.consistent]
+        good = [e for e in exits if e.consistent]
         if not good:
             return BoundaryWalk(pieces, vertices, f"no boundary-consistent curve leaves point {vertex}")
-        leg = min(good, key=lambda g: _turn(d_in, g.direction))
-        if (leg.curve, leg.index, leg.step) in taken:
-            return BoundaryWalk(pieces, vertices, f"the boundary walk returned to curve {leg.curve} without closing")
-        taken.add((leg.curve, leg.index, leg.step))
-        c = curves[leg.curve]
+        chosen = min(good, key=lambda g: _turn(d_in, g.direction))
+        if (chosen.curve, chosen.index, chosen.step) in taken:
+            return BoundaryWalk(pieces, vertices, f"the boundary walk returned to curve {chosen.curve} without closing")
+        taken.add((chosen.curve, chosen.index, chosen.step))
+        c = curves[chosen.curve]
         n_pts = c.trace.z.shape[0]
-        last = n_pts - 1 if leg.step > 0 else 0
-        begin = leg.index if not leg.coincident else leg.index - leg.step
-        switch = _switch_at_crossing(curves, leg.curve, begin, leg.step, taken) if crossings else None
+        last = n_pts - 1 if chosen.step > 0 else 0
+        begin = chosen.index if not chosen.coincident else chosen.index - chosen.step
+        switch = _switch_at_crossing(curves, chosen.curve, begin, chosen.step, taken) if crossings else None
         while switch is not None:
-            i_cross, oc, j_start, st, d_new, _ = switch
-            pieces.append((leg.curve, begin, i_cross))
+            i_cross, oc, j_start, way, d_new, _ = switch
+            pieces.append((chosen.curve, begin, i_cross))
             n_vertices_at.append(len(vertices))
-            closed = _closes_at(pieces, oc, j_start, st)
+            closed = _closes_at(pieces, oc, j_start, way)
             if closed is not None:
                 # the walk crossed back onto a piece it already walked: the cycle starts there
                 # (the first vertex itself may lie inside, on a sheet the boundary left)
                 k, trimmed = closed
                 cycle = [trimmed] + pieces[k + 1 :]
                 return BoundaryWalk(cycle, vertices[n_vertices_at[k] :], "")
-            taken.add((oc, j_start, st))
-            leg = Leg(oc, j_start, st, d_new, True)
+            taken.add((oc, j_start, way))
+            chosen = Exit(oc, j_start, way, d_new, True)
             c = curves[oc]
             n_pts = c.trace.z.shape[0]
-            last = n_pts - 1 if st > 0 else 0
+            last = n_pts - 1 if way > 0 else 0
             begin = j_start
-            switch = _switch_at_crossing(curves, oc, begin, st, taken)
+            switch = _switch_at_crossing(curves, oc, begin, way, taken)
             if len(pieces) > budget:
                 return BoundaryWalk(pieces, vertices, "the boundary did not close within the curve budget")
-        pieces.append((leg.curve, begin, last))
+        pieces.append((chosen.curve, begin, last))
         n_vertices_at.append(len(vertices))
-        nxt = c.end if leg.step > 0 else c.start
+        nxt = c.end if chosen.step > 0 else c.start
         if nxt is None:
-            return BoundaryWalk(pieces, vertices, f"boundary curve {leg.curve} ends without a point ({c.trace.status.value})")
-        d_in = c.trace.tangents[last] * (1.0 if leg.step > 0 else -1.0)
-        arrived = (leg.curve, last)
+            return BoundaryWalk(pieces, vertices, f"boundary curve {chosen.curve} ends without a point ({c.trace.status.value})")
+        d_in = c.trace.tangents[last] * (1.0 if chosen.step > 0 else -1.0)
+        arrived = (chosen.curve, last)
         vertex = nxt
         if vertex == first:
             return BoundaryWalk(pieces, vertices, "")

@@ -38,10 +38,10 @@ def solve_corner_by_continuation(
         t = ts[0]
         target = start + t * (final - start)
 
-        def sq(ev: Evaluation, target: np.ndarray = target) -> tuple[np.ndarray, np.ndarray]:
+        def at_targets(ev: Evaluation, _z: np.ndarray, target: np.ndarray = target) -> tuple[np.ndarray, np.ndarray]:
             return np.concatenate([ev.g[idx] - target, ev.h]), np.vstack([ev.dg[idx], ev.dh])
 
-        out = newton(form, sq, z, tol=tol if t == 1.0 else 1e-8, max_iter=12, max_step=0.5)
+        out = newton(form, at_targets, z, tol=tol if t == 1.0 else 1e-8, max_iter=12, max_step=0.5)
         if out.converged:
             z = out.z
             t_done = t

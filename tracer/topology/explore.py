@@ -1,10 +1,16 @@
-"""Exploring the topology: the boundary cycle, then every curve through the known points.
+"""Exploring the topology: the curves through every known point, traced to their events.
 
-From the seed the boundary is walked counter-clockwise: at each corner or
-transition point the curve that continues the boundary is the
-boundary-consistent one (multiplier signs, design note section 2) that turns
-least to the left.  Then every other curve through a known point is traced
-until it ends at a corner or another event (the interior curves of Fig. 2.11).
+An :class:`Explorer` holds the points (corners, transition points, degenerate
+points) and the traced curves of one map.  :meth:`Explorer.trace_seed`
+follows the seed's curve to its first point; :meth:`Explorer.departures`
+lists the curves that leave a point in a direction that keeps the limits
+(with the boundary-sign test of their multipliers); :meth:`Explorer.trace_interior`
+traces every untraced departure from every known point until each ends at a
+corner or another event (the interior curves of thesis Fig. 2.11 included).
+
+The boundary itself is walked afterwards over these curves by
+:func:`tracer.topology.boundary.walk_boundary`; :meth:`Explorer.walk_unvisited`
+walks the further components.
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ import numpy as np
 from tracer.base.active import ActiveSet
 from tracer.core.curves import CurveSystem, Multipliers, curve_system, fold_multipliers
 from tracer.topology.boundary import walk_boundary
-from tracer.core.events import project
+from tracer.core.newton import project
 from tracer.topology.seed import active_set_of
 from tracer.base.options import MapOptions
 from tracer.core.standard_form import StandardForm
@@ -119,8 +125,8 @@ class Explorer:
             if norm < 1e-12:
                 return None
         mult = system.multipliers_at(form.evaluate(system.z_of(probe)), probe)
-        sl = system.active.signs() * mult.lam
-        consistent = bool(mult.ok and (np.all(sl >= -1e-12) or np.all(sl <= 1e-12)))
+        signed = system.active.signs() * mult.lam
+        consistent = bool(mult.ok and (np.all(signed >= -1e-12) or np.all(signed <= 1e-12)))
         return Departure(system.active, system, x0, t, d / norm, consistent)
 
     def departures(self, index: int) -> list[Departure]:
@@ -163,7 +169,7 @@ class Explorer:
         """Folds through a transition point whose edge has zero output velocity, each releasing one limit inward."""
         form = self.form
         out: list[Departure] = []
-        for pos, (i, side) in enumerate(zip(p.active.indices, p.active.sides)):
+        for i, side in zip(p.active.indices, p.active.sides):
             if i == p.released:
                 continue
             small = curve_system(form, p.active.minus(i))
@@ -178,7 +184,6 @@ class Explorer:
             dep = self._departure(small, x0, t if rate * inward > 0 else -t)
             if dep is not None:
                 out.append(dep)
-        del pos
         return out
 
     def _corner_departures(self, p: ExplorerPoint, ev) -> list[Departure]:
@@ -254,7 +259,6 @@ class Explorer:
 
     def _end_point(self, res: TraceResult) -> int | None:
         ev = res.event
-        z = self.form.evaluate(res.z[-1]).z if ev.status is not CurveStatus.CLOSED else None
         if ev.status is CurveStatus.BOUND_REACHED and ev.index is not None and ev.side is not None:
             bigger = res.active.plus(ev.index, ev.side)
             if len(bigger) + self.form.m == self.form.N:
@@ -272,7 +276,6 @@ class Explorer:
                                   "a multiplier vanishes: the curve meets a fold", released=ev.index, mult=ev.mult)
         if ev.status is CurveStatus.CLOSED:
             return None
-        del z
         return self.add_point(res.z[-1], res.active, PointKind.DEGENERATE, f"{ev.status.value}: {ev.reason}")
 
     # -- the seed --------------------------------------------------------------------

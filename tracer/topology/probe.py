@@ -20,34 +20,21 @@ from __future__ import annotations
 import logging
 import math
 import warnings
-from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 from scipy.optimize import minimize
 
-from tracer.base.active import ActiveSet
 from tracer.base.errors import InvalidInputError
 from tracer.geometry.polygons import inside, polyline_distance
-from tracer.topology.seed import Radiating, _limit_constraints, _polish, active_set_of
+from tracer.topology.seed import Radiating, SeedPoint, _limit_constraints, _polish, active_set_of
 from tracer.core.standard_form import StandardForm
 
-__all__ = ["ProbePoint", "random_starts", "probe_boundary", "push_out", "probe_gaps"]
+__all__ = ["random_starts", "probe_boundary", "push_out", "probe_gaps"]
 
 logger = logging.getLogger(__name__)
 
 _FEASIBLE = 1e-7
-
-
-@dataclass
-class ProbePoint:
-    """The best optimum of one ray: configuration, outputs, ray and its active set."""
-
-    z: np.ndarray
-    r: np.ndarray
-    direction: np.ndarray
-    distance: float
-    active: ActiveSet
 
 
 def _angle_mask(form: StandardForm) -> np.ndarray:
@@ -106,7 +93,7 @@ def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.nd
 
 
 def probe_boundary(form: StandardForm, rad: Radiating, n_rays: int = 36, n_starts: int = 8, seed: int = 0,
-                   first_direction: Sequence[float] = (1.0, 0.0)) -> list[ProbePoint]:
+                   first_direction: Sequence[float] = (1.0, 0.0)) -> list[SeedPoint]:
     """The global optimum of the ray problem on ``n_rays`` rays from the radiating point.
 
     Parameters
@@ -125,7 +112,7 @@ def probe_boundary(form: StandardForm, rad: Radiating, n_rays: int = 36, n_start
 
     Returns
     -------
-    list of ProbePoint
+    list of SeedPoint
         One per ray that has a feasible optimum.
 
     Examples
@@ -145,7 +132,7 @@ def probe_boundary(form: StandardForm, rad: Radiating, n_rays: int = 36, n_start
     d0 = np.asarray(first_direction, float)
     phi0 = math.atan2(d0[1], d0[0])
     rng = np.random.default_rng(seed)
-    out: list[ProbePoint] = []
+    out: list[SeedPoint] = []
     prev: np.ndarray | None = None
     prev_t = 0.0
     for j in range(int(n_rays)):
@@ -169,7 +156,7 @@ def probe_boundary(form: StandardForm, rad: Radiating, n_rays: int = 36, n_start
         if form.violation(ev.g) > _FEASIBLE:
             z, t = best
             ev = form.evaluate(z)
-        out.append(ProbePoint(z, ev.r.copy(), d, t, active_set_of(form, ev.g, 1e-9) or active))
+        out.append(SeedPoint(z, ev.r.copy(), active_set_of(form, ev.g, 1e-9) or active, t, d))
         prev, prev_t = z, t
     logger.info("probed %d rays (%d starts each): %d optima", n_rays, n_starts + 2, len(out))
     return out
@@ -195,7 +182,7 @@ def push_out(form: StandardForm, z: np.ndarray, normal: np.ndarray, window: floa
     return (best, best_z) if configuration else best
 
 
-def probe_gaps(probes: Sequence[ProbePoint], polylines: Sequence[np.ndarray], closed: bool = False) -> np.ndarray:
+def probe_gaps(probes: Sequence[SeedPoint], polylines: Sequence[np.ndarray], closed: bool = False) -> np.ndarray:
     """Distance of each probe point from the nearest boundary polyline (an independent check of the walk).
 
     With ``closed`` the polylines are the pieces of one closed boundary in

@@ -145,9 +145,14 @@ def active_set_of(form: StandardForm, g: np.ndarray, tol: float = _ACTIVE_TOL) -
 
 @dataclass
 class SeedPoint:
-    """A boundary point found by the ray problem, with its active set."""
+    """A boundary point found by the ray problem: the seed of a map, or one global probe.
+
+    ``r = r0 + distance * direction`` are its outputs on the ray from the
+    radiating point ``r0``; ``active`` names the boundary curve it lies on.
+    """
 
     z: np.ndarray
+    r: np.ndarray
     active: ActiveSet
     distance: float
     direction: np.ndarray
@@ -177,7 +182,8 @@ def seed_boundary(form: StandardForm, rad: Radiating, direction: np.ndarray) -> 
     ev = form.evaluate(z)
     active = active_set_of(form, ev.g)
     z, t = _polish(form, z, t, active, r0, d)
-    return SeedPoint(z, active_set_of(form, form.evaluate(z).g, 1e-9) or active, t, d)
+    ev = form.evaluate(z)
+    return SeedPoint(z, ev.r.copy(), active_set_of(form, ev.g, 1e-9) or active, t, d)
 
 
 def _polish(form: StandardForm, z: np.ndarray, t: float, active: ActiveSet, r0: np.ndarray, d: np.ndarray):
@@ -187,10 +193,10 @@ def _polish(form: StandardForm, z: np.ndarray, t: float, active: ActiveSet, r0: 
     s = len(idx) + form.m
     if s >= form.N:
 
-        def sq(ev: Evaluation) -> tuple[np.ndarray, np.ndarray]:
+        def at_limits(ev: Evaluation, _z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             return np.concatenate([ev.g[idx] - targets, ev.h]), np.vstack([ev.dg[idx], ev.dh])
 
-        out = newton(form, sq, z)
+        out = newton(form, at_limits, z)
         return (out.z, t) if out.converged else (z, t)
     if s == form.N - 1:
         # unknowns (z, t): k ray equations + s limits = N + 1 when k = 2
