@@ -37,6 +37,7 @@ from tracer.maps.fan import (
 from tracer.maps.fan_stewart63 import map_stewart63_fan, stewart63_section, thesis_plane
 from tracer.mechanisms import Stewart63
 import oracles.stewart63_exact as ex
+import oracles.stewart63_sections as sections
 from tracer.mechanisms.stewart63 import rotation
 from tracer.tasks.slices import vertical_plane
 from tracer.tasks.task import FixedIntermediate
@@ -128,6 +129,21 @@ def _shapely_moments(poly: np.ndarray) -> tuple[float, float]:
     return p.area, right.area * right.centroid.x - left.area * left.centroid.x
 
 
+def _fixed_oracle(deg: float) -> sections.Estimate:
+    """A[0,0,0]'s plane at ``deg``, z > 0, by ``oracles.stewart63_sections``: exact leg-length membership,
+    columns scanned every ~0.014 and bisected to 1e-12, the rho integral by 6 randomly shifted grids
+    of 400 columns (unbiased).  Tolerance: 4 standard errors + the scan bound (``Estimate.area_tol``)."""
+    key = ("fixed", deg)
+    if key not in _ORACLE:
+        member = sections.fixed_member(math.radians(deg), [0.0, 0.0, 0.0])
+        (r0, r1), (_, z1) = sections.bounding_box(member)
+        _ORACLE[key] = sections.area_shifted(member, (r0, r1), (0.0, z1), 400, 960, shifts=6)
+    return _ORACLE[key]
+
+
+_ORACLE: dict = {}
+
+
 @pytest.fixture(scope="module")
 def plane20() -> tracer.WorkspaceMap:
     return tracer.map_workspace(fixed_plane(math.radians(20.0)), all_components=True)
@@ -138,7 +154,10 @@ def test_plane_moments_against_shapely_and_the_hermite_area(plane20):
     (cycle,) = boundary_cycles(plane20)
     assert np.all(cycle[0] == cycle[-1])
     area, moment = plane_moments(plane20)
-    assert area > 0 and moment > 0
+    # independent: exact membership, exact columns, 8 randomly shifted column grids (area_shifted)
+    oracle = _fixed_oracle(20.0)
+    assert area == pytest.approx(oracle.area, abs=oracle.area_tol)  # 52.1745
+    assert moment == pytest.approx(oracle.moment, abs=oracle.moment_tol)  # 94.0856
     assert (area, moment) == pytest.approx(_shapely_moments(cycle), rel=1e-12)
     assert area == pytest.approx(plane20.area(), rel=1e-7)  # dense Hermite samples vs Green on the Hermite curves
     coarse = plane_moments(replace(plane20), subdivisions=1)
@@ -194,6 +213,43 @@ def test_fixed_orientation_fan_volume(fan24):
     assert abs(fan24.volume_extrapolated - EXACT_A000) < 2e-5 * EXACT_A000  # 1.4e-5
     # the 60° plane mapped on its own agrees with the 0° plane it was taken from
     assert plane_moments(tracer.map_workspace(fixed_plane(math.pi / 3)))[1] == pytest.approx(fan24.moments[0], rel=1e-8)
+
+
+def _reduced_deg(theta: float) -> float:
+    """The plane at ``theta`` is the plane at this angle in [0°, 30°]: the full plane at theta holds the
+    half-planes theta and theta + 180°, the platform is three-fold (120°) and mirror symmetric."""
+    t = math.degrees(theta) % 60.0
+    return round(min(t, 60.0 - t), 9)
+
+
+def _oracle_fan_volume(thetas, oracle) -> tuple[float, float]:
+    """(V, tol): the periodic trapezoid rule over equal planes, V = (pi / N) sum M_i, on oracle moments."""
+    counts: dict[float, int] = {}
+    for t in thetas:
+        counts[_reduced_deg(t)] = counts.get(_reduced_deg(t), 0) + 1
+    n = len(thetas)
+    vol = math.pi / n * sum(c * oracle(d).moment for d, c in counts.items())
+    tol = math.pi / n * sum(c * oracle(d).moment_tol for d, c in counts.items())  # errors added, not in quadrature
+    return vol, tol
+
+
+def test_fixed_fan_convergence_errors_against_oracle_moments(fan24):
+    """The fan's 1/N^2 errors (7.50e-3 at 12 planes, 1.89e-3 at 24) reproduced without the tracer: the
+    trapezoid rule on the oracle's moments of the 7 distinct planes (0°, 5°, ... 30°), each with its
+    error bar (4 standard errors + scan bound, added up), against the exact volume."""
+    for k, theta in enumerate(fan24.thetas):
+        d = _reduced_deg(theta)
+        oracle = _fixed_oracle(d)
+        assert fan24.moments[k] == pytest.approx(oracle.moment, abs=oracle.moment_tol), math.degrees(theta)
+    v24, tol24 = _oracle_fan_volume(fan24.thetas, _fixed_oracle)
+    v12, tol12 = _oracle_fan_volume(fan24.thetas[::2], _fixed_oracle)
+    err24, err12 = (v24 - EXACT_A000) / EXACT_A000, (v12 - EXACT_A000) / EXACT_A000
+    assert tol24 / EXACT_A000 < 1e-4  # ~4e-5: the pinned 1.89e-3 is reproduced to ~3 %, 7.50e-3 to ~1.5 %
+    assert err24 == pytest.approx(1.89e-3, abs=0.01 * 1.89e-3 + tol24 / EXACT_A000)
+    assert err12 == pytest.approx(7.50e-3, abs=0.01 * 7.50e-3 + tol12 / EXACT_A000)
+    assert fan24.volume == pytest.approx(v24, abs=tol24)
+    rich = (4.0 * v24 - v12) / 3.0
+    assert fan24.volume_extrapolated == pytest.approx(rich, abs=(4 * tol24 + tol12) / 3)
 
 
 def test_fixed_orientation_fan_of_36_planes_is_within_1e_3():
