@@ -1,0 +1,209 @@
+"""The planar parallel 3-RPR family: any three base joints, platform joints and leg strokes.
+
+Leg ``i`` runs from the base joint ``b_i`` (world frame) to the platform joint
+``p_i`` (platform frame).  The platform frame's origin is the working point
+``P = (x, y)`` and it is turned by ``phi`` (radians) from the world frame, so
+the platform joint sits at ``P + R(phi) p_i`` and the leg length is::
+
+    l_i = |P + R(phi) p_i - b_i|,   R(phi) = [[cos phi, -sin phi], [sin phi, cos phi]]
+
+The thesis's planar Stewart platform (section 2.6) is the case
+``base = C, D, E = (-1, 0), (1, 0), (2, 0)`` and ``platform = (-1, 0), (-1, 0), (1, 0)``:
+legs 1 and 2 share the platform joint A.
+
+Assembly modes: the family reports one mode (``"default"``).  A subclass (or a
+later mode declaration) overrides :meth:`PlanarParallel.mode`; the leg vectors
+and their Jacobians it needs are :meth:`PlanarParallel.legs` and
+:meth:`PlanarParallel.inputs_with_jacobian`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from tracer.base.errors import InvalidInputError
+from tracer.base.limits import Limits
+from tracer.base.mechanism import ParallelMechanism
+from tracer.mechanisms.pose import as_points, check_distinct_legs, solve_pose
+
+__all__ = ["PlanarParallel"]
+
+
+class PlanarParallel(ParallelMechanism):
+    """Planar 3-RPR; outputs (x, y), inputs (l1, l2, l3), intermediate phi (radians).
+
+    Parameters
+    ----------
+    base : (3, 2) array_like
+        Base joints in the world frame.
+    platform : (3, 2) array_like
+        Platform joints in the platform frame (its origin is the working point).
+    lo, hi : sequence of float
+        Leg length limits (strokes), one per leg, in length units; ``0 < lo <= hi``.
+    home : sequence of float, optional
+        ``(x, y, phi)`` with ``phi`` in **radians**: a pose in the working mode.
+        By default a pose with every leg at mid-stroke is solved for (see :meth:`home`).
+    name : str
+        Name shown in maps and errors (``"planar-parallel"``).
+
+    Raises
+    ------
+    InvalidInputError
+        A joint table of the wrong shape or with NaN, two legs with the same base
+        and platform joints, all platform joints at one point (phi undetermined),
+        or a home pose outside the limits.
+    InvalidLimitsError
+        A stroke with min > max or min <= 0 (the message names the leg).
+
+    Examples
+    --------
+    A triangular platform on a triangular base:
+
+    >>> import numpy as np
+    >>> m = PlanarParallel([[0, 0], [10, 0], [3, 8]], [[0, 0], [4, 0], [1, 3]], lo=[4, 4, 4], hi=[9, 9, 9])
+    >>> u, w = m.home()
+    >>> bool(np.allclose(m.inputs(u, w), 6.5))
+    True
+
+    The thesis's planar Stewart platform (two platform joints coincide):
+
+    >>> ps = PlanarParallel([[-1, 0], [1, 0], [2, 0]], [[-1, 0], [-1, 0], [1, 0]],
+    ...                     lo=[2 ** 0.5, 2 ** 0.5, 1], hi=[2, 2, 3 ** 0.5])
+    >>> ps.inputs(np.array([1.0, 1.0]), np.array([0.0])).round(6).tolist()
+    [1.414214, 1.414214, 1.0]
+    """
+
+    name = "planar-parallel"
+    output_names = ("x", "y")
+    input_names = ("l1", "l2", "l3")
+    intermediate_names = ("phi",)
+    angle_names = ("phi",)
+
+    def __init__(
+        self,
+        base: Sequence[Sequence[float]],
+        platform: Sequence[Sequence[float]],
+        lo: Sequence[float],
+        hi: Sequence[float],
+        home: Sequence[float] | None = None,
+        name: str = "planar-parallel",
+    ) -> None:
+        self.name = str(name)
+        self.base = as_points(base, 3, 2, "base", self.name)
+        self.platform = as_points(platform, 3, 2, "platform", self.name)
+        check_distinct_legs(self.base, self.platform, self.name)
+        spread = self.platform - self.platform.mean(axis=0)
+        if float(np.max(np.linalg.norm(spread, axis=1))) <= 1e-12 * max(1.0, float(np.max(np.abs(self.platform)))):
+            raise InvalidInputError(
+                f"{self.name}: platform = {self.platform.tolist()} puts every platform joint at one point, so the "
+                "orientation phi does not change any leg: give at least two distinct platform joints"
+            )
+        self.base.setflags(write=False)
+        self.platform.setflags(write=False)
+        super().__init__(Limits(np.asarray(lo, float), np.asarray(hi, float), self.input_names, positive=True))
+        self._home = None if home is None else self._check_home(home)
+
+    # --- kinematics ---------------------------------------------------------------------------
+
+    def _turned(self, phi: float) -> tuple[np.ndarray, np.ndarray]:
+        """``R(phi) p_i`` and ``dR/dphi p_i``, both (3, 2)."""
+        c, s = math.cos(phi), math.sin(phi)
+        px, py = self.platform[:, 0], self.platform[:, 1]
+        rp = np.column_stack([c * px - s * py, s * px + c * py])
+        drp = np.column_stack([-s * px - c * py, c * px - s * py])
+        return rp, drp
+
+    def legs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Leg vectors ``P + R(phi) p_i - b_i``, shape (3, 2)."""
+        rp, _ = self._turned(float(w[0]))
+        return np.asarray(u, float)[None, :] + rp - self.base
+
+    def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Leg lengths ``l1, l2, l3``."""
+        return np.linalg.norm(self.legs(u, w), axis=1)
+
+    def inputs_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(dv/du, dv/dphi)``, shapes (3, 2) and (3, 1): ``dl_i/du = d_i / l_i``, ``dl_i/dphi = d_i . R'p_i / l_i``."""
+        _, dv_du, dv_dw = self.inputs_with_jacobian(u, w)
+        return dv_du, dv_dw
+
+    def inputs_with_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(v, dv/du, dv/dphi)`` in one pass."""
+        rp, drp = self._turned(float(w[0]))
+        d = np.asarray(u, float)[None, :] + rp - self.base
+        length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
+        dv_du = d / length[:, None]
+        dv_dw = (np.einsum("ij,ij->i", d, drp) / length)[:, None]
+        return length, dv_du, dv_dw
+
+    # --- home ---------------------------------------------------------------------------------
+
+    def _within(self, u: np.ndarray, w: np.ndarray) -> bool:
+        v = self.inputs(u, w)
+        lim = self.input_limits
+        tol = 1e-9 * max(1.0, float(np.max(lim.hi)))
+        return bool(np.all(v >= lim.lo - tol) and np.all(v <= lim.hi + tol))
+
+    def _check_home(self, home: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+        h = np.asarray(home, dtype=float)
+        if h.shape != (3,) or not np.all(np.isfinite(h)):
+            raise InvalidInputError(f"{self.name}: home = {list(np.atleast_1d(h))} must be (x, y, phi) with phi in radians")
+        u, w = h[:2].copy(), h[2:].copy()
+        if not self._within(u, w):
+            raise InvalidInputError(
+                f"{self.name}: home = {h.tolist()} gives legs {self.inputs(u, w).round(6).tolist()} outside the limits "
+                f"{self.input_limits.lo.tolist()} - {self.input_limits.hi.tolist()}; give a pose within the strokes"
+            )
+        return u, w
+
+    def home(self) -> tuple[np.ndarray, np.ndarray]:
+        """A pose ``(u, w)`` within the limits: the given ``home``, else every leg at mid-stroke.
+
+        The mid-stroke pose is solved by Gauss-Newton from starts around the
+        base's centroid (first the side of positive ``y``, the thesis's mode,
+        then others, at ``phi = 0`` first); if none converges, the start whose
+        legs lie within the limits is returned.
+        """
+        if self._home is not None:
+            return self._home[0].copy(), self._home[1].copy()
+        mid = self.input_limits.mid
+        centre = self.base.mean(axis=0) - self.platform.mean(axis=0)
+        reach = float(np.mean(mid))
+
+        def residual(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            v, dv_du, dv_dw = self.inputs_with_jacobian(x[:2], x[2:])
+            return v - mid, np.hstack([dv_du, dv_dw])
+
+        starts = [np.array([centre[0] + r * reach * math.cos(t), centre[1] + r * reach * math.sin(t), phi])
+                  for phi in (0.0, math.pi / 2, -math.pi / 2, math.pi)
+                  for r in (0.5, 0.0, 1.0)
+                  for t in np.radians([90.0, 60.0, 120.0, 0.0, 180.0, 270.0])]
+        x = solve_pose(residual, starts, accept=lambda x: abs(x[2]) <= math.pi)
+        if x is not None:
+            return x[:2].copy(), x[2:].copy()
+        for s in starts:
+            if self._within(s[:2], s[2:]):
+                return s[:2].copy(), s[2:].copy()
+        raise InvalidInputError(
+            f"{self.name}: found no pose with every leg within the strokes {self.input_limits.lo.tolist()} - "
+            f"{self.input_limits.hi.tolist()}; check the limits or give home = (x, y, phi)"
+        )
+
+    def joints(self, u: np.ndarray, w: np.ndarray) -> dict[str, np.ndarray]:
+        """Base joints B1..B3 and platform joints P1..P3 in the world frame (for drawing)."""
+        rp, _ = self._turned(float(w[0]))
+        tops = np.asarray(u, float)[None, :] + rp
+        out = {f"B{i + 1}": self.base[i].copy() for i in range(3)}
+        out.update({f"P{i + 1}": tops[i] for i in range(3)})
+        return out
+
+    def describe(self) -> dict[str, object]:
+        """Plain-data description, with the joint tables."""
+        out = super().describe()
+        out["family"] = "planar-parallel"
+        out["base"] = self.base.tolist()
+        out["platform"] = self.platform.tolist()
+        return out
