@@ -84,3 +84,33 @@ def shell_volume(centres: np.ndarray, lo: Sequence[float], hi: Sequence[float], 
         mid, half = 0.5 * (a_ + b_), 0.5 * (b_ - a_)
         total += half * sum(wi * shell_slice_area(c, lo, hi, mid + half * xi, quad_segs) for xi, wi in zip(x, wts))
     return total
+
+
+def shell_z_support(centres: np.ndarray, lo: Sequence[float], hi: Sequence[float], scan: int = 80,
+                    quad_segs: int = 1024, iterations: int = 40) -> tuple[float, float]:
+    """The z range where the intersection of shells has points: a scan above the highest centre, then bisection.
+
+    Non-emptiness of a slice is tested on shapely polygons with ``quad_segs``
+    segments per quarter circle, so the ends are accurate to about
+    ``hi * (pi / (4 quad_segs))^2 / 2`` (4e-6 of the radius at 1024).
+    """
+    c = np.asarray(centres, float)
+
+    def nonempty(z: float) -> bool:
+        cxy, a, b = shell_slice(c, lo, hi, z)
+        return bool(np.all(b >= 0.0)) and not annuli_region(cxy, a, b, quad_segs).is_empty
+
+    top = float(np.max(c[:, 2]))
+    zs = np.linspace(top, top + float(np.max(hi)), scan)
+    feasible = [float(z) for z in zs if nonempty(float(z))]
+    if not feasible:
+        raise ValueError("no slice above the centres is feasible")
+    inside = feasible[len(feasible) // 2]
+
+    def bisect(a: float, b: float) -> float:
+        for _ in range(iterations):
+            m = 0.5 * (a + b)
+            a, b = (m, b) if nonempty(m) else (a, m)
+        return a
+
+    return bisect(inside, top - 1e-9), bisect(inside, float(zs[-1]) + 1e-9)
