@@ -49,6 +49,8 @@ class Mechanism(ABC):
     intermediate_names: tuple[str, ...] = ()
     #: Intermediate coordinates that are angles (printed in degrees in labels).
     angle_names: tuple[str, ...] = ()
+    #: Inputs that are angles (radians in Python; degrees in geometry files and on the command line).
+    input_angle_names: tuple[str, ...] = ()
 
     def __init__(self, input_limits: Limits, intermediate_limits: Limits | None = None) -> None:
         self.input_limits = input_limits

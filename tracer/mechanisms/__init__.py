@@ -8,6 +8,7 @@ from tracer.base.errors import UnknownMechanismError
 from tracer.base.mechanism import Mechanism
 from tracer.mechanisms.gough_stewart import GoughStewart
 from tracer.mechanisms.planar_parallel import PlanarParallel
+from tracer.mechanisms.planar_serial import PlanarSerial
 from tracer.mechanisms.planar_stewart import MODIFIED_LIMITS, STANDARD_LIMITS, PlanarStewart
 from tracer.mechanisms.serial3r import Serial3R
 from tracer.mechanisms.stewart63 import Stewart63
@@ -15,6 +16,7 @@ from tracer.mechanisms.stewart63 import Stewart63
 __all__ = [
     "GoughStewart",
     "PlanarParallel",
+    "PlanarSerial",
     "PlanarStewart",
     "Serial3R",
     "Stewart63",

@@ -67,6 +67,7 @@ class Serial3R(SerialMechanism):
     name = "serial-3r"
     output_names = ("x", "y")
     input_names = ("t1", "t2", "t3")
+    input_angle_names = ("t1", "t2", "t3")
     intermediate_names = ()
     angle_names = ()
 
