@@ -68,12 +68,14 @@ def build_parser() -> argparse.ArgumentParser:
                "tracer map planar-stewart --orientation 0; tracer map planar-stewart --dextrous -10:10 --plot d.png",
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("list", help="list the built-in mechanisms")
+    sub.add_parser("list", help="list the registered mechanisms (built-ins and installed entry points)")
     mp = sub.add_parser("map", help="map a workspace and write its graph and plot")
-    mp.add_argument("mechanism", help=f"one of: {', '.join(mechanism_names())}")
+    mp.add_argument("mechanism", help=f"one of: {', '.join(mechanism_names())}; or a geometry file FILE.toml "
+                                      "(kind planar-parallel, gough-stewart or planar-serial; see examples/)")
     mp.add_argument(
         "--limits", nargs="+", metavar="MIN,MAX",
-        help="input limits, one MIN,MAX pair per input, e.g. --limits 1.41421356,2 1.41421356,2 1,1.7320508",
+        help="input limits, one MIN,MAX pair per input: leg lengths, or joint angles in degrees for serial arms, "
+             "e.g. --limits 1.41421356,2 1.41421356,2 1,1.7320508 or (serial-3r) --limits -60,60 -60,60 -90,90",
     )
     mp.add_argument("--radiating-point", metavar="X,Y", help="radiating point (default: mid-range configuration)")
     mp.add_argument(
@@ -144,6 +146,9 @@ def _mechanism(args: argparse.Namespace):
     if args.limits:
         proto = get_mechanism(args.mechanism)
         lo, hi = parse_limit_pairs(args.limits, proto.input_names)
+        angles = set(proto.input_angle_names)  # joint angles: degrees on the command line, radians in Python
+        lo = [math.radians(x) if n in angles else x for x, n in zip(lo, proto.input_names)]
+        hi = [math.radians(x) if n in angles else x for x, n in zip(hi, proto.input_names)]
         kwargs = {"lo": lo, "hi": hi}
     if args.mechanical:
         if args.mechanism != "stewart-6-3":
@@ -277,6 +282,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == "list":
         for name in mechanism_names():
             print(name)
+        print("FILE.toml  (a geometry file: kind = planar-parallel, gough-stewart or planar-serial; see examples/)")
         return 0
     level = logging.DEBUG if args.verbose else logging.WARNING
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")

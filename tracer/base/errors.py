@@ -12,6 +12,7 @@ __all__ = [
     "InvalidLimitsError",
     "InvalidInputError",
     "UnknownMechanismError",
+    "GeometryFileError",
     "UnreachablePointError",
     "EmptyWorkspaceError",
 ]
@@ -42,3 +43,7 @@ class UnreachablePointError(TracerError, ValueError):
 
 class EmptyWorkspaceError(TracerError, ValueError):
     """The limits admit no configuration at all (an empty accessible set)."""
+
+
+class GeometryFileError(InvalidInputError):
+    """A geometry file (TOML) that cannot describe a mechanism; the message names the file, the key and the value."""

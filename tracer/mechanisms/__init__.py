@@ -1,17 +1,24 @@
-"""Built-in mechanisms and the name registry."""
+"""Built-in mechanisms, the mechanism families, geometry files and the name registry."""
 
 from __future__ import annotations
 
+import logging
+import os
+from importlib.metadata import EntryPoint, entry_points
+from pathlib import Path
 from typing import Callable
 
 from tracer.base.errors import UnknownMechanismError
 from tracer.base.mechanism import Mechanism
+from tracer.mechanisms.files import load_mechanism
 from tracer.mechanisms.gough_stewart import GoughStewart
 from tracer.mechanisms.planar_parallel import PlanarParallel
 from tracer.mechanisms.planar_serial import PlanarSerial
 from tracer.mechanisms.planar_stewart import MODIFIED_LIMITS, STANDARD_LIMITS, PlanarStewart
 from tracer.mechanisms.serial3r import Serial3R
 from tracer.mechanisms.stewart63 import Stewart63
+
+logger = logging.getLogger(__name__)
 
 __all__ = [
     "GoughStewart",
@@ -23,6 +30,8 @@ __all__ = [
     "STANDARD_LIMITS",
     "MODIFIED_LIMITS",
     "REGISTRY",
+    "ENTRY_POINT_GROUP",
+    "load_mechanism",
     "get_mechanism",
     "mechanism_names",
 ]
@@ -33,26 +42,60 @@ REGISTRY: dict[str, Callable[..., Mechanism]] = {
     "stewart-6-3": Stewart63,
 }
 
+#: Entry-point group through which other packages register mechanisms for the CLI and
+#: :func:`get_mechanism`: each entry point names a factory (a Mechanism class or a function
+#: returning one) that accepts ``lo``/``hi`` keyword arguments like the built-ins.
+ENTRY_POINT_GROUP = "tracer.mechanisms"
+
+
+def _entry_points() -> dict[str, EntryPoint]:
+    try:
+        found = entry_points(group=ENTRY_POINT_GROUP)
+    except Exception:  # a broken installation must not break the built-ins
+        logger.warning("could not read the %s entry points", ENTRY_POINT_GROUP, exc_info=True)
+        return {}
+    return {ep.name: ep for ep in found if ep.name not in REGISTRY}
+
 
 def mechanism_names() -> list[str]:
-    """Registered mechanism names."""
-    return sorted(REGISTRY)
+    """Registered mechanism names: the built-ins and those of the ``tracer.mechanisms`` entry points."""
+    return sorted(set(REGISTRY) | set(_entry_points()))
 
 
-def get_mechanism(name: str, **kwargs: object) -> Mechanism:
-    """Build a registered mechanism by name.
+def _is_file(name: str) -> bool:
+    return name.lower().endswith(".toml") or os.sep in name or "/" in name
+
+
+def get_mechanism(name: str | os.PathLike[str], **kwargs: object) -> Mechanism:
+    """Build a mechanism from a registered name or a geometry file (``*.toml``).
+
+    Names are the built-ins and the entry points of the group ``tracer.mechanisms``;
+    a path is read by :func:`tracer.mechanisms.files.load_mechanism`.  ``kwargs``
+    go to the factory (for a file: ``lo``/``hi`` in the family's units override its limits).
 
     >>> get_mechanism("planar-stewart").name
     'planar-stewart'
     >>> get_mechanism("hexapod")
     Traceback (most recent call last):
     ...
-    tracer.base.errors.UnknownMechanismError: unknown mechanism 'hexapod'; choose one of: planar-stewart, serial-3r, stewart-6-3
+    tracer.base.errors.UnknownMechanismError: unknown mechanism 'hexapod'; choose one of: planar-stewart, serial-3r, stewart-6-3, or give a geometry file FILE.toml
     """
-    try:
-        factory = REGISTRY[name]
-    except KeyError:
+    key = os.fspath(name)
+    factory = REGISTRY.get(key)
+    if factory is not None:
+        return factory(**kwargs)
+    if isinstance(name, os.PathLike) or _is_file(key) or Path(key).is_file():
+        return load_mechanism(key, **kwargs)
+    ep = _entry_points().get(key)
+    if ep is None:
         raise UnknownMechanismError(
-            f"unknown mechanism {name!r}; choose one of: {', '.join(mechanism_names())}"
-        ) from None
-    return factory(**kwargs)
+            f"unknown mechanism {key!r}; choose one of: {', '.join(mechanism_names())}, or give a geometry file FILE.toml"
+        )
+    try:
+        factory = ep.load()
+    except Exception as exc:
+        raise UnknownMechanismError(f"mechanism {key!r} (entry point {ep.value!r}) failed to load: {exc}") from None
+    mech = factory(**kwargs)
+    if not isinstance(mech, Mechanism):
+        raise UnknownMechanismError(f"mechanism {key!r}: entry point {ep.value!r} returned {type(mech).__name__}, not a Mechanism")
+    return mech

@@ -163,9 +163,10 @@ class PlanarParallel(ParallelMechanism):
         """A pose ``(u, w)`` within the limits: the given ``home``, else every leg at mid-stroke.
 
         The mid-stroke pose is solved by Gauss-Newton from starts around the
-        base's centroid (first the side of positive ``y``, the thesis's mode,
-        then others, at ``phi = 0`` first); if none converges, the start whose
-        legs lie within the limits is returned.
+        base's centroid at ``phi = 0`` (then at 90, -90 and 180 degrees); of
+        the roots found, the one nearest a level platform (then the highest)
+        is kept.  If none converges, a start whose legs lie within the limits
+        is returned.
         """
         if self._home is not None:
             return self._home[0].copy(), self._home[1].copy()
@@ -181,9 +182,13 @@ class PlanarParallel(ParallelMechanism):
                   for phi in (0.0, math.pi / 2, -math.pi / 2, math.pi)
                   for r in (0.5, 0.0, 1.0)
                   for t in np.radians([90.0, 60.0, 120.0, 0.0, 180.0, 270.0])]
-        x = solve_pose(residual, starts, accept=lambda x: abs(x[2]) <= math.pi)
-        if x is not None:
-            return x[:2].copy(), x[2:].copy()
+        for group in range(4):  # the starts at one phi: keep the root nearest a level platform
+            roots = [x for x in (solve_pose(residual, [s]) for s in starts[18 * group: 18 * group + 18])
+                     if x is not None]
+            if roots:
+                x = min(roots, key=lambda x: (round(abs(math.remainder(x[2], 2 * math.pi)), 9), -x[1]))
+                x[2] = math.remainder(x[2], 2 * math.pi)
+                return x[:2].copy(), x[2:].copy()
         for s in starts:
             if self._within(s[:2], s[2:]):
                 return s[:2].copy(), s[2:].copy()

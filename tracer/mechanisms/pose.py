@@ -77,27 +77,39 @@ def solve_pose(
     >>> solve_pose(f, [[1.0]]).round(12).tolist()
     [2.0]
     """
-    for start in starts:
-        x = np.asarray(start, dtype=float).copy()
-        lam = 1e-3
-        f, jac = residual(x)
-        cost = float(f @ f)
-        scale = max(1.0, math.sqrt(cost))
-        for _ in range(iterations):
-            if math.sqrt(cost) <= tol * scale:
-                break
-            jtj = jac.T @ jac
-            g = jac.T @ f
-            step = -np.linalg.solve(jtj + lam * (np.diag(np.diag(jtj)) + 1e-12 * np.eye(x.size)), g)
-            f_new, jac_new = residual(x + step)
-            cost_new = float(f_new @ f_new)
-            if np.isfinite(cost_new) and cost_new < cost:
-                x, f, jac, cost = x + step, f_new, jac_new, cost_new
-                lam = max(lam / 10.0, 1e-12)
-            else:
-                lam *= 10.0
-                if lam > 1e12:
-                    break
-        if math.sqrt(cost) <= tol * scale and accept(x):
-            return x
+    with np.errstate(all="ignore"):  # a start on a joint gives a zero-length leg: skipped below
+        for start in starts:
+            x = _descend(residual, np.asarray(start, dtype=float).copy(), tol, iterations)
+            if x is not None and accept(x):
+                return x
     return None
+
+
+def _descend(residual: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], x: np.ndarray, tol: float,
+             iterations: int) -> np.ndarray | None:
+    """Levenberg-Marquardt from ``x``; the root, or ``None``."""
+    lam = 1e-3
+    f, jac = residual(x)
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(jac))):
+        return None
+    cost = float(f @ f)
+    scale = max(1.0, math.sqrt(cost))
+    for _ in range(iterations):
+        if math.sqrt(cost) <= tol * scale:
+            break
+        jtj = jac.T @ jac
+        g = jac.T @ f
+        try:
+            step = -np.linalg.solve(jtj + lam * (np.diag(np.diag(jtj)) + 1e-12 * np.eye(x.size)), g)
+        except np.linalg.LinAlgError:
+            return None
+        f_new, jac_new = residual(x + step)
+        cost_new = float(f_new @ f_new)
+        if np.isfinite(cost_new) and np.all(np.isfinite(jac_new)) and cost_new < cost:
+            x, f, jac, cost = x + step, f_new, jac_new, cost_new
+            lam = max(lam / 10.0, 1e-12)
+        else:
+            lam *= 10.0
+            if lam > 1e12:
+                break
+    return x if math.sqrt(cost) <= tol * scale else None
