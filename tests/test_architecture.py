@@ -116,9 +116,8 @@ def test_tracer_imports_go_down(name):
         assert not dep.startswith(("graphs", "tracer_cli")), f"{name} imports {dep}"
         dep_kind, dep_level = layer_of(dep)
         if kind == "mechanisms":
-            own = ".".join(name.split(".")[:3])
-            assert dep_kind == "base" or dep.startswith(own) or dep == "tracer.mechanisms", \
-                f"mechanism module {name} imports {dep}; mechanisms import only tracer.base"
+            assert dep_kind in ("base", "mechanisms"), \
+                f"mechanism module {name} imports {dep}; mechanisms import only tracer.base (and each other)"
         elif dep_kind == "mechanisms":
             assert kind == "api", f"{name} ({kind}) imports the mechanism {dep}"
         elif kind != "api":

@@ -57,6 +57,9 @@ def mechanism_from_args(args: argparse.Namespace, switches: tuple[str, ...] | No
     kwargs: dict[str, object] = {}
     if args.limits:
         lo, hi = parse_limit_pairs(args.limits, proto.input_names)
+        angles = set(proto.input_angle_names)  # joint angles: degrees on the command line, radians in Python
+        lo = [math.radians(x) if n in angles else x for x, n in zip(lo, proto.input_names)]
+        hi = [math.radians(x) if n in angles else x for x, n in zip(hi, proto.input_names)]
         kwargs = {"lo": lo, "hi": hi}
     chosen = switches if switches is not None else tuple(
         name for name in known_switches() if getattr(args, name.replace("-", "_"), False))

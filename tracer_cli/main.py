@@ -77,13 +77,15 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("list", help="list the built-in mechanisms")
+    sub.add_parser("list", help="list the registered mechanisms (built-ins and installed entry points)")
     mp = sub.add_parser("map", help="map a workspace and write its graph and plot", epilog=_EPILOG,
                         formatter_class=argparse.RawDescriptionHelpFormatter)
-    mp.add_argument("mechanism", help=f"one of: {', '.join(mechanism_names())}")
+    mp.add_argument("mechanism", help=f"one of: {', '.join(mechanism_names())}; or a geometry file FILE.toml "
+                                      "(kind planar-parallel, gough-stewart or planar-serial; see examples/)")
     mp.add_argument(
         "--limits", nargs="+", metavar="MIN,MAX",
-        help="input limits, one MIN,MAX pair per input, e.g. --limits 1.41421356,2 1.41421356,2 1,1.7320508",
+        help="input limits, one MIN,MAX pair per input: leg lengths, or joint angles in degrees for serial arms, "
+             "e.g. --limits 1.41421356,2 1.41421356,2 1,1.7320508 or (serial-3r) --limits -60,60 -60,60 -90,90",
     )
     mp.add_argument("--radiating-point", metavar="X,Y", help="radiating point (default: mid-range configuration)")
     mp.add_argument(
@@ -194,6 +196,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == "list":
         for name in mechanism_names():
             print(name)
+        print("FILE.toml  (a geometry file: kind = planar-parallel, gough-stewart or planar-serial; see examples/)")
         return 0
     level = logging.DEBUG if args.verbose else logging.WARNING
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")

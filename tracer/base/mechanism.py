@@ -56,6 +56,8 @@ class Mechanism(ABC):
     #: On/off variants the mechanism's constructor takes as keyword flags, name -> what it does,
     #: e.g. ``{"mechanical": "keep the platform joints above the base plane"}``; the CLI offers ``--NAME``.
     switches: dict[str, str] = {}
+    #: Inputs that are angles (radians in Python; degrees in geometry files and on the command line).
+    input_angle_names: tuple[str, ...] = ()
 
     def __init__(self, input_limits: Limits, intermediate_limits: Limits | None = None) -> None:
         self.input_limits = input_limits
