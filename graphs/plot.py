@@ -24,9 +24,10 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from graphs._figure import BOUNDARY_COLOR, edge_points, new_axes, node_xy, output_names, short_label
+from graphs.layout import LabelLayout, LabelRequest, check_label_mode, freeze_layout
 from graphs.overlay import plot_workspaces
 
-__all__ = ["plot_workspace", "save_plot"]
+__all__ = ["plot_workspace", "save_plot", "place_labels"]
 
 _POINT_STYLES: dict[str, dict[str, Any]] = {
     "bifurcation": dict(marker="o", ms=5.5, color="k", mfc="k", label="bifurcation point"),
@@ -56,7 +57,12 @@ def _offset(direction: np.ndarray, dist: float) -> tuple[tuple[float, float], st
     return (float(d[0] * dist), float(d[1] * dist)), ha, va
 
 
-def _draw_curves(G: nx.MultiGraph, ax: Axes, show_labels: bool, fontsize: float) -> None:
+def _text(d: dict[str, Any], G: nx.MultiGraph) -> str:
+    return " ".join(x for x in (d.get("name", ""), short_label(str(d.get("label", "")), G)) if x)
+
+
+def _draw_curves(G: nx.MultiGraph, ax: Axes, mode: str, fontsize: float,
+                 requests: list[tuple[int, LabelRequest]], curves: list[tuple[int, np.ndarray, float]]) -> None:
     interior_colors = [f"C{i}" for i in range(10)]
     n_interior = 0
     for u, v, key, d in sorted(G.edges(keys=True, data=True), key=lambda e: e[2]):
@@ -72,52 +78,80 @@ def _draw_curves(G: nx.MultiGraph, ax: Axes, show_labels: bool, fontsize: float)
             style = dict(lw=1.2, ls="--", zorder=2)
             n_interior += 1
         ax.plot(r[:, 0], r[:, 1], color=color, gid=f"curve-{key}", **style)
+        curves.append((int(key), r, float(style["lw"])))
         if d.get("on_boundary") and not whole:
             # only part of this curve is on the boundary (a coinciding curve, a change of sheet)
             for lo, hi in spans:
                 ax.plot(r[lo : hi + 1, 0], r[lo : hi + 1, 1], color=BOUNDARY_COLOR, lw=2.4, ls="-", zorder=3)
-        if not show_labels:
+                curves.append((int(key), r[lo : hi + 1], 2.4))
+        if mode not in ("all", "boundary") or (mode == "boundary" and not d.get("on_boundary")):
             continue
-        text = " ".join(x for x in (d.get("name", ""), short_label(str(d.get("label", "")), G)) if x)
+        text = _text(d, G)
+        if not text:
+            continue
         mid = len(r) // 2
         normals = np.asarray(d.get("normals", []), dtype=float)
+        direction, first = None, None
         if d.get("on_boundary") and normals.ndim == 2 and normals.shape[0] == len(r) and normals.shape[1] >= 2:
-            xytext, ha, va = _offset(normals[mid, :2], 10.0)
-        else:
-            xytext, ha, va = (0.0, 0.0), "center", "center"
-        ax.annotate(
-            text, xy=tuple(r[mid]), xytext=xytext, textcoords="offset points", ha=ha, va=va,
-            fontsize=fontsize - 1, color=color, zorder=6,
-            bbox=None if d.get("on_boundary") else dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.7),
-        )
+            direction = tuple(normals[mid, :2])
+            first = _offset(normals[mid, :2], 10.0)
+        bbox = None if d.get("on_boundary") else dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.7)
+        req = LabelRequest(text, tuple(r[mid]), direction=direction, distance=10.0, path=r, owners=[int(key)],
+                           style=dict(fontsize=fontsize - 1, color=color, zorder=6, bbox=bbox),
+                           own_touch=direction is None, first=first)
+        requests.append((1 if d.get("on_boundary") else 3, req))
 
 
-def _draw_points(G: nx.MultiGraph, ax: Axes, show_labels: bool, fontsize: float) -> None:
+def _draw_points(G: nx.MultiGraph, ax: Axes, mode: str, fontsize: float,
+                 requests: list[tuple[int, LabelRequest]], markers: list[tuple[np.ndarray, float]]) -> None:
     centre = _centre(G)
     groups: dict[str, list[np.ndarray]] = {g: [] for g in _POINT_STYLES}
+    incident: dict[Any, list[int]] = {}
+    for u, v, key in G.edges(keys=True):
+        incident.setdefault(u, []).append(int(key))
+        incident.setdefault(v, []).append(int(key))
     all_xy = [p for _, d in G.nodes(data=True) if (p := node_xy(d)) is not None]
     near = 0.03 * (float(np.max(np.ptp(all_xy, axis=0))) if all_xy else 1.0)
     placed: list[np.ndarray] = []
-    for _, d in G.nodes(data=True):
+    for n, d in G.nodes(data=True):
         xy = node_xy(d)
         if xy is None:
             continue
-        groups[_group(str(d.get("kind", "")))].append(xy)
-        text = " ".join(x for x in (d.get("name", ""), short_label(str(d.get("label", "")), G)) if x)
-        if show_labels and text:
-            xytext, ha, va = _offset(xy - centre, 7.0)
-            stack = sum(1 for q in placed if float(np.hypot(*(q - xy))) < near)  # (nearly) coincident points
-            placed.append(xy)
-            if stack:
-                step = (1.0 if xytext[1] > 0 else -1.0) * 1.4 * fontsize * stack
-                xytext, va = (xytext[0], xytext[1] + step), ("bottom" if step > 0 else "top")
-            ax.annotate(text, xy=tuple(xy), xytext=xytext, textcoords="offset points",
-                        ha=ha, va=va, fontsize=fontsize, zorder=7)
+        group = _group(str(d.get("kind", "")))
+        groups[group].append(xy)
+        markers.append((xy, 0.5 * float(_POINT_STYLES[group]["ms"]) + 0.5))
+        text = _text(d, G)
+        if not text or mode == "none" or (mode == "boundary" and not d.get("on_boundary")):
+            continue
+        if mode not in ("all", "points", "boundary"):
+            continue
+        direction = tuple(xy - centre) if float(np.hypot(*(xy - centre))) > 1e-12 else (0.0, 1.0)
+        # the classic place: 7 points away from the centre, (nearly) coincident points stacked a line apart
+        xytext, ha, va = _offset(xy - centre, 7.0)
+        stack = sum(1 for q in placed if float(np.hypot(*(q - xy))) < near)
+        placed.append(xy)
+        if stack:
+            step = (1.0 if xytext[1] > 0 else -1.0) * 1.4 * fontsize * stack
+            xytext, va = (xytext[0], xytext[1] + step), ("bottom" if step > 0 else "top")
+        req = LabelRequest(text, tuple(xy), direction=direction, distance=7.0, owners=incident.get(n, []),
+                           style=dict(fontsize=fontsize, zorder=7), first=(xytext, ha, va))
+        requests.append((0 if d.get("on_boundary") else 2, req))
     for g, pts in groups.items():
         if pts:
             a = np.asarray(pts)
             style = {k: v for k, v in _POINT_STYLES[g].items() if k != "label"}
             ax.plot(a[:, 0], a[:, 1], ls="none", zorder=5, gid=f"points-{g}", **style)
+
+
+def place_labels(ax: Axes, requests: list[tuple[int, LabelRequest]], curves: list[tuple[int, np.ndarray, float]],
+                 markers: list[tuple[np.ndarray, float]], fontsize: float = 7.0) -> LabelLayout:
+    """Fix the figure's layout, then place the labels by priority (lowest first); see :mod:`graphs.layout`."""
+    freeze_layout(ax)
+    layout = LabelLayout(ax, curves, markers)
+    for _, req in sorted(requests, key=lambda pr: pr[0]):
+        layout.add(req)
+    layout.finish(fontsize)
+    return layout
 
 
 def _legend_handles(G: nx.MultiGraph) -> list[Line2D]:
@@ -148,6 +182,7 @@ def plot_workspace(
     show_labels: bool = True,
     title: str | None = None,
     fontsize: float = 8.0,
+    labels: str | None = None,
 ) -> Figure:
     """Draw one workspace graph (2-D outputs): curves, points, labels, legend, title.
 
@@ -164,6 +199,14 @@ def plot_workspace(
         Defaults to mechanism, workspace with label suffix, and area.
     fontsize : float, optional
         Point label size; curve labels are one point smaller.
+    labels : {"all", "points", "boundary", "none"}, optional
+        Which labels to write: every point and curve, the points only, the
+        boundary's points and curves only, or none (default ``"all"``, or
+        ``"none"`` with ``show_labels=False``).  Labels never overlap each
+        other, a marker or a curve they do not belong to (see
+        :mod:`graphs.layout`); one that finds no free place is numbered and
+        listed in a legend under the axes.  The figure's layout is fixed
+        (drawn once) before the labels are placed.
 
     Returns
     -------
@@ -178,9 +221,13 @@ def plot_workspace(
     >>> len(ax.lines), ax.get_xlabel(), ax.get_title()
     (8, 'x', 'square: accessible, area = 1')
     """
+    mode = check_label_mode(labels if labels is not None else show_labels)
     fig, ax = new_axes(ax)
-    _draw_curves(G, ax, show_labels, fontsize)
-    _draw_points(G, ax, show_labels, fontsize)
+    requests: list[tuple[int, LabelRequest]] = []
+    curves: list[tuple[int, np.ndarray, float]] = []
+    markers: list[tuple[np.ndarray, float]] = []
+    _draw_curves(G, ax, mode, fontsize, requests, curves)
+    _draw_points(G, ax, mode, fontsize, requests, markers)
     rp = np.asarray(G.graph.get("radiating_point", []), dtype=float)
     if rp.size >= 2:
         ax.plot([rp[0]], [rp[1]], ls="none", marker="x", ms=8, mew=1.5, color="tab:red", zorder=5, gid="radiating-point")
@@ -193,6 +240,10 @@ def plot_workspace(
     ax.legend(handles=_legend_handles(G), loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
               fontsize=fontsize, framealpha=0.85)
     ax.set_title(_default_title(G) if title is None else title)
+    if rp.size >= 2:
+        markers.append((rp[:2], 5.0))
+    if requests:
+        place_labels(ax, requests, curves, markers, fontsize - 1)
     return fig
 
 
