@@ -46,7 +46,7 @@ from matplotlib.text import Annotation, Text
 from matplotlib.transforms import Bbox
 
 __all__ = ["LabelMode", "LABEL_MODES", "LabelRequest", "LabelLayout", "check_label_mode", "label_boxes",
-           "overlapping_pairs", "freeze_layout"]
+           "overlapping_pairs", "freeze_layout", "place_labels"]
 
 #: Which labels a 2-D figure draws.
 LabelMode = Literal["all", "points", "boundary", "none"]
@@ -472,6 +472,17 @@ class LabelLayout:
             leg.set_clip_on(False)
             self.legend = leg
         return self.placed + self.badges
+
+
+def place_labels(ax: Axes, requests: list[tuple[int, "LabelRequest"]], curves: list[tuple[int, np.ndarray, float]],
+                 markers: list[tuple[np.ndarray, float]], fontsize: float = 7.0) -> LabelLayout:
+    """Fix the figure's layout, then place the labels by priority (lowest first); see :mod:`graphs.layout`."""
+    freeze_layout(ax)
+    layout = LabelLayout(ax, curves, markers)
+    for _, req in sorted(requests, key=lambda pr: pr[0]):
+        layout.add(req)
+    layout.finish(fontsize)
+    return layout
 
 
 def label_boxes(texts: Iterable[Text], renderer: Any = None, with_patch: bool = True) -> list[Bbox]:

@@ -18,7 +18,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon
 
-from graphs._figure import edge_points, new_axes, node_xy, output_names
+from graphs._figure import edge_points, new_axes, node_xy, output_names, short_label
+from graphs.layout import LabelRequest, check_label_mode, place_labels
 from graphs.measures import boundary_polyline
 
 __all__ = ["plot_workspaces", "FillMode"]
@@ -47,6 +48,7 @@ def plot_workspaces(
     show_points: bool = True,
     title: str | None = None,
     colors: Sequence[str] | None = None,
+    point_labels: str | bool = "none",
 ) -> Figure:
     """Overlay the boundaries of several workspace graphs in one axes.
 
@@ -69,6 +71,10 @@ def plot_workspaces(
         Default: the mechanism name.
     colors : sequence of str, optional
         One colour per graph; default ``C0, C1, ...``.
+    point_labels : {"none", "points", "boundary", "all"}, optional
+        Write the bifurcation points' names and labels in each graph's colour
+        (any value but ``"none"``: the points shown), laid out without overlaps
+        (:mod:`graphs.layout`).
 
     Returns
     -------
@@ -99,8 +105,12 @@ def plot_workspaces(
     if fill == "overlap" and len(graphs) != 2:
         raise ValueError(f"fill='overlap' shades the intersection of two graphs, got {len(graphs)}")
     colors = [f"C{i % 10}" for i in range(len(graphs))] if colors is None else list(colors)
+    mode = check_label_mode(point_labels)
     fig, ax = new_axes(ax)
     handles: list[Line2D | Patch] = []
+    curves: list[tuple[int, np.ndarray, float]] = []
+    markers: list[tuple[np.ndarray, float]] = []
+    requests: list[tuple[int, LabelRequest]] = []
     for G, label, color in zip(graphs, labels, colors):
         for _, _, key, d in sorted(G.edges(keys=True, data=True), key=lambda e: e[2]):
             r = edge_points(d)
@@ -108,11 +118,19 @@ def plot_workspaces(
                 continue
             style = dict(lw=2.0, ls="-", zorder=3) if d.get("on_boundary") else dict(lw=1.0, ls="--", zorder=2)
             ax.plot(r[:, 0], r[:, 1], color=color, **style)
+            curves.append((len(curves), r, float(style["lw"])))
         if show_points:
-            xy = [p for _, n in G.nodes(data=True) if n.get("kind") == "bifurcation" and (p := node_xy(n)) is not None]
-            if xy:
-                a = np.asarray(xy)
+            pts = [(n, p) for _, n in G.nodes(data=True) if n.get("kind") == "bifurcation" and (p := node_xy(n)) is not None]
+            if pts:
+                a = np.asarray([p for _, p in pts])
                 ax.plot(a[:, 0], a[:, 1], ls="none", marker="o", ms=4.5, color=color, zorder=5)
+                markers += [(p, 2.75) for p in a]
+                centre = a.mean(axis=0)
+                for n, p in pts:
+                    text = f"{n.get('name', '')} {short_label(str(n.get('label', '')), G)}".strip()
+                    if mode != "none" and text and (mode != "boundary" or n.get("on_boundary")):
+                        requests.append((0, LabelRequest(text, tuple(p), direction=tuple(p - centre), distance=7.0,
+                                                         style=dict(fontsize=7.0, color=color, zorder=7))))
         if fill == "each":
             ax.add_patch(Polygon(_region(G, label), closed=True, fc=color, ec="none", alpha=0.15, zorder=1))
         handles.append(Line2D([], [], color=color, lw=2.0, label=label))
@@ -131,4 +149,6 @@ def plot_workspaces(
     if handles:
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
     ax.set_title(title if title is not None else str(graphs[0].graph.get("mechanism", "")) if graphs else "")
+    if requests:
+        place_labels(ax, requests, curves, markers)
     return fig

@@ -24,10 +24,10 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from graphs._figure import BOUNDARY_COLOR, edge_points, new_axes, node_xy, output_names, short_label
-from graphs.layout import LabelLayout, LabelRequest, check_label_mode, freeze_layout
+from graphs.layout import LabelRequest, check_label_mode, place_labels
 from graphs.overlay import plot_workspaces
 
-__all__ = ["plot_workspace", "save_plot", "place_labels"]
+__all__ = ["plot_workspace", "save_plot"]
 
 _POINT_STYLES: dict[str, dict[str, Any]] = {
     "bifurcation": dict(marker="o", ms=5.5, color="k", mfc="k", label="bifurcation point"),
@@ -141,17 +141,6 @@ def _draw_points(G: nx.MultiGraph, ax: Axes, mode: str, fontsize: float,
             a = np.asarray(pts)
             style = {k: v for k, v in _POINT_STYLES[g].items() if k != "label"}
             ax.plot(a[:, 0], a[:, 1], ls="none", zorder=5, gid=f"points-{g}", **style)
-
-
-def place_labels(ax: Axes, requests: list[tuple[int, LabelRequest]], curves: list[tuple[int, np.ndarray, float]],
-                 markers: list[tuple[np.ndarray, float]], fontsize: float = 7.0) -> LabelLayout:
-    """Fix the figure's layout, then place the labels by priority (lowest first); see :mod:`graphs.layout`."""
-    freeze_layout(ax)
-    layout = LabelLayout(ax, curves, markers)
-    for _, req in sorted(requests, key=lambda pr: pr[0]):
-        layout.add(req)
-    layout.finish(fontsize)
-    return layout
 
 
 def _legend_handles(G: nx.MultiGraph) -> list[Line2D]:
