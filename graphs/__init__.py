@@ -3,7 +3,8 @@
 Data flows one way: :func:`build_graph` turns a
 :class:`tracer.base.result.WorkspaceMap` into a plain ``networkx.MultiGraph``;
 :mod:`graphs.io` writes and reads it (node-link JSON, GraphML);
-:mod:`graphs.plot` and :mod:`graphs.overlay` draw it without a display.
+:mod:`graphs.plot` and :mod:`graphs.overlay` draw it without a display;
+:func:`save_html` writes an interactive, self-contained view (:mod:`graphs.html`).
 
 Examples
 --------
@@ -18,6 +19,7 @@ from __future__ import annotations
 from graphs.build import END_KIND, boundary_cycle, build_graph, points_table
 from graphs.demo import square_map
 from graphs.dextrous_plot import plot_dextrous, plot_dextrous_family, plot_fixed_in_accessible, set_name
+from graphs.html import save_fan_html, save_html
 from graphs.io import from_json_dict, read_graphml, read_json, to_json_dict, write_graphml, write_json
 from graphs.labels import constant_inputs, curve_label, format_value, label_entries, point_label
 from graphs.measures import boundary_polyline, graph_area, polyline_area
@@ -56,6 +58,8 @@ __all__ = [
     "read_graphml",
     "read_json",
     "reverses_cycle",
+    "save_fan_html",
+    "save_html",
     "save_plot",
     "save_spatial_plot",
     "set_name",
