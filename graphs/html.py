@@ -358,7 +358,7 @@ def figure_spatial(G: nx.MultiGraph, title: str | None = None) -> Any:
     fig = go.Figure()
     _, inputs, _ = _names(G)
     shown: set[str] = set()
-    for s in G.graph.get("surfaces", []):
+    for s in sorted(G.graph.get("surfaces", []), key=lambda s: (int(s.get("leg", 0)), -int(s.get("side", 0)))):
         mesh = _surface_mesh(G, s)
         if mesh is None:
             continue

@@ -64,7 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
             "Map the workspace of a manipulator exactly: boundary and interior curves, "
             "bifurcation points and their (X1 ... Xn) / [X1 ... Xn] labels, as a graph."
         ),
-        epilog="Examples: tracer map planar-stewart --json out.json --graphml out.graphml --plot out.png; "
+        epilog="Examples: tracer map planar-stewart --json out.json --graphml out.graphml --plot out.png --html out.html; "
                "tracer map planar-stewart --orientation 0; tracer map planar-stewart --dextrous -10:10 --plot d.png",
     )
     sub = parser.add_subparsers(dest="command", required=True)
@@ -134,6 +134,10 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--json", type=Path, help="write the graph as node-link JSON")
     mp.add_argument("--graphml", type=Path, help="write the graph as GraphML")
     mp.add_argument("--plot", type=Path, help="write a plot (PNG, PDF or SVG by extension)")
+    mp.add_argument("--labels", choices=("all", "points", "boundary", "none"), default="all",
+                    help="2-D plots: which labels to write (they never overlap; one without room goes into a "
+                         "numbered legend)")
+    mp.add_argument("--html", type=Path, help="write an interactive, self-contained HTML view (plotly; opens offline)")
     mp.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     mp.add_argument("-v", "--verbose", action="store_true", help="log every step of the map")
     return parser
@@ -194,8 +198,8 @@ def _run_dextrous(args: argparse.Namespace, mech, options: MapOptions) -> int:
     return 0
 
 
-def _write(args: argparse.Namespace, G, plot) -> list[str]:
-    """Write ``--json``, ``--graphml`` and ``--plot`` (``plot(G, path)`` draws); the paths written."""
+def _write(args: argparse.Namespace, G, plot, html=None) -> list[str]:
+    """Write ``--json``, ``--graphml``, ``--plot`` (``plot(G, path)`` draws) and ``--html``; the paths written."""
     import graphs
 
     written = []
@@ -208,6 +212,9 @@ def _write(args: argparse.Namespace, G, plot) -> list[str]:
         args.plot.parent.mkdir(parents=True, exist_ok=True)
         plot(G, args.plot)
         written.append(str(args.plot))
+    if getattr(args, "html", None) is not None:
+        (html or graphs.save_html)(G, args.html)
+        written.append(str(args.html))
     return written
 
 
@@ -216,7 +223,8 @@ def _write_outputs(args: argparse.Namespace, G, res) -> list[str]:
     from graphs.dextrous_plot import plot_dextrous
 
     fixed = [graphs.build_graph(res.fixed[k]) for k in ("min", "max") if k in res.fixed]
-    return _write(args, G, lambda g, path: plot_dextrous(g, fixed).savefig(path, dpi=150, bbox_inches="tight"))
+    return _write(args, G, lambda g, path: plot_dextrous(g, fixed, labels=args.labels).savefig(
+        path, dpi=150, bbox_inches="tight"), html=lambda g, path: graphs.save_html(g, path, fixed=fixed))
 
 
 def _map_options(args: argparse.Namespace) -> MapOptions:
@@ -257,7 +265,7 @@ def _run_map(args: argparse.Namespace) -> int:
     wmap = map_workspace(target, radiating_point_at=rp, options=options)
     elapsed = time.perf_counter() - t0
     G = graphs.build_graph(wmap)
-    written = _write(args, G, graphs.save_plot)
+    written = _write(args, G, lambda g, path: graphs.save_plot(g, path, labels=args.labels))
     if not args.quiet:
         if sys.stderr.isatty():
             sys.stderr.write("\n")

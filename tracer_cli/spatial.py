@@ -166,6 +166,12 @@ def _run_fan(args: argparse.Namespace, options: MapOptions) -> int:
         save_fan_plot(res, args.plot, title=f"stewart-6-3 reachable workspace, {reading} reading"
                       + (", mechanical" if args.mechanical else ""))
         written.append(str(args.plot))
+    if getattr(args, "html", None) is not None:
+        from graphs.html import save_fan_html
+
+        save_fan_html(res, args.html, title=f"stewart-6-3 reachable workspace, {reading} reading"
+                      + (", mechanical" if args.mechanical else ""))
+        written.append(str(args.html))
     if not args.quiet:
         if tty:
             sys.stderr.write("\n")
@@ -217,6 +223,11 @@ def _run_compare(args: argparse.Namespace, options: MapOptions) -> int:
         plot_readings(maps, title=f"stewart-6-3: reachable plane theta = {args.plane:g}°").savefig(
             args.plot, dpi=150, bbox_inches="tight")
         written.append(str(args.plot))
+    if getattr(args, "html", None) is not None:
+        for name, G in maps.items():
+            target = args.html.with_name(f"{args.html.stem}.{name}{args.html.suffix}")
+            graphs.save_html(G, target, title=f"stewart-6-3 plane theta = {args.plane:g}°, {name} reading")
+            written.append(str(target))
     if not args.quiet:
         if sys.stderr.isatty():
             sys.stderr.write("\n")
