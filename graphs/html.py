@@ -101,7 +101,7 @@ def _fmt_values(names: Sequence[str], values: Sequence[float], angles: bool) -> 
         name = names[k] if k < len(names) else f"w{k + 1}"
         v = float(v)
         if angles and (name in _ANGLES or name.startswith("theta")):
-            out.append(f"{name} = {math.degrees(v):.3f}°")
+            out.append(f"{name} = {round(math.degrees(v), 3) + 0.0:.3f}°")
         else:
             out.append(f"{name} = {v:.5g}")
     return ", ".join(out)
