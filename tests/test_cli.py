@@ -87,8 +87,28 @@ def test_cli_fan_of_planes_gives_the_volume(tmp_path):
 
     out = tmp_path / "fan.json"
     assert main(["map", "stewart-6-3", "--fan", "8", "--orientation", "0,0,0", "--json", str(out),
-                 "--plot", str(tmp_path / "fan.png"), "-q"]) == 0
+                 "--plot", str(tmp_path / "fan.png"), "--html", str(tmp_path / "fan.html"), "-q"]) == 0
+    page = (tmp_path / "fan.html").read_text(encoding="utf-8")
+    assert "plane theta = 0.00\\u00b0" in page and "scatter3d" in page  # plotly's JSON escapes the degree sign
     data = json.loads(out.read_text())
     assert data["volume_extrapolated"] == pytest.approx(317.8772371, rel=1e-3)
     assert all(s == "" for s in data["statuses"]) and (tmp_path / "fan.png").stat().st_size > 10_000
     assert main(["map", "stewart-6-3", "--fan", "0"]) == 2
+
+
+def test_cli_labels_and_html(tmp_path, capsys):
+    """--labels chooses the labels of the PNG; --html writes a self-contained plotly page next to it."""
+    from tracer_cli.main import main
+
+    png, page = tmp_path / "p.png", tmp_path / "sub" / "p.html"
+    assert main(["map", "planar-stewart", "--plot", str(png), "--html", str(page), "--labels", "points"]) == 0
+    out = capsys.readouterr().out
+    assert f"wrote {page}" in out and png.stat().st_size > 10_000
+    text = page.read_text(encoding="utf-8")
+    assert "A (1 1 1)" in text and "leg lengths: l1 = " in text and '<script src="http' not in text
+    dex = tmp_path / "d.html"
+    assert main(["map", "planar-stewart", "--dextrous", "-10:10", "--html", str(dex), "-q"]) == 0
+    text = dex.read_text(encoding="utf-8")
+    assert "A[-10\\u00b0], area" in text and "fixed-orientation piece" in text
+    with pytest.raises(SystemExit):
+        main(["map", "planar-stewart", "--labels", "some"])
