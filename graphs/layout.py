@@ -170,7 +170,8 @@ class LabelLayout:
         self.margin = margin * self.px
         self.count = np.zeros(self.shape, dtype=np.int16)
         self.layers: dict[int, np.ndarray] = {}
-        self.blocked = np.zeros(self.shape, dtype=bool)  # markers, placed labels and leader lines
+        self.blocked = np.zeros(self.shape, dtype=bool)  # markers and placed labels
+        self.leaders = np.zeros(self.shape, dtype=bool)  # leader lines
         self.frame = ax.get_window_extent(self.renderer)
         self._strict: np.ndarray | None = None  # integral image of what no label may cover
         self.requests: list[LabelRequest] = []
@@ -231,7 +232,7 @@ class LabelLayout:
     def _block_segment(self, a: np.ndarray, b: np.ndarray, half_width: float = 1.0) -> None:
         layer = self._raster(self.ax.transData.inverted().transform(np.vstack([a, b])), half_width)
         if layer is not None:
-            self.blocked |= layer
+            self.leaders |= layer
 
     def _leader_crossings(self, a: np.ndarray, b: np.ndarray, owners: list[int]) -> int | None:
         """How many foreign curves a leader line from ``a`` to ``b`` crosses; ``None`` if it crosses a label."""
@@ -242,7 +243,7 @@ class LabelLayout:
         ix, iy = np.round(p[:, 0]).astype(int), np.round(p[:, 1]).astype(int)
         keep = (ix >= 0) & (ix < self.shape[1]) & (iy >= 0) & (iy < self.shape[0])
         ix, iy = ix[keep], iy[keep]
-        if self.blocked[iy, ix].any():
+        if self.blocked[iy, ix].any() or self.leaders[iy, ix].any():
             return None
         on = self.count[iy, ix].astype(np.int32)
         for key in owners:
@@ -370,7 +371,7 @@ class LabelLayout:
         s[1:, 1:] = np.cumsum(np.cumsum(occupied, axis=0, dtype=np.int32), axis=1)
         return s
 
-    def _try(self, req: LabelRequest, w: float, h: float, relax: bool) -> tuple | None:
+    def _try(self, req: LabelRequest, w: float, h: float, relax: bool, over_leaders: bool = False) -> tuple | None:
         owners = [k for k in set(req.owners) if k in self.layers]
         costs, anchors, offsets, has, vas, touch = self._candidates(req)
         if not len(costs):
@@ -392,15 +393,20 @@ class LabelLayout:
         def hits(S: np.ndarray) -> np.ndarray:
             return S[iy1, ix1] - S[iy0, ix1] - S[iy1, ix0] + S[iy0, ix0]
 
-        if self._strict is None:
-            self._strict = self._integral(self.blocked | (self.count > 0))
-        ok = inside & (hits(self._strict) == 0)
+        hard = self.blocked if over_leaders else (self.blocked | self.leaders)
+        if over_leaders:
+            strict = self._integral(hard | (self.count > 0))
+        else:
+            if self._strict is None:
+                self._strict = self._integral(hard | (self.count > 0))
+            strict = self._strict
+        ok = inside & (hits(strict) == 0)
         if relax and owners:
-            ok |= inside & (hits(self._integral(self.blocked | (self._foreign(owners) > 0))) == 0)
+            ok |= inside & (hits(self._integral(hard | (self._foreign(owners) > 0))) == 0)
         elif owners:
             for i in np.flatnonzero(touch & inside & ~ok):  # a label on its own curve: the first candidates only
                 sl = (slice(iy0[i], iy1[i]), slice(ix0[i], ix1[i]))
-                ok[i] = not self.blocked[sl].any() and not (self._foreign(owners, sl) > 0).any()
+                ok[i] = not hard[sl].any() and not (self._foreign(owners, sl) > 0).any()
         best: tuple[float, tuple] | None = None
         looked = 0
         for i in np.flatnonzero(ok):
@@ -435,6 +441,7 @@ class LabelLayout:
         self.blocked[max(0, int(math.floor(y0))):int(math.ceil(y1)) + 1, max(0, int(math.floor(x0))):int(math.ceil(x1)) + 1] = True
         if leader is not None:
             self._block_segment(*leader, half_width=1.0)
+            self._strict = None
         return ann
 
     def add(self, req: LabelRequest) -> Annotation | None:
@@ -447,10 +454,12 @@ class LabelLayout:
             return ann
         number = len(self.legend_rows) + 1
         badge = LabelRequest(str(number), req.anchor, direction=req.direction, distance=4.0, owners=req.owners,
+                             path=req.path,
                              style=dict(fontsize=max(5.5, float(req.style.get("fontsize", 8.0)) - 1.0),
                                         fontweight="bold", color=req.style.get("color", "k"), zorder=8))
         bw, bh = self._size(badge)
-        found = self._try(badge, bw, bh, relax=False) or self._try(badge, bw, bh, relax=True)
+        found = (self._try(badge, bw, bh, relax=False) or self._try(badge, bw, bh, relax=True)
+                 or self._try(badge, bw, bh, relax=True, over_leaders=True))  # a small number may cross a leader line
         row = req.legend_text or req.text
         if found is not None:
             self.badges.append(self._commit(badge, badge.text, found, badge.style))
