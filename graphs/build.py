@@ -168,7 +168,7 @@ def build_graph(wmap: WorkspaceMap, *, clockwise_names: bool = True) -> nx.Multi
     --------
     >>> from graphs.demo import square_map
     >>> G = build_graph(square_map())
-    >>> G.number_of_nodes(), G.number_of_edges(), G.graph["area"]
+    >>> G.number_of_nodes(), G.number_of_edges(), round(G.graph["area"], 12)
     (6, 5, 1.0)
     >>> G.nodes[1]["name"], G.nodes[1]["label"], G.edges[1, 0, 3]["name"], G.edges[1, 0, 3]["label"]
     ('B', '(1 0 1)', 'AB', '[1 - 1]')

@@ -65,7 +65,7 @@ def square_map(n: int = 11, suffix: str = "") -> WorkspaceMap:
     Examples
     --------
     >>> m = square_map()
-    >>> len(m.points), len(m.curves), m.area()
+    >>> len(m.points), len(m.curves), round(m.area(), 12)
     (6, 5, 1.0)
     """
     if n < 2:

@@ -97,7 +97,7 @@ def read_json(path: PathLike) -> nx.MultiGraph:
     >>> path = pathlib.Path(tempfile.mkdtemp()) / "square.json"
     >>> write_json(build_graph(square_map()), path)
     >>> H = read_json(path)
-    >>> sorted(H.nodes)[:3], H.graph["area"], H.edges[1, 0, 3]["name"]
+    >>> sorted(H.nodes)[:3], round(H.graph["area"], 12), H.edges[1, 0, 3]["name"]
     ([0, 1, 2], 1.0, 'AB')
     """
     try:

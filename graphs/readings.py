@@ -52,7 +52,7 @@ def compare_readings(graphs: Mapping[str, nx.MultiGraph], tol: float = 1e-3) -> 
     --------
     >>> from graphs import build_graph, square_map
     >>> out = compare_readings({"a": build_graph(square_map()), "b": build_graph(square_map())})
-    >>> out["a"]["area"], out["a"]["outside:b"]
+    >>> round(out["a"]["area"], 12), out["a"]["outside:b"]
     (1.0, 0.0)
     """
     rings: dict[str, np.ndarray] = {}

@@ -97,8 +97,12 @@ def map_options(args: argparse.Namespace, probes: int = 0, boundary_only: bool =
                       finest_relative=FINEST_RELATIVE)
 
 
-def write_outputs(args: argparse.Namespace, G, plot: Callable[[object, Path], None]) -> list[str]:
-    """Write ``--json``, ``--graphml`` and ``--plot`` (``plot(G, path)`` draws) all or nothing; the paths written."""
+def write_outputs(args: argparse.Namespace, G, plot: Callable[[object, Path], None],
+                  html: Callable[[object, Path], None] | None = None) -> list[str]:
+    """Write ``--json``, ``--graphml``, ``--plot`` (``plot(G, path)`` draws) and ``--html`` all or nothing.
+
+    ``html(G, path)`` writes the interactive view (default :func:`graphs.save_html`).  Returns the paths written.
+    """
     import graphs
     from graphs.thin import LARGE_EXPORT
 
@@ -117,4 +121,6 @@ def write_outputs(args: argparse.Namespace, G, plot: Callable[[object, Path], No
         outputs.append(Output("graphml", args.graphml, lambda path: graphs.write_graphml(G, path)))
     if args.plot is not None:
         outputs.append(Output("plot", args.plot, lambda path: plot(G, path)))
+    if getattr(args, "html", None) is not None:
+        outputs.append(Output("html", args.html, lambda path: (html or graphs.save_html)(G, path)))
     return commit(outputs, quiet=args.quiet)

@@ -42,7 +42,7 @@ EXIT_CODES = {
     143: "terminated (SIGTERM)",
 }
 
-_EPILOG = ("examples:\n  tracer map planar-stewart --json out.json --graphml out.graphml --plot out.png\n"
+_EPILOG = ("examples:\n  tracer map planar-stewart --json out.json --graphml out.graphml --plot out.png --html out.html\n"
            "  tracer map planar-stewart --orientation 0\n  tracer map planar-stewart --dextrous -10:10 --plot d.png\n\n"
            "exit codes:\n" + "".join(f"  {code:>3}  {text}\n" for code, text in EXIT_CODES.items()))
 
@@ -150,6 +150,10 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--json", type=Path, help="write the graph as node-link JSON")
     mp.add_argument("--graphml", type=Path, help="write the graph as GraphML")
     mp.add_argument("--plot", type=Path, help="write a plot (PNG, PDF or SVG by extension)")
+    mp.add_argument("--labels", choices=("all", "points", "boundary", "none"), default="all",
+                    help="2-D plots: which labels to write (they never overlap; one without room goes into a "
+                         "numbered legend)")
+    mp.add_argument("--html", type=Path, help="write an interactive, self-contained HTML view (plotly; opens offline)")
     mp.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     mp.add_argument("-v", "--verbose", action="store_true", help="log every step of the map")
     return parser

@@ -27,7 +27,7 @@ def run_planar(args: argparse.Namespace, target: Mechanism | StandardForm, optio
     wmap = map_workspace(target, radiating_point_at=rp, options=options)
     elapsed = time.perf_counter() - t0
     G = graphs.build_graph(wmap)
-    written = write_outputs(args, G, graphs.save_plot)
+    written = write_outputs(args, G, lambda g, path: graphs.save_plot(g, path, labels=args.labels))
     if not args.quiet:
         if sys.stderr.isatty():
             sys.stderr.write("\n")
@@ -53,7 +53,8 @@ def run_dextrous(args: argparse.Namespace, mech: Mechanism, options: MapOptions)
     res = map_dextrous(mech, (scale(lo), scale(hi)), options=options)
     G = graphs.build_graph(res.to_workspace_map())
     fixed = [graphs.build_graph(res.fixed[k]) for k in ("min", "max") if k in res.fixed]
-    written = write_outputs(args, G, lambda g, path: plot_dextrous(g, fixed).savefig(path, dpi=150, bbox_inches="tight"))
+    written = write_outputs(args, G, lambda g, path: plot_dextrous(g, fixed, labels=args.labels).savefig(
+        path, dpi=150, bbox_inches="tight"), html=lambda g, path: graphs.save_html(g, path, fixed=fixed))
     if not args.quiet:
         if sys.stderr.isatty():
             sys.stderr.write("\n")

@@ -170,6 +170,10 @@ def run_fan(args: argparse.Namespace, mech: Mechanism) -> int:
         from graphs.fan_plot import save_fan_plot
 
         outputs.append(Output("plot", args.plot, lambda path: save_fan_plot(res, path, title=title)))
+    if getattr(args, "html", None) is not None:
+        from graphs.html import save_fan_html
+
+        outputs.append(Output("html", args.html, lambda path: save_fan_html(res, path, title=title)))
     written = commit(outputs, quiet=args.quiet)
     if not args.quiet:
         if tty:
@@ -216,6 +220,11 @@ def run_compare(args: argparse.Namespace) -> int:
     if args.plot is not None:
         figure = plot_readings(maps, title=f"{proto.name}: reachable plane theta = {args.plane:g}°")
         outputs.append(Output("plot", args.plot, lambda path: figure.savefig(path, dpi=150, bbox_inches="tight")))
+    if getattr(args, "html", None) is not None:
+        for name, G in maps.items():
+            outputs.append(Output("html", args.html.with_name(f"{args.html.stem}.{name}{args.html.suffix}"),
+                                  lambda path, G=G, name=name: graphs.save_html(
+                                      G, path, title=f"{proto.name} plane theta = {args.plane:g}°, {name} reading")))
     written = commit(outputs, quiet=args.quiet)
     if not args.quiet:
         if sys.stderr.isatty():

@@ -14,7 +14,6 @@ Uses numpy, scipy and shapely only; never the tracer.
 
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
 import numpy as np
