@@ -78,6 +78,22 @@ class Mechanism(ABC):
         """
         return "default"
 
+    def mode_function_names(self) -> tuple[str, ...]:
+        """Names of the mode functions (see :meth:`mode_functions`); none by default."""
+        return ()
+
+    def mode_functions(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Assembly-mode functions and their Jacobians ``(m, dm/du, dm/dw)``.
+
+        Each mode function changes sign only across a singularity of the
+        mechanism.  A map in the home mode bounds each of them by 0 on the side
+        of its value at :meth:`home`; curves where one is active are
+        singularity curves (kind ``singular``).  ``u`` is the output for a
+        parallel mechanism; serial mechanisms have none (their elbow
+        configurations are labels, not restrictions).
+        """
+        return np.zeros(0), np.zeros((0, self.n_outputs)), np.zeros((0, self.n_intermediates))
+
     def describe(self) -> dict[str, object]:
         """Plain-data description stored with a map."""
         return {
@@ -127,6 +143,43 @@ class ParallelMechanism(Mechanism):
     @abstractmethod
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """A configuration ``(u, w)`` in the working mode, used as a first guess."""
+
+    def mode_function_names(self) -> tuple[str, ...]:
+        """``("det J",)`` where ``dv/d(u, w)`` is square (the default mode function), else none."""
+        if self.n_inputs == self.n_outputs + self.n_intermediates:
+            return ("det J",)
+        return ()
+
+    def _hadamard(self, u: np.ndarray, w: np.ndarray) -> float:
+        dv_du, dv_dw = self.inputs_jacobian(u, w)
+        jac = np.hstack([dv_du, dv_dw])
+        norms = np.linalg.norm(jac, axis=1)
+        if np.any(norms == 0.0):
+            return 0.0
+        return float(np.linalg.det(jac) / np.prod(norms))
+
+    def mode_functions(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The default mode function: ``det(dv/d(u, w))`` over the product of its row norms.
+
+        The ratio lies in ``[-1, 1]`` (Hadamard's inequality), vanishes exactly
+        where the Jacobian is singular and does not depend on the units of the
+        inputs.  Its gradient is taken by central differences.
+        """
+        if not self.mode_function_names():
+            return super().mode_functions(u, w)
+        u = np.asarray(u, float)
+        w = np.asarray(w, float)
+        val = self._hadamard(u, w)
+        x = np.concatenate([u, w])
+        grad = np.empty(x.size)
+        for j in range(x.size):
+            h = 1e-6 * (1.0 + abs(x[j]))
+            xp, xm = x.copy(), x.copy()
+            xp[j] += h
+            xm[j] -= h
+            nu = u.size
+            grad[j] = (self._hadamard(xp[:nu], xp[nu:]) - self._hadamard(xm[:nu], xm[nu:])) / (2.0 * h)
+        return np.array([val]), grad[None, : u.size], grad[None, u.size :]
 
 
 class SerialMechanism(Mechanism):

@@ -92,6 +92,16 @@ class MapOptions:
         Random-angle starts per probe ray.
     probe_seed : int
         Seed of those starts.
+    mode : str
+        ``"home"`` (default): the home configuration's assembly mode, bounded by
+        the mechanism's mode functions (singularity curves); ``"all"``: the
+        union over all modes.  Used when a mechanism (not a task) is mapped.
+    check_samples : int
+        Random feasible configurations drawn by the self-check (0 turns it off).
+    check_seed : int
+        Seed of the self-check's samples.
+    max_reseeds : int
+        Further components seeded from failing samples before the check gives up.
     """
 
     trace: TraceOptions = field(default_factory=TraceOptions)
@@ -102,9 +112,19 @@ class MapOptions:
     probe_rays: int = 0
     probe_starts: int = 8
     probe_seed: int = 0
+    mode: str = "home"
+    check_samples: int = 4000
+    check_seed: int = 0
+    max_reseeds: int = 4
 
     def __post_init__(self) -> None:
         _positive("relative_tolerance", self.relative_tolerance)
+        if self.mode not in ("home", "all"):
+            raise InvalidInputError(f"MapOptions.mode = {self.mode!r}; choose 'home' or 'all'")
+        if not (isinstance(self.check_samples, int) and self.check_samples >= 0):
+            raise InvalidInputError(f"MapOptions.check_samples = {self.check_samples!r}; give an integer >= 0")
+        if not (isinstance(self.max_reseeds, int) and self.max_reseeds >= 0):
+            raise InvalidInputError(f"MapOptions.max_reseeds = {self.max_reseeds!r}; give an integer >= 0")
         if not (isinstance(self.probe_rays, int) and self.probe_rays >= 0):
             raise InvalidInputError(f"MapOptions.probe_rays = {self.probe_rays!r}; give an integer >= 0")
         if not (isinstance(self.probe_starts, int) and self.probe_starts >= 0):

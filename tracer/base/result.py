@@ -66,6 +66,8 @@ class MapCurve:
     name: str = ""
     #: (n, k) unit output tangents in the direction of the polyline (empty if unknown).
     tangents: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    #: Names of the active assembly-mode functions (a singularity curve), e.g. ``("A_y",)``.
+    singular: tuple[str, ...] = ()
 
     @property
     def n_points(self) -> int:

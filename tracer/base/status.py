@@ -45,10 +45,12 @@ class PointKind(str, Enum):
 
 
 class CurveKind(str, Enum):
-    """Edge curves are plain systems; fold curves need the multiplier system."""
+    """Edge curves are plain systems; fold curves need the multiplier system; singular curves bound a mode."""
 
     EDGE = "edge"
     FOLD = "fold"
+    #: An assembly-mode function is active: the curve lies on a singularity of the mechanism.
+    SINGULAR = "singular"
 
 
 class Side(int, Enum):

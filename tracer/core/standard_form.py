@@ -51,6 +51,11 @@ class StandardForm(ABC):
     workspace: str = "accessible"
     #: Label suffix such as ``" phi = 0°"``.
     label_suffix: str = ""
+    #: ``"home"`` (the home configuration's assembly mode) or ``"all"`` (the union over modes).
+    mode_selection: str = "home"
+    #: Positions in ``g`` of the assembly-mode functions (last in ``g``), bounded by 0 on the home side.
+    mode_indices: tuple[int, ...] = ()
+    mode_names: tuple[str, ...] = ()
 
     @abstractmethod
     def evaluate(self, z: np.ndarray) -> Evaluation:

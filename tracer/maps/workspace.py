@@ -68,7 +68,7 @@ def map_workspace(
     """
     t0 = time.perf_counter()
     options = options or MapOptions()
-    form = target if isinstance(target, StandardForm) else Accessible(target)
+    form = target if isinstance(target, StandardForm) else Accessible(target, mode=options.mode)
     if not isinstance(form, StandardForm):
         raise InvalidInputError(f"cannot map {target!r}: give a Mechanism or a StandardForm task")
     if form.k != 2:
@@ -78,7 +78,7 @@ def map_workspace(
     rad = radiating_point(form)
     if radiating_point_at is not None:
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
-    mode = form.mode(rad.z)
+    mode = form.mode(rad.z) if form.mode_selection == "home" else "all"
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
     probes: list[ProbePoint] = []
     if options.probe_rays:
@@ -275,13 +275,15 @@ def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:
 
 def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> WorkspaceMap:
     mech = getattr(form, "mechanism", None)
+    n_lim = form.p - len(form.mode_indices)  # the map's g, lo, hi: the limited functions, not the mode functions
+    mode_set = set(form.mode_indices)
     points = []
     for i, p in enumerate(ex.points):
         ev = form.evaluate(p.z)
         u, v, w = form.coordinates(p.z)
         idx = list(p.active.indices)
         resid = float(np.max(np.abs(ev.g[idx] - p.active.targets(form.lo, form.hi)))) if idx else 0.0
-        points.append(MapPoint(i, p.kind, p.active, p.z.copy(), ev.r.copy(), u, v, w, ev.g.copy(), form.mode(p.z),
+        points.append(MapPoint(i, p.kind, p.active, p.z.copy(), ev.r.copy(), u, v, w, ev.g[:n_lim].copy(), form.mode(p.z),
                                p.on_boundary, resid, p.reason))
     curves = []
     for i, c in enumerate(ex.curves):
@@ -297,18 +299,21 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
         if sl.size and np.sum(sl) < 0:
             normals, lam = -normals, -lam
         mid = tr.z[tr.z.shape[0] // 2]
-        curves.append(MapCurve(i, CurveKind(tr.kind), c.label_active or tr.active, tr.z, tr.r, u, v, w, tr.g, normals, lam, tr.status,
+        active = c.label_active or tr.active
+        kind = CurveKind.SINGULAR if mode_set & set(tr.active.indices) else CurveKind(tr.kind)
+        curves.append(MapCurve(i, kind, active, tr.z, tr.r, u, v, w, tr.g[:, :n_lim], normals, lam, tr.status,
                                tr.event.reason, c.start, c.end, form.mode(mid), c.on_boundary, consistent,
-                               tangents=tr.tangents))
+                               tangents=tr.tangents,
+                               singular=tuple(form.g_names[j] for j in tr.active.indices if j in mode_set)))
     return WorkspaceMap(
         mechanism=mech.describe() if mech is not None else {"name": type(form).__name__},
         workspace=form.workspace,
         task=form.describe(),
         input_names=tuple(form.g_names[i] for i in form.label_indices),
         label_indices=tuple(form.label_indices),
-        g_names=tuple(form.g_names),
-        lo=form.lo.copy(),
-        hi=form.hi.copy(),
+        g_names=tuple(form.g_names[:n_lim]),
+        lo=form.lo[:n_lim].copy(),
+        hi=form.hi[:n_lim].copy(),
         radiating_point=np.asarray(r0, float).copy(),
         mode=mode,
         points=points,

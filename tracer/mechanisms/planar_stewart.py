@@ -91,6 +91,29 @@ class PlanarStewart(ParallelMechanism):
         cross = (2.0 * c) * (0.0 - by) - (2.0 * s) * (2.0 - bx)
         return ("A+" if ay >= 0.0 else "A-") + ("B-" if cross < 0.0 else "B+")
 
+    def mode_function_names(self) -> tuple[str, ...]:
+        """The two indicators of :meth:`mode`: the height of A and the side of B."""
+        return ("A_y", "cross(B-A,E-B)")
+
+    def mode_functions(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``A_y = y - sin phi`` (legs 1, 2 aligned at 0) and ``2 (sin phi (x - 2) - y cos phi)``.
+
+        The second is ``cross(B - A, E - B)``: zero where leg 3 is aligned with
+        the platform.  Home: ``A_y > 0`` and the cross product ``< 0`` (``"A+B-"``).
+
+        Examples
+        --------
+        >>> m = PlanarStewart()
+        >>> m.mode_functions(*m.home())[0].round(6).tolist()
+        [1.2, -2.4]
+        """
+        c, s = math.cos(w[0]), math.sin(w[0])
+        x, y = float(u[0]), float(u[1])
+        vals = np.array([y - s, 2.0 * (s * (x - 2.0) - y * c)])
+        dm_du = np.array([[0.0, 1.0], [2.0 * s, -2.0 * c]])
+        dm_dw = np.array([[-c], [2.0 * (c * (x - 2.0) + y * s)]])
+        return vals, dm_du, dm_dw
+
     def joints(self, u: np.ndarray, w: np.ndarray) -> dict[str, np.ndarray]:
         """Positions of the base joints C, D, E and platform joints A, B (for drawing)."""
         e = np.array([math.cos(w[0]), math.sin(w[0])])

@@ -227,6 +227,10 @@ class Stewart63(ParallelMechanism):
         _, unit, dv_dw = self.inputs_with_jacobian(u, w)
         return unit, dv_dw
 
+    def mode_function_names(self) -> tuple[str, ...]:
+        """None: the 6-3's maps keep the home branch by continuation (the thesis's readings)."""
+        return ()
+
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """Level platform on the axis: z = 10 if all legs fit, else legs at mid-range."""
         w = np.zeros(3)

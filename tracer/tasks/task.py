@@ -17,14 +17,20 @@ from tracer.base.errors import InvalidInputError
 from tracer.base.mechanism import Case, Mechanism, ParallelMechanism, SerialMechanism
 from tracer.core.standard_form import Evaluation, StandardForm
 
-__all__ = ["Accessible", "FixedIntermediate"]
+__all__ = ["Accessible", "FixedIntermediate", "MODE_CHOICES"]
+
+#: Which assembly modes a task maps: the home configuration's, or the union of all.
+MODE_CHOICES = ("home", "all")
 
 
 class _MechanismTask(StandardForm):
     """Shared plumbing: which intermediates are free, which are bounded."""
 
-    def __init__(self, mechanism: Mechanism, fixed: dict[int, float]) -> None:
+    def __init__(self, mechanism: Mechanism, fixed: dict[int, float], mode: str = "home") -> None:
+        if mode not in MODE_CHOICES:
+            raise InvalidInputError(f"mode = {mode!r}; choose one of {', '.join(MODE_CHOICES)}")
         self.mechanism = mechanism
+        self.mode_selection = mode
         nw = mechanism.n_intermediates
         for j, val in fixed.items():
             if not 0 <= j < nw:
@@ -51,11 +57,29 @@ class _MechanismTask(StandardForm):
         c_lo, c_hi = mechanism.constraint_limits() if self.n_extra else (np.zeros(0), np.zeros(0))
         self.lo = np.concatenate([il.lo, wl.lo[list(self.bounded_w)], c_lo])
         self.hi = np.concatenate([il.hi, wl.hi[list(self.bounded_w)], c_hi])
+        # assembly-mode functions, bounded by 0 on the home side (home mode only)
+        mode_names = tuple(mechanism.mode_function_names()) if mode == "home" else ()
+        self.mode_names = mode_names
+        self.mode_indices = tuple(range(self.p, self.p + len(mode_names)))
+        if mode_names:
+            u_h, w_h = mechanism.home()
+            m_h = mechanism.mode_functions(np.asarray(u_h, float), np.asarray(w_h, float))[0]
+            if not np.all(np.isfinite(m_h)) or np.any(m_h == 0.0):
+                raise InvalidInputError(
+                    f"{mechanism.name}: the home configuration is singular (mode functions "
+                    f"{dict(zip(mode_names, np.round(m_h, 12).tolist()))}); give a home off the singularities "
+                    "or map with mode='all'")
+            self.mode_signs = np.sign(m_h)
+            self.lo = np.concatenate([self.lo, np.where(m_h > 0, 0.0, -np.inf)])
+            self.hi = np.concatenate([self.hi, np.where(m_h > 0, np.inf, 0.0)])
+            self.p += len(mode_names)
+        else:
+            self.mode_signs = np.zeros(0)
         names_main = mechanism.output_names if mechanism.case is Case.PARALLEL else mechanism.input_names
         self.z_names = tuple(names_main) + tuple(mechanism.intermediate_names[j] for j in self.free_w)
         self.g_names = tuple(mechanism.input_names) + tuple(
             mechanism.intermediate_names[j] for j in self.bounded_w
-        ) + (extra_names if self.n_extra else ())
+        ) + (extra_names if self.n_extra else ()) + mode_names
         self.label_indices = tuple(range(nv))
         self._dr_parallel = np.zeros((self.k, self.N))
         if mechanism.case is Case.PARALLEL:
@@ -102,9 +126,15 @@ class _MechanismTask(StandardForm):
         if self.n_extra:
             c, dc_du, dc_dw = mech.constraints(zm, w)
             start = nv + len(self.bounded_w)
-            g[start:] = c
-            dg[start:, : self.nz_main] = dc_du
-            dg[start:, self.nz_main :] = dc_dw[:, free]
+            g[start : start + self.n_extra] = c
+            dg[start : start + self.n_extra, : self.nz_main] = dc_du
+            dg[start : start + self.n_extra, self.nz_main :] = dc_dw[:, free]
+        if self.mode_indices:
+            mv, dm_du, dm_dw = mech.mode_functions(zm, w)
+            i0 = self.mode_indices[0]
+            g[i0:] = mv
+            dg[i0:, : self.nz_main] = dm_du
+            dg[i0:, self.nz_main :] = dm_dw[:, free]
         return Evaluation(z, r, dr, g, dg, np.zeros(0), np.zeros((0, self.N)))
 
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -129,6 +159,11 @@ class _MechanismTask(StandardForm):
         u, v, w = self.coordinates(z)
         return self.mechanism.mode(u, v, w)
 
+    @property
+    def n_limited(self) -> int:
+        """Number of bounded functions before the mode functions."""
+        return self.p - len(self.mode_indices)
+
 
 class Accessible(_MechanismTask):
     """The accessible output set A of section 2.2: only the limits constrain.
@@ -143,11 +178,11 @@ class Accessible(_MechanismTask):
 
     workspace = "accessible"
 
-    def __init__(self, mechanism: Mechanism) -> None:
-        super().__init__(mechanism, {})
+    def __init__(self, mechanism: Mechanism, mode: str = "home") -> None:
+        super().__init__(mechanism, {}, mode)
 
     def describe(self) -> dict[str, Any]:
-        return {"workspace": self.workspace}
+        return {"workspace": self.workspace, "mode": self.mode_selection}
 
 
 class FixedIntermediate(_MechanismTask):
@@ -164,7 +199,8 @@ class FixedIntermediate(_MechanismTask):
 
     workspace = "fixed-orientation"
 
-    def __init__(self, mechanism: Mechanism, values: Sequence[float], indices: Sequence[int] | None = None) -> None:
+    def __init__(self, mechanism: Mechanism, values: Sequence[float], indices: Sequence[int] | None = None,
+                 mode: str = "home") -> None:
         values = [float(x) for x in np.atleast_1d(np.asarray(values, float))]
         if indices is None:
             indices = list(range(mechanism.n_intermediates))
@@ -173,7 +209,7 @@ class FixedIntermediate(_MechanismTask):
                 f"{mechanism.name}: {len(values)} fixed values given for intermediates "
                 f"{[mechanism.intermediate_names[j] for j in indices]}"
             )
-        super().__init__(mechanism, dict(zip(indices, values)))
+        super().__init__(mechanism, dict(zip(indices, values)), mode)
         self.label_suffix = " " + self._suffix()
 
     def _suffix(self) -> str:
@@ -194,4 +230,5 @@ class FixedIntermediate(_MechanismTask):
         return {
             "workspace": self.workspace,
             "fixed": {mech.intermediate_names[j]: val for j, val in sorted(self.fixed.items())},
+            "mode": self.mode_selection,
         }

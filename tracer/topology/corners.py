@@ -55,7 +55,12 @@ def solve_corner_by_continuation(
 
 
 def all_corners(form: StandardForm, z_start: np.ndarray, mode: str) -> list[tuple[ActiveSet, np.ndarray]]:
-    """Every corner of the working mode reachable by continuation from ``z_start``."""
+    """Every corner of the working mode reachable by continuation from ``z_start``.
+
+    Corners are kept in any mode when the task maps all modes, and without a
+    mode test when the task bounds its mode functions (a corner may lie on a
+    singularity, where the mode name is ambiguous).
+    """
     n_act = form.N - form.m
     limited = [i for i in range(form.p) if np.isfinite(form.lo[i]) or np.isfinite(form.hi[i])]
     out: list[tuple[ActiveSet, np.ndarray]] = []
@@ -72,7 +77,7 @@ def all_corners(form: StandardForm, z_start: np.ndarray, mode: str) -> list[tupl
             others = [i for i in range(form.p) if i not in combo]
             if others and (np.any(ev.g[others] < form.lo[others] - 1e-9) or np.any(ev.g[others] > form.hi[others] + 1e-9)):
                 continue
-            if form.mode(z) != mode:
+            if not form.mode_indices and form.mode_selection == "home" and form.mode(z) != mode:
                 logger.debug("corner %s lies in mode %s, not %s", active.key(), form.mode(z), mode)
                 continue
             out.append((active, z))
