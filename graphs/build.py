@@ -57,6 +57,9 @@ def _graph_attrs(wmap: WorkspaceMap) -> dict[str, Any]:
             for p in wmap.boundary
         ],
         "boundary_status": str(wmap.boundary_status),
+        "check_status": str(getattr(wmap, "check_status", "")),
+        "status": str(getattr(wmap, "status", wmap.boundary_status)),
+        "check": plain(dict(wmap.stats.get("check", {}))),
         "label_suffix": str(wmap.label_suffix),
         "stats": plain(dict(wmap.stats)),
     }
@@ -106,8 +109,13 @@ def _curve_attrs(
     lo, hi = np.asarray(wmap.lo, float)[li], np.asarray(wmap.hi, float)[li]
     consts = constant_inputs(np.asarray(c.v, float), free, lo, hi)
     a, b = G.nodes[end if flip else start]["name"], G.nodes[start if flip else end]["name"]
+    label = curve_label(c.active, li, len(li), consts, suffix=wmap.label_suffix)
+    singular = [str(x) for x in getattr(c, "singular", ())]
+    if singular:  # a singularity curve: the active mode functions follow the label
+        label += " {" + ", ".join(singular) + " = 0}"
     return {
-        "label": curve_label(c.active, li, len(li), consts, suffix=wmap.label_suffix),
+        "label": label,
+        "singular": singular,
         "name": a + b if a and b else "",
         "kind": str(c.kind.value),
         "status": str(c.status.value),

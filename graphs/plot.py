@@ -35,6 +35,10 @@ _POINT_STYLES: dict[str, dict[str, Any]] = {
 }
 
 
+#: Colour of singularity curves (kind ``singular``), drawn dash-dotted.
+SINGULAR_COLOR = "#c2188b"
+
+
 def _group(kind: str) -> str:
     return kind if kind in ("bifurcation", "transition") else "other"
 
@@ -65,7 +69,9 @@ def _draw_curves(G: nx.MultiGraph, ax: Axes, show_labels: bool, fontsize: float)
             continue
         spans = [(min(b[2], b[3]), max(b[2], b[3])) for b in G.graph.get("boundary", []) if b[0] == key and len(b) >= 4]
         whole = d.get("on_boundary") and (not spans or any(lo <= 0 and hi >= len(r) - 1 for lo, hi in spans))
-        if whole:
+        if d.get("kind") == "singular":  # a singularity curve (an assembly mode's border)
+            color, style = SINGULAR_COLOR, dict(lw=2.4 if whole else 1.6, ls="-.", zorder=4)
+        elif whole:
             color, style = BOUNDARY_COLOR, dict(lw=2.4, ls="-", zorder=3)
         else:
             color = interior_colors[n_interior % len(interior_colors)]
@@ -138,7 +144,10 @@ def _legend_handles(G: nx.MultiGraph) -> list[Line2D]:
 def _default_title(G: nx.MultiGraph) -> str:
     """``"<mechanism>: <workspace><suffix>, area = <area>"``."""
     area = float(G.graph.get("area", 0.0))
-    return f"{G.graph.get('mechanism', '')}: {G.graph.get('workspace', '')}{G.graph.get('label_suffix', '')}, area = {area:.5g}"
+    title = f"{G.graph.get('mechanism', '')}: {G.graph.get('workspace', '')}{G.graph.get('label_suffix', '')}, area = {area:.5g}"
+    if G.graph.get("check_status"):
+        title += f"\n{G.graph['check_status']}"
+    return title
 
 
 def plot_workspace(

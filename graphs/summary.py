@@ -38,6 +38,8 @@ def summary(G: nx.MultiGraph, elapsed: float | None = None) -> str:
     ]
     if g.get("boundary_status"):
         lines.append(f"  boundary NOT closed: {g['boundary_status']}")
+    if g.get("check_status"):
+        lines.append(f"  {g['check_status']}")
     lines.append("points:")
     for _, d in G.nodes(data=True):
         if d["kind"] == END_KIND:

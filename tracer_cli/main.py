@@ -131,6 +131,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     mp.add_argument("--no-volume", action="store_true",
                     help="3-D workspaces: skip the volume (horizontal slices); points, lines, surfaces and z range only")
+    mp.add_argument("--mode", choices=("home", "all"), default="home",
+                    help="assembly modes: 'home' (default) maps the home configuration's mode, bounded by its "
+                         "singularity curves; 'all' maps the union over all modes")
+    mp.add_argument("--check-samples", type=int, default=1000, metavar="N",
+                    help="self-check: N random feasible configurations must map into the region (0: no check; "
+                         "default 1000, at most 10 N drawn)")
+    mp.add_argument("--check-seed", type=int, default=0, metavar="S", help="seed of the self-check's samples")
     mp.add_argument("--json", type=Path, help="write the graph as node-link JSON")
     mp.add_argument("--graphml", type=Path, help="write the graph as GraphML")
     mp.add_argument("--plot", type=Path, help="write a plot (PNG, PDF or SVG by extension)")
@@ -225,8 +232,10 @@ def _map_options(args: argparse.Namespace) -> MapOptions:
     probes = args.probes if args.probes is not None else (36 if free else 0)
     if probes < 0:
         raise InvalidInputError(f"--probes {probes} must be 0 or more rays")
+    if args.check_samples < 0:
+        raise InvalidInputError(f"--check-samples {args.check_samples} must be 0 or more")
     return MapOptions(trace=TraceOptions(chord_tolerance=args.tolerance), interior=not (args.no_interior or free),
-                      probe_rays=probes)
+                      probe_rays=probes, mode=args.mode, check_samples=args.check_samples, check_seed=args.check_seed)
 
 
 def _run_map(args: argparse.Namespace) -> int:
@@ -249,7 +258,7 @@ def _run_map(args: argparse.Namespace) -> int:
     rp = _floats(args.radiating_point, "radiating point") if args.radiating_point else None
     target = mech
     if args.orientation is not None:
-        target = FixedIntermediate(mech, _intermediates(mech, args.orientation.strip(), "orientation"))
+        target = FixedIntermediate(mech, _intermediates(mech, args.orientation.strip(), "orientation"), mode=args.mode)
     target = _spatial_section(args, target)
     if getattr(target, "k", 2) == 3:
         return _run_spatial(args, target, options)
@@ -264,7 +273,10 @@ def _run_map(args: argparse.Namespace) -> int:
         print(graphs.summary(G, elapsed=elapsed))
         for path in written:
             print(f"wrote {path}")
-    return 0 if not wmap.boundary_status else 3
+    status = wmap.status
+    if status:  # a map that is not right says so, even with -q
+        print(f"tracer: {status}", file=sys.stderr)
+    return 0 if not status else 3
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -144,6 +144,10 @@ class ParallelMechanism(Mechanism):
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """A configuration ``(u, w)`` in the working mode, used as a first guess."""
 
+    def output_box(self) -> np.ndarray | None:
+        """``[[min...], [max...]]`` of the outputs over every feasible configuration, if known (self-check box)."""
+        return None
+
     def mode_function_names(self) -> tuple[str, ...]:
         """``("det J",)`` where ``dv/d(u, w)`` is square (the default mode function), else none."""
         if self.n_inputs == self.n_outputs + self.n_intermediates:

@@ -113,7 +113,7 @@ class MapOptions:
     probe_starts: int = 8
     probe_seed: int = 0
     mode: str = "home"
-    check_samples: int = 4000
+    check_samples: int = 1000
     check_seed: int = 0
     max_reseeds: int = 4
 

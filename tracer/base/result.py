@@ -153,6 +153,14 @@ class WorkspaceMap:
     #: Label suffix of the task, e.g. ``" phi = 0°"``.
     label_suffix: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
+    #: ``""`` when the self-check passed (or did not run), else what it found,
+    #: e.g. ``"not verified: 12 of 20000 samples outside, largest distance 0.03"``.
+    check_status: str = ""
+
+    @property
+    def status(self) -> str:
+        """``""`` for a closed and verified map, else why it is not (boundary first, then the self-check)."""
+        return self.boundary_status or self.check_status
 
     def boundary_polyline(self) -> np.ndarray:
         """The closed outer boundary as one ``(n, k)`` array of outputs (CCW)."""

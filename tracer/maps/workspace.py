@@ -17,7 +17,9 @@ from tracer.base.options import MapOptions
 from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import ProbePoint, probe_boundary, probe_gaps, push_out
-from tracer.topology.seed import SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
+from tracer.base.errors import TracerError
+from tracer.maps.selfcheck import map_region, self_check
+from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, CurveStatus, PointKind
 from tracer.tasks.task import Accessible
@@ -78,6 +80,72 @@ def map_workspace(
     rad = radiating_point(form)
     if radiating_point_at is not None:
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
+    wmap, probes, options_r = _map_once(form, rad, options, corners, all_components, t0)
+    if options.check_samples and _checkable(form) and not wmap.boundary_status:
+        _check_and_reseed(form, wmap, probes, options, options_r, all_components)
+    wmap.stats["seconds"] = time.perf_counter() - t0
+    return wmap
+
+
+def _checkable(form: StandardForm) -> bool:
+    """The self-check needs a mechanism task (it draws configurations of the mechanism)."""
+    return getattr(form, "mechanism", None) is not None and hasattr(form, "nz_main") and form.k == 2
+
+
+def _check_and_reseed(form: StandardForm, wmap: WorkspaceMap, probes, options: MapOptions, options_r: MapOptions,
+                      all_components: bool) -> None:
+    """Self-check the map; seed further components from failing samples; record what still fails."""
+    t0 = time.perf_counter()
+    tol = 10.0 * options_r.trace.chord_tolerance + 1e-9
+    kw = dict(samples=options.check_samples, seed=options.check_seed, tol=tol, probes=probes)
+    rep = self_check(form, wmap, **kw)
+    reseeds = 0
+    while rep.failing and reseeds < options.max_reseeds:
+        z = rep.failing[0]
+        reseeds += 1
+        region = map_region(wmap)
+        try:
+            sub, _, _ = _map_once(form, Radiating(z.copy(), form.evaluate(z).r.copy(), True), options_r, (),
+                                  all_components, time.perf_counter())
+        except TracerError as exc:
+            logger.info("reseed from a failing sample failed: %s", exc)
+            break
+        sub_region = map_region(sub)
+        if sub.boundary_status or sub_region.is_empty:
+            logger.info("reseed from a failing sample did not close: %s", sub.boundary_status)
+            break
+        if sub_region.intersection(region).area > 1e-6 * max(region.area, sub_region.area):
+            logger.info("reseeded component overlaps the map: not a new component")
+            break
+        logger.info("self-check: a further component (area %.6g) seeded from a failing sample", sub_region.area)
+        _merge(wmap, sub)
+        rep = self_check(form, wmap, **kw)
+    wmap.check_status = rep.status
+    wmap.stats["check"] = rep.as_dict() | {"reseeds": reseeds}
+    wmap.stats["check_seconds"] = time.perf_counter() - t0
+
+
+def _merge(wmap: WorkspaceMap, sub: WorkspaceMap) -> None:
+    """Append another component's map: its points, curves and cycles (as extra cycles)."""
+    p0, c0 = len(wmap.points), len(wmap.curves)
+    for p in sub.points:
+        p.index += p0
+        wmap.points.append(p)
+    for c in sub.curves:
+        c.index += c0
+        c.start = None if c.start is None else c.start + p0
+        c.end = None if c.end is None else c.end + p0
+        wmap.curves.append(c)
+
+    def shift(cycle: list[BoundaryPiece]) -> list[BoundaryPiece]:
+        return [BoundaryPiece(b.curve + c0, b.reversed, b.first, b.last) for b in cycle]
+
+    wmap.extra_cycles.extend([shift(sub.boundary)] + [shift(c) for c in sub.extra_cycles])
+
+
+def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, all_components: bool,
+              t0: float) -> tuple[WorkspaceMap, list, MapOptions]:
+    """One map from one radiating configuration (the seed, the walk, the interior curves)."""
     mode = form.mode(rad.z) if form.mode_selection == "home" else "all"
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
     probes: list[ProbePoint] = []
@@ -174,7 +242,7 @@ def map_workspace(
         }
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
-    return wmap
+    return wmap, probes, options
 
 
 def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[ProbePoint]):

@@ -91,6 +91,11 @@ class PlanarStewart(ParallelMechanism):
         cross = (2.0 * c) * (0.0 - by) - (2.0 * s) * (2.0 - bx)
         return ("A+" if ay >= 0.0 else "A-") + ("B-" if cross < 0.0 else "B+")
 
+    def output_box(self) -> np.ndarray:
+        """Each leg reaches at most its max length plus the half platform: ``|P - base_i| <= hi_i + 1``."""
+        r = self.input_limits.hi + 1.0
+        return np.array([[np.max(_BASE[:, 0] - r), -np.min(r)], [np.min(_BASE[:, 0] + r), np.min(r)]])
+
     def mode_function_names(self) -> tuple[str, ...]:
         """The two indicators of :meth:`mode`: the height of A and the side of B."""
         return ("A_y", "cross(B-A,E-B)")

@@ -137,6 +137,28 @@ class _MechanismTask(StandardForm):
             dg[i0:, self.nz_main :] = dm_dw[:, free]
         return Evaluation(z, r, dr, g, dg, np.zeros(0), np.zeros((0, self.N)))
 
+    def values(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(r, g)`` without Jacobians (cheap; used to test sampled configurations)."""
+        mech = self.mechanism
+        w = self._w(z)
+        zm = z[: self.nz_main]
+        nv = mech.n_inputs
+        g = np.empty(self.p)
+        if isinstance(mech, ParallelMechanism):
+            r = zm
+            g[:nv] = mech.inputs(zm, w)
+        else:
+            r = mech.outputs(zm, w)
+            g[:nv] = zm
+        for row, j in enumerate(self.bounded_w):
+            g[nv + row] = w[j]
+        if self.n_extra:
+            start = nv + len(self.bounded_w)
+            g[start : start + self.n_extra] = mech.constraints(zm, w)[0]
+        if self.mode_indices:
+            g[self.mode_indices[0] :] = mech.mode_functions(zm, w)[0]
+        return r, g
+
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         mech = self.mechanism
         w = self._w(z)
