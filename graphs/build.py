@@ -60,6 +60,7 @@ def _graph_attrs(wmap: WorkspaceMap) -> dict[str, Any]:
         "check_status": str(getattr(wmap, "check_status", "")),
         "status": str(getattr(wmap, "status", wmap.boundary_status)),
         "check": plain(dict(wmap.stats.get("check", {}))),
+        "notes": [str(x) for x in getattr(wmap, "notes", [])],
         "label_suffix": str(wmap.label_suffix),
         "stats": plain(dict(wmap.stats)),
     }

@@ -273,6 +273,8 @@ def _run_map(args: argparse.Namespace) -> int:
         print(graphs.summary(G, elapsed=elapsed))
         for path in written:
             print(f"wrote {path}")
+    for note in wmap.notes:
+        print(f"tracer: note: {note}", file=sys.stderr)
     status = wmap.status
     if status:  # a map that is not right says so, even with -q
         print(f"tracer: {status}", file=sys.stderr)

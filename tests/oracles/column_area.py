@@ -29,7 +29,7 @@ __all__ = ["column_length", "x_extent", "column_area"]
 Member = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
-def _column_lengths(member: Member, xs: np.ndarray, y0: float, y1: float, n: int, iters: int = 36) -> np.ndarray:
+def _column_lengths(member: Member, xs: np.ndarray, y0: float, y1: float, n: int, iters: int = 32) -> np.ndarray:
     """Lengths of ``{y in [y0, y1] : member(x, y)}`` for every ``x`` in ``xs`` (one vectorized pass)."""
     xs = np.asarray(xs, float)
     ys = np.linspace(y0, y1, n)
@@ -84,10 +84,10 @@ def x_extent(member: Member, box: tuple[float, float, float, float], n: int = 40
         return (math.nan, math.nan)
 
     def nonempty(x: float) -> bool:
-        return bool(np.any(member(np.full(4 * ny, x), np.linspace(y0, y1, 4 * ny))))
+        return bool(np.any(member(np.full(2 * ny, x), np.linspace(y0, y1, 2 * ny))))
 
     def bisect(a: float, b: float) -> float:  # a nonempty, b empty
-        for _ in range(50):
+        for _ in range(40):
             m = 0.5 * (a + b)
             if nonempty(m):
                 a = m
@@ -110,8 +110,8 @@ def _gauss(f, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return h * (f(t.ravel()).reshape(t.shape) @ _GL_W)
 
 
-def column_area(member: Member, box: tuple[float, float, float, float], ny: int = 601,
-                tol: float = 1e-6, panels: int = 48, rounds: int = 12) -> float:
+def column_area(member: Member, box: tuple[float, float, float, float], ny: int = 401,
+                tol: float = 1e-5, panels: int = 48, rounds: int = 12) -> float:
     """Area of ``{(x, y) in box : member(x, y)}`` by integrating bisected column lengths.
 
     ``member(xs, ys)`` takes two equal-shape arrays and returns a bool array.

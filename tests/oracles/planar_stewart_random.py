@@ -56,9 +56,12 @@ def load_table() -> list[dict]:
 
 
 def main(n: int = 40) -> None:
-    rows = []
+    rows = load_table() if TABLE.exists() else []
+    done = {r["case"] for r in rows}
     cases = [("issue", ISSUE_CASE)] + [(str(s), random_limits(s)) for s in range(n)]
     for name, (lo, hi) in cases:
+        if name in done:
+            continue
         row = {"case": name, "lo": list(lo), "hi": list(hi),
                "home": exact_area(lo, hi, "A+B-"), "all": exact_area(lo, hi, None)}
         rows.append(row)

@@ -156,6 +156,8 @@ class WorkspaceMap:
     #: ``""`` when the self-check passed (or did not run), else what it found,
     #: e.g. ``"not verified: 12 of 20000 samples outside, largest distance 0.03"``.
     check_status: str = ""
+    #: What the map changed on its own and the user should know (e.g. a tightened tolerance).
+    notes: list[str] = field(default_factory=list)
 
     @property
     def status(self) -> str:

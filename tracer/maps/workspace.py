@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
+from dataclasses import replace
 from typing import Sequence
 
 import numpy as np
@@ -24,7 +25,10 @@ from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, CurveStatus, PointKind
 from tracer.tasks.task import Accessible
 
-__all__ = ["map_workspace"]
+__all__ = ["map_workspace", "MAX_RELATIVE_CHORD"]
+
+#: Coarsest chord tolerance, relative to the workspace's size; a coarser one is tightened (and said so).
+MAX_RELATIVE_CHORD = 1e-3
 
 logger = logging.getLogger(__name__)
 
@@ -164,6 +168,14 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
     if size <= 1e-9:  # the radiating point is on the boundary (the stretched serial arm): use the outputs' scale
         size = max(float(np.linalg.norm(r_seed)), 1.0)
     options = options.resolved(size)
+    tightened = None
+    coarsest = MAX_RELATIVE_CHORD * size
+    if options.trace.chord_tolerance > coarsest:
+        # a chord tolerance near the workspace's size cannot resolve it (corners are cut, curves skipped)
+        tightened = (options.trace.chord_tolerance, coarsest)
+        logger.warning("chord tolerance %.3g is too coarse for a workspace of size %.3g: tightened to %.3g",
+                       options.trace.chord_tolerance, size, coarsest)
+        options = replace(options, trace=replace(options.trace, chord_tolerance=coarsest))
     explorer = Explorer(form, options)
     first, d_in = explorer.trace_seed(seed.z, seed.active, seed.direction)
     singular_start = first is None and CurveStatus.STEP_SIZE_TOO_SMALL.value in explorer.boundary_status
@@ -228,6 +240,10 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
                 explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
+    if tightened is not None:
+        wmap.stats["tolerance_tightened"] = {"given": tightened[0], "used": tightened[1]}
+        wmap.notes.append(f"chord tolerance {tightened[0]:.3g} tightened to {tightened[1]:.3g} "
+                          f"({MAX_RELATIVE_CHORD:g} of the workspace size)")
     if probes:
         wmap.stats["probe_rays"] = len(probes)
         wmap.stats["probe_gap"] = probe_gap
