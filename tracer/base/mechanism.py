@@ -94,6 +94,10 @@ class Mechanism(ABC):
         """
         return np.zeros(0), np.zeros((0, self.n_outputs)), np.zeros((0, self.n_intermediates))
 
+    def mode_values(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """The mode functions' values alone (override when cheaper than :meth:`mode_functions`)."""
+        return self.mode_functions(u, w)[0]
+
     def describe(self) -> dict[str, object]:
         """Plain-data description stored with a map."""
         return {
@@ -161,6 +165,13 @@ class ParallelMechanism(Mechanism):
         if np.any(norms == 0.0):
             return 0.0
         return float(np.linalg.det(jac) / np.prod(norms))
+
+    def mode_values(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        if type(self).mode_functions is not ParallelMechanism.mode_functions:  # a subclass's own mode functions
+            return self.mode_functions(u, w)[0]
+        if not self.mode_function_names():
+            return np.zeros(0)
+        return np.array([self._hadamard(np.asarray(u, float), np.asarray(w, float))])
 
     def mode_functions(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The default mode function: ``det(dv/d(u, w))`` over the product of its row norms.

@@ -161,9 +161,11 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     if own is not None and form.workspace == "accessible":
         box_r = np.array([np.minimum(box_r[0], own[0]), np.maximum(box_r[1], own[1])])
 
-    def values(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    n_lim = form.p - len(form.mode_indices)
+
+    def values(z: np.ndarray, modes: bool) -> tuple[np.ndarray, np.ndarray]:
         if hasattr(form, "values"):
-            return form.values(z)
+            return form.values(z, modes)
         ev = form.evaluate(z)
         return ev.r, ev.g
 
@@ -185,9 +187,13 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             zs[:half, nz:] = pick + 0.1 * (zhi[nz:] - zlo[nz:]) * rng.standard_normal(pick.shape)
         rep.drawn += n
         for z in zs:
-            r, g = values(z)
-            if np.any(g < form.lo) or np.any(g > form.hi) or not np.all(np.isfinite(g)):
+            r, g = values(z, False)
+            if np.any(g[:n_lim] < form.lo[:n_lim]) or np.any(g[:n_lim] > form.hi[:n_lim]) or not np.all(np.isfinite(g)):
                 continue
+            if n_lim < form.p:  # the mode functions only where the limits hold
+                _, g = values(z, True)
+                if np.any(g[n_lim:] < form.lo[n_lim:]) or np.any(g[n_lim:] > form.hi[n_lim:]):
+                    continue
             rep.samples += 1
             pt = Point(float(r[0]), float(r[1]))
             if (prep.contains(pt) if prep is not None else region.contains(pt)):

@@ -73,10 +73,11 @@ class PlanarStewart(ParallelMechanism):
     def inputs_with_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         d = self._legs(u, w)
         length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
-        dv_du = d / length[:, None]
         c, s = math.cos(w[0]), math.sin(w[0])
-        # d/dphi of the leg vector is attach * (-sin, cos)
-        dv_dw = ((d[:, 0] * (-_ATTACH * s) + d[:, 1] * (_ATTACH * c)) / length)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):  # a zero-length leg (continuation through it)
+            dv_du = d / length[:, None]
+            # d/dphi of the leg vector is attach * (-sin, cos)
+            dv_dw = ((d[:, 0] * (-_ATTACH * s) + d[:, 1] * (_ATTACH * c)) / length)[:, None]
         return length, dv_du, dv_dw
 
     def home(self) -> tuple[np.ndarray, np.ndarray]:

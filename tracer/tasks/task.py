@@ -137,13 +137,16 @@ class _MechanismTask(StandardForm):
             dg[i0:, self.nz_main :] = dm_dw[:, free]
         return Evaluation(z, r, dr, g, dg, np.zeros(0), np.zeros((0, self.N)))
 
-    def values(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(r, g)`` without Jacobians (cheap; used to test sampled configurations)."""
+    def values(self, z: np.ndarray, modes: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """``(r, g)`` without Jacobians (cheap; used to test sampled configurations).
+
+        With ``modes=False`` the mode functions' entries of ``g`` are left 0.
+        """
         mech = self.mechanism
         w = self._w(z)
         zm = z[: self.nz_main]
         nv = mech.n_inputs
-        g = np.empty(self.p)
+        g = np.zeros(self.p)
         if isinstance(mech, ParallelMechanism):
             r = zm
             g[:nv] = mech.inputs(zm, w)
@@ -155,8 +158,8 @@ class _MechanismTask(StandardForm):
         if self.n_extra:
             start = nv + len(self.bounded_w)
             g[start : start + self.n_extra] = mech.constraints(zm, w)[0]
-        if self.mode_indices:
-            g[self.mode_indices[0] :] = mech.mode_functions(zm, w)[0]
+        if self.mode_indices and modes:
+            g[self.mode_indices[0] :] = mech.mode_values(zm, w)
         return r, g
 
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
