@@ -131,9 +131,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     mp.add_argument("--no-volume", action="store_true",
                     help="3-D workspaces: skip the volume (horizontal slices); points, lines, surfaces and z range only")
-    mp.add_argument("--mode", choices=("home", "all"), default="home",
+    mp.add_argument("--mode", choices=("home", "all"), default=None,
                     help="assembly modes: 'home' (default) maps the home configuration's mode, bounded by its "
-                         "singularity curves; 'all' maps the union over all modes")
+                         "singularity curves; 'all' maps the union over all modes (default with --orientation: "
+                         "'all', a fixed pose does not depend on the mode)")
     mp.add_argument("--check-samples", type=int, default=1000, metavar="N",
                     help="self-check: N random feasible configurations must map into the region (0: no check; "
                          "default 1000, at most 10 N drawn)")
@@ -235,7 +236,7 @@ def _map_options(args: argparse.Namespace) -> MapOptions:
     if args.check_samples < 0:
         raise InvalidInputError(f"--check-samples {args.check_samples} must be 0 or more")
     return MapOptions(trace=TraceOptions(chord_tolerance=args.tolerance), interior=not (args.no_interior or free),
-                      probe_rays=probes, mode=args.mode, check_samples=args.check_samples, check_seed=args.check_seed)
+                      probe_rays=probes, mode=args.mode or "home", check_samples=args.check_samples, check_seed=args.check_seed)
 
 
 def _run_map(args: argparse.Namespace) -> int:

@@ -193,6 +193,10 @@ class _MechanismTask(StandardForm):
 class Accessible(_MechanismTask):
     """The accessible output set A of section 2.2: only the limits constrain.
 
+    ``mode="home"`` (default) keeps the home configuration's assembly mode: the
+    mechanism's mode functions are bounded by 0 on the home side, so the map
+    ends at singularity curves; ``mode="all"`` maps the union over all modes.
+
     Examples
     --------
     >>> from tracer.mechanisms import PlanarStewart
@@ -220,12 +224,15 @@ class FixedIntermediate(_MechanismTask):
         One value per fixed intermediate, in radians for angles.
     indices : sequence of int, optional
         Which intermediates are fixed; all of them by default.
+    mode : {"home", "all"}, optional
+        Assembly modes (see :class:`Accessible`); by default ``"all"`` when every
+        intermediate is fixed (the pose is then fixed by the outputs), else ``"home"``.
     """
 
     workspace = "fixed-orientation"
 
     def __init__(self, mechanism: Mechanism, values: Sequence[float], indices: Sequence[int] | None = None,
-                 mode: str = "home") -> None:
+                 mode: str | None = None) -> None:
         values = [float(x) for x in np.atleast_1d(np.asarray(values, float))]
         if indices is None:
             indices = list(range(mechanism.n_intermediates))
@@ -234,6 +241,10 @@ class FixedIntermediate(_MechanismTask):
                 f"{mechanism.name}: {len(values)} fixed values given for intermediates "
                 f"{[mechanism.intermediate_names[j] for j in indices]}"
             )
+        if mode is None:
+            # with every intermediate fixed a pose is fixed by its outputs: the set of reachable poses does not
+            # depend on the assembly mode (which only tells the forward kinematics' branches apart)
+            mode = "all" if len(set(indices)) == mechanism.n_intermediates else "home"
         super().__init__(mechanism, dict(zip(indices, values)), mode)
         self.label_suffix = " " + self._suffix()
 
