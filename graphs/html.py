@@ -416,7 +416,7 @@ def figure_fan(res: Any, title: str | None = None) -> Any:
     ``theta + 180°`` (``rho < 0``); hover shows the plane, its area and the
     point's ``(x, y, z)``.
     """
-    from tracer.geometry.cycles import boundary_cycles
+    from tracer import boundary_cycles
 
     go = _go()
     fig = go.Figure()

@@ -33,7 +33,7 @@ def summary(G: nx.MultiGraph, elapsed: float | None = None) -> str:
     g: dict[str, Any] = G.graph
     info = g.get("mechanism_info", {})
     w_names = list(info.get("intermediates", []))
-    failed = g.get("boundary_status") or g.get("status")
+    failed = g.get("boundary_status") or g.get("status") or g.get("check_status")
     area = "area not computed (the map is not complete)" if failed else f"area {g.get('area', 0.0):.6f}"
     lines = [
         f"{g.get('mechanism', '?')} workspace ({g.get('workspace', '?')}): {area}, "
@@ -41,6 +41,8 @@ def summary(G: nx.MultiGraph, elapsed: float | None = None) -> str:
     ]
     if g.get("boundary_status"):
         lines.append(f"  boundary NOT closed: {g['boundary_status']}")
+    if g.get("check_status"):
+        lines.append(f"  {g['check_status']}")
     lines.append("points:")
     for _, d in G.nodes(data=True):
         if d["kind"] == END_KIND:

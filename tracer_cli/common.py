@@ -92,9 +92,12 @@ def map_options(args: argparse.Namespace, probes: int = 0, boundary_only: bool =
     probe_rays = args.probes if args.probes is not None else probes
     if probe_rays < 0:
         raise InvalidInputError(f"--probes {probe_rays} must be 0 or more rays")
+    if args.check_samples < 0:
+        raise InvalidInputError(f"--check-samples {args.check_samples} must be 0 or more")
     return MapOptions(trace=TraceOptions(chord_tolerance=args.tolerance),
                       interior=not (args.no_interior or boundary_only), probe_rays=probe_rays,
-                      finest_relative=FINEST_RELATIVE)
+                      finest_relative=FINEST_RELATIVE, mode=args.mode or "home",
+                      check_samples=args.check_samples, check_seed=args.check_seed)
 
 
 def write_outputs(args: argparse.Namespace, G, plot: Callable[[object, Path], None],

@@ -147,6 +147,14 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--max-points", type=int, metavar="N", default=None,
                     help="thin every curve of the exported graph to at most N polyline points (N >= 2); "
                          "the area and the labels stay as mapped")
+    mp.add_argument("--mode", choices=("home", "all"), default=None,
+                    help="assembly modes: 'home' (default) maps the home configuration's mode, bounded by its "
+                         "singularity curves; 'all' maps the union over all modes (default with --orientation: "
+                         "'all', a fixed pose does not depend on the mode)")
+    mp.add_argument("--check-samples", type=int, default=1000, metavar="N",
+                    help="self-check: N random feasible configurations must map into the region (0: no check; "
+                         "default 1000, at most 10 N drawn)")
+    mp.add_argument("--check-seed", type=int, default=0, metavar="S", help="seed of the self-check's samples")
     mp.add_argument("--json", type=Path, help="write the graph as node-link JSON")
     mp.add_argument("--graphml", type=Path, help="write the graph as GraphML")
     mp.add_argument("--plot", type=Path, help="write a plot (PNG, PDF or SVG by extension)")
@@ -173,7 +181,7 @@ def _run_map(args: argparse.Namespace) -> int:
             return run_spatial_dextrous(args, mech, index, text, map_options(args))
     target = mech
     if args.orientation is not None:
-        target = FixedIntermediate(mech, intermediates(mech, args.orientation.strip(), "orientation"))
+        target = FixedIntermediate(mech, intermediates(mech, args.orientation.strip(), "orientation"), mode=args.mode)
     target, options = plane_target(args, target)
     if getattr(target, "k", 2) == 3:
         return run_spatial(args, target, options)

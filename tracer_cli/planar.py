@@ -34,7 +34,12 @@ def run_planar(args: argparse.Namespace, target: Mechanism | StandardForm, optio
         print(graphs.summary(G, elapsed=elapsed))
         for path in written:
             print(f"wrote {path}")
-    return 0 if not wmap.boundary_status else 3
+    for note in wmap.notes:
+        print(f"tracer: note: {note}", file=sys.stderr)
+    status = wmap.status
+    if status:  # a map that is not right says so, even with -q
+        print(f"tracer: {status}", file=sys.stderr)
+    return 0 if not status else 3
 
 
 def run_dextrous(args: argparse.Namespace, mech: Mechanism, options: MapOptions) -> int:

@@ -139,6 +139,16 @@ class MapOptions:
         Random-angle starts per probe ray.
     probe_seed : int
         Seed of those starts.
+    mode : str
+        ``"home"`` (default): the home configuration's assembly mode, bounded by
+        the mechanism's mode functions (singularity curves); ``"all"``: the
+        union over all modes.  Used when a mechanism (not a task) is mapped.
+    check_samples : int
+        Random feasible configurations drawn by the self-check (0 turns it off).
+    check_seed : int
+        Seed of the self-check's samples.
+    max_reseeds : int
+        Further components seeded from failing samples before the check gives up.
     """
 
     trace: TraceOptions = field(default_factory=TraceOptions)
@@ -152,15 +162,24 @@ class MapOptions:
     #: The finest chord tolerance accepted, relative to the workspace size (0: no bound). Finer ones only
     #: make huge polylines (1e-13 of the size takes minutes and writes 100 MB); the CLI sets 1e-9.
     finest_relative: float = 0.0
+    mode: str = "home"
+    check_samples: int = 1000
+    check_seed: int = 0
+    max_reseeds: int = 4
 
     def __post_init__(self) -> None:
         if not isinstance(self.trace, TraceOptions):
             raise InvalidInputError(f"MapOptions.trace = {self.trace!r}; give a TraceOptions")
         _positive("MapOptions.relative_tolerance", self.relative_tolerance)
+        if self.mode not in ("home", "all"):
+            raise InvalidInputError(f"MapOptions.mode = {self.mode!r}; choose 'home' or 'all'")
         _count("MapOptions.max_curves", self.max_curves, 1)
         _count("MapOptions.probe_rays", self.probe_rays, 0)
         _count("MapOptions.probe_starts", self.probe_starts, 0)
         _count("MapOptions.probe_seed", self.probe_seed, 0)
+        _count("MapOptions.check_samples", self.check_samples, 0)
+        _count("MapOptions.check_seed", self.check_seed, 0)
+        _count("MapOptions.max_reseeds", self.max_reseeds, 0)
         if isinstance(self.finest_relative, bool) or not isinstance(self.finest_relative, (int, float)) \
                 or not 0.0 <= self.finest_relative < 1.0:
             raise InvalidInputError(f"MapOptions.finest_relative = {self.finest_relative!r}; give a number in [0, 1)")

@@ -67,6 +67,8 @@ class MapCurve:
     name: str = ""
     #: (n, k) unit output tangents in the direction of the polyline (empty if unknown).
     tangents: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    #: Names of the active assembly-mode functions (a singularity curve), e.g. ``("A_y",)``.
+    singular: tuple[str, ...] = ()
 
     @property
     def n_points(self) -> int:
@@ -130,6 +132,16 @@ class WorkspaceMap:
     #: Label suffix of the task, e.g. ``" phi = 0°"``.
     label_suffix: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
+    #: ``""`` when the self-check passed (or did not run), else what it found,
+    #: e.g. ``"not verified: 12 of 20000 samples outside, largest distance 0.03"``.
+    check_status: str = ""
+    #: What the map changed on its own and the user should know (e.g. a tightened tolerance).
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def status(self) -> str:
+        """``""`` for a closed and verified map, else why it is not (boundary first, then the self-check)."""
+        return self.boundary_status or self.check_status
 
     def boundary_polyline(self) -> np.ndarray:
         """The closed outer boundary as one ``(n, k)`` array of outputs (CCW)."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
+from dataclasses import replace
 from typing import Sequence
 
 import numpy as np
@@ -17,13 +18,18 @@ from tracer.base.options import MapOptions
 from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import probe_boundary, probe_gaps, push_out
-from tracer.topology.seed import SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
+from tracer.base.errors import TracerError
+from tracer.maps.selfcheck import map_region, self_check
+from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, CurveStatus, PointKind
 from tracer.tasks.task import Accessible
 from tracer.base.checks import check_options
 
-__all__ = ["map_workspace"]
+__all__ = ["map_workspace", "MAX_RELATIVE_CHORD"]
+
+#: Coarsest chord tolerance, relative to the workspace's size; a coarser one is tightened (and said so).
+MAX_RELATIVE_CHORD = 1e-3
 
 logger = logging.getLogger(__name__)
 
@@ -72,7 +78,7 @@ def map_workspace(
     if not isinstance(target, (StandardForm, Mechanism)):
         raise InvalidInputError(f"cannot map {target!r}: give a Mechanism (e.g. tracer.mechanisms.get_mechanism(name)) "
                                 f"or a task built on one")
-    form = target if isinstance(target, StandardForm) else Accessible(target)
+    form = target if isinstance(target, StandardForm) else Accessible(target, mode=options.mode)
     if form.k != 2:
         raise InvalidInputError(
             f"{form.k}-dimensional outputs: planar maps need 2 outputs; slice the task first"
@@ -80,7 +86,73 @@ def map_workspace(
     rad = radiating_point(form)
     if radiating_point_at is not None:
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
-    mode = form.mode(rad.z)
+    wmap, probes, options_r = _map_once(form, rad, options, corners, all_components, t0)
+    if options.check_samples and _checkable(form) and not wmap.boundary_status:
+        _check_and_reseed(form, wmap, probes, options, options_r, all_components)
+    wmap.stats["seconds"] = time.perf_counter() - t0
+    return wmap
+
+
+def _checkable(form: StandardForm) -> bool:
+    """The self-check needs a mechanism task (it draws configurations of the mechanism)."""
+    return getattr(form, "mechanism", None) is not None and hasattr(form, "nz_main") and form.k == 2
+
+
+def _check_and_reseed(form: StandardForm, wmap: WorkspaceMap, probes, options: MapOptions, options_r: MapOptions,
+                      all_components: bool) -> None:
+    """Self-check the map; seed further components from failing samples; record what still fails."""
+    t0 = time.perf_counter()
+    tol = 10.0 * options_r.trace.chord_tolerance + 1e-9
+    kw = dict(samples=options.check_samples, seed=options.check_seed, tol=tol, probes=probes)
+    rep = self_check(form, wmap, **kw)
+    reseeds = 0
+    while rep.failing and reseeds < options.max_reseeds:
+        z = rep.failing[0]
+        reseeds += 1
+        region = map_region(wmap)
+        try:
+            sub, _, _ = _map_once(form, Radiating(z.copy(), form.evaluate(z).r.copy(), True), options_r, (),
+                                  all_components, time.perf_counter())
+        except TracerError as exc:
+            logger.info("reseed from a failing sample failed: %s", exc)
+            break
+        sub_region = map_region(sub)
+        if sub.boundary_status or sub_region.is_empty:
+            logger.info("reseed from a failing sample did not close: %s", sub.boundary_status)
+            break
+        if sub_region.intersection(region).area > 1e-6 * max(region.area, sub_region.area):
+            logger.info("reseeded component overlaps the map: not a new component")
+            break
+        logger.info("self-check: a further component (area %.6g) seeded from a failing sample", sub_region.area)
+        _merge(wmap, sub)
+        rep = self_check(form, wmap, **kw)
+    wmap.check_status = rep.status
+    wmap.stats["check"] = rep.as_dict() | {"reseeds": reseeds}
+    wmap.stats["check_seconds"] = time.perf_counter() - t0
+
+
+def _merge(wmap: WorkspaceMap, sub: WorkspaceMap) -> None:
+    """Append another component's map: its points, curves and cycles (as extra cycles)."""
+    p0, c0 = len(wmap.points), len(wmap.curves)
+    for p in sub.points:
+        p.index += p0
+        wmap.points.append(p)
+    for c in sub.curves:
+        c.index += c0
+        c.start = None if c.start is None else c.start + p0
+        c.end = None if c.end is None else c.end + p0
+        wmap.curves.append(c)
+
+    def shift(cycle: list[BoundaryPiece]) -> list[BoundaryPiece]:
+        return [BoundaryPiece(b.curve + c0, b.reversed, b.first, b.last) for b in cycle]
+
+    wmap.extra_cycles.extend([shift(sub.boundary)] + [shift(c) for c in sub.extra_cycles])
+
+
+def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, all_components: bool,
+              t0: float) -> tuple[WorkspaceMap, list, MapOptions]:
+    """One map from one radiating configuration (the seed, the walk, the interior curves)."""
+    mode = form.mode(rad.z) if form.mode_selection == "home" else "all"
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
     probes: list[SeedPoint] = []
     if options.probe_rays:
@@ -98,6 +170,14 @@ def map_workspace(
     if size <= 1e-9:  # the radiating point is on the boundary (the stretched serial arm): use the outputs' scale
         size = max(float(np.linalg.norm(r_seed)), 1.0)
     options = options.resolved(size)
+    tightened = None
+    coarsest = MAX_RELATIVE_CHORD * size
+    if options.trace.chord_tolerance > coarsest:
+        # a chord tolerance near the workspace's size cannot resolve it (corners are cut, curves skipped)
+        tightened = (options.trace.chord_tolerance, coarsest)
+        logger.warning("chord tolerance %.3g is too coarse for a workspace of size %.3g: tightened to %.3g",
+                       options.trace.chord_tolerance, size, coarsest)
+        options = replace(options, trace=replace(options.trace, chord_tolerance=coarsest))
     explorer = Explorer(form, options)
     first, d_in = explorer.trace_seed(seed.z, seed.active, seed.direction)
     singular_start = first is None and CurveStatus.STEP_SIZE_TOO_SMALL.value in explorer.boundary_status
@@ -162,6 +242,10 @@ def map_workspace(
                 explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
+    if tightened is not None:
+        wmap.stats["tolerance_tightened"] = {"given": tightened[0], "used": tightened[1]}
+        wmap.notes.append(f"chord tolerance {tightened[0]:.3g} tightened to {tightened[1]:.3g} "
+                          f"({MAX_RELATIVE_CHORD:g} of the workspace size)")
     if probes:
         wmap.stats["probe_rays"] = len(probes)
         wmap.stats["probe_gap"] = probe_gap
@@ -177,7 +261,7 @@ def map_workspace(
         }
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
-    return wmap
+    return wmap, probes, options
 
 
 def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint]):
@@ -278,13 +362,15 @@ def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:
 
 def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> WorkspaceMap:
     mech = getattr(form, "mechanism", None)
+    n_lim = form.p - len(form.mode_indices)  # the map's g, lo, hi: the limited functions, not the mode functions
+    mode_set = set(form.mode_indices)
     points = []
     for i, p in enumerate(ex.points):
         ev = form.evaluate(p.z)
         u, v, w = form.coordinates(p.z)
         idx = list(p.active.indices)
         resid = float(np.max(np.abs(ev.g[idx] - p.active.targets(form.lo, form.hi)))) if idx else 0.0
-        points.append(MapPoint(i, p.kind, p.active, p.z.copy(), ev.r.copy(), u, v, w, ev.g.copy(), form.mode(p.z),
+        points.append(MapPoint(i, p.kind, p.active, p.z.copy(), ev.r.copy(), u, v, w, ev.g[:n_lim].copy(), form.mode(p.z),
                                p.on_boundary, resid, p.reason))
     curves = []
     for i, c in enumerate(ex.curves):
@@ -300,18 +386,21 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
         if sl.size and np.sum(sl) < 0:
             normals, lam = -normals, -lam
         mid = tr.z[tr.z.shape[0] // 2]
-        curves.append(MapCurve(i, CurveKind(tr.kind), c.label_active or tr.active, tr.z, tr.r, u, v, w, tr.g, normals, lam, tr.status,
+        active = c.label_active or tr.active
+        kind = CurveKind.SINGULAR if mode_set & set(tr.active.indices) else CurveKind(tr.kind)
+        curves.append(MapCurve(i, kind, active, tr.z, tr.r, u, v, w, tr.g[:, :n_lim], normals, lam, tr.status,
                                tr.event.reason, c.start, c.end, form.mode(mid), c.on_boundary, consistent,
-                               tangents=tr.tangents))
+                               tangents=tr.tangents,
+                               singular=tuple(form.g_names[j] for j in tr.active.indices if j in mode_set)))
     return WorkspaceMap(
         mechanism=mech.describe() if mech is not None else {"name": type(form).__name__},
         workspace=form.workspace,
         task=form.describe(),
         input_names=tuple(form.g_names[i] for i in form.label_indices),
         label_indices=tuple(form.label_indices),
-        g_names=tuple(form.g_names),
-        lo=form.lo.copy(),
-        hi=form.hi.copy(),
+        g_names=tuple(form.g_names[:n_lim]),
+        lo=form.lo[:n_lim].copy(),
+        hi=form.hi[:n_lim].copy(),
         radiating_point=np.asarray(r0, float).copy(),
         mode=mode,
         points=points,

@@ -18,14 +18,20 @@ from tracer.base.mechanism import Case, Mechanism, ParallelMechanism, SerialMech
 from tracer.core.standard_form import Evaluation, StandardForm
 from tracer.base.units import format_intermediate
 
-__all__ = ["Accessible", "FixedIntermediate"]
+__all__ = ["Accessible", "FixedIntermediate", "MODE_CHOICES"]
+
+#: Which assembly modes a task maps: the home configuration's, or the union of all.
+MODE_CHOICES = ("home", "all")
 
 
 class _MechanismTask(StandardForm):
     """Shared plumbing: which intermediates are free, which are bounded."""
 
-    def __init__(self, mechanism: Mechanism, fixed: dict[int, float]) -> None:
+    def __init__(self, mechanism: Mechanism, fixed: dict[int, float], mode: str = "home") -> None:
+        if mode not in MODE_CHOICES:
+            raise InvalidInputError(f"mode = {mode!r}; choose one of {', '.join(MODE_CHOICES)}")
         self.mechanism = mechanism
+        self.mode_selection = mode
         nw = mechanism.n_intermediates
         for j, val in fixed.items():
             if not 0 <= j < nw:
@@ -52,11 +58,29 @@ class _MechanismTask(StandardForm):
         c_lo, c_hi = mechanism.constraint_limits() if self.n_extra else (np.zeros(0), np.zeros(0))
         self.lo = np.concatenate([il.lo, wl.lo[list(self.bounded_w)], c_lo])
         self.hi = np.concatenate([il.hi, wl.hi[list(self.bounded_w)], c_hi])
+        # assembly-mode functions, bounded by 0 on the home side (home mode only)
+        mode_names = tuple(mechanism.mode_function_names()) if mode == "home" else ()
+        self.mode_names = mode_names
+        self.mode_indices = tuple(range(self.p, self.p + len(mode_names)))
+        if mode_names:
+            u_h, w_h = mechanism.home()
+            m_h = mechanism.mode_functions(np.asarray(u_h, float), np.asarray(w_h, float))[0]
+            if not np.all(np.isfinite(m_h)) or np.any(m_h == 0.0):
+                raise InvalidInputError(
+                    f"{mechanism.name}: the home configuration is singular (mode functions "
+                    f"{dict(zip(mode_names, np.round(m_h, 12).tolist()))}); give a home off the singularities "
+                    "or map with mode='all'")
+            self.mode_signs = np.sign(m_h)
+            self.lo = np.concatenate([self.lo, np.where(m_h > 0, 0.0, -np.inf)])
+            self.hi = np.concatenate([self.hi, np.where(m_h > 0, np.inf, 0.0)])
+            self.p += len(mode_names)
+        else:
+            self.mode_signs = np.zeros(0)
         names_main = mechanism.output_names if mechanism.case is Case.PARALLEL else mechanism.input_names
         self.z_names = tuple(names_main) + tuple(mechanism.intermediate_names[j] for j in self.free_w)
         self.g_names = tuple(mechanism.input_names) + tuple(
             mechanism.intermediate_names[j] for j in self.bounded_w
-        ) + (extra_names if self.n_extra else ())
+        ) + (extra_names if self.n_extra else ()) + mode_names
         self.label_indices = tuple(range(nv))
         self._dr_parallel = np.zeros((self.k, self.N))
         if mechanism.case is Case.PARALLEL:
@@ -103,10 +127,41 @@ class _MechanismTask(StandardForm):
         if self.n_extra:
             c, dc_du, dc_dw = mech.constraints(zm, w)
             start = nv + len(self.bounded_w)
-            g[start:] = c
-            dg[start:, : self.nz_main] = dc_du
-            dg[start:, self.nz_main :] = dc_dw[:, free]
+            g[start : start + self.n_extra] = c
+            dg[start : start + self.n_extra, : self.nz_main] = dc_du
+            dg[start : start + self.n_extra, self.nz_main :] = dc_dw[:, free]
+        if self.mode_indices:
+            mv, dm_du, dm_dw = mech.mode_functions(zm, w)
+            i0 = self.mode_indices[0]
+            g[i0:] = mv
+            dg[i0:, : self.nz_main] = dm_du
+            dg[i0:, self.nz_main :] = dm_dw[:, free]
         return Evaluation(z, r, dr, g, dg, np.zeros(0), np.zeros((0, self.N)))
+
+    def values(self, z: np.ndarray, modes: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """``(r, g)`` without Jacobians (cheap; used to test sampled configurations).
+
+        With ``modes=False`` the mode functions' entries of ``g`` are left 0.
+        """
+        mech = self.mechanism
+        w = self._w(z)
+        zm = z[: self.nz_main]
+        nv = mech.n_inputs
+        g = np.zeros(self.p)
+        if isinstance(mech, ParallelMechanism):
+            r = zm
+            g[:nv] = mech.inputs(zm, w)
+        else:
+            r = mech.outputs(zm, w)
+            g[:nv] = zm
+        for row, j in enumerate(self.bounded_w):
+            g[nv + row] = w[j]
+        if self.n_extra:
+            start = nv + len(self.bounded_w)
+            g[start : start + self.n_extra] = mech.constraints(zm, w)[0]
+        if self.mode_indices and modes:
+            g[self.mode_indices[0] :] = mech.mode_values(zm, w)
+        return r, g
 
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         mech = self.mechanism
@@ -125,9 +180,18 @@ class _MechanismTask(StandardForm):
         u, v, w = self.coordinates(z)
         return self.mechanism.mode(u, v, w)
 
+    @property
+    def n_limited(self) -> int:
+        """Number of bounded functions before the mode functions."""
+        return self.p - len(self.mode_indices)
+
 
 class Accessible(_MechanismTask):
     """The accessible output set A of section 2.2: only the limits constrain.
+
+    ``mode="home"`` (default) keeps the home configuration's assembly mode: the
+    mechanism's mode functions are bounded by 0 on the home side, so the map
+    ends at singularity curves; ``mode="all"`` maps the union over all modes.
 
     Examples
     --------
@@ -139,11 +203,11 @@ class Accessible(_MechanismTask):
 
     workspace = "accessible"
 
-    def __init__(self, mechanism: Mechanism) -> None:
-        super().__init__(mechanism, {})
+    def __init__(self, mechanism: Mechanism, mode: str = "home") -> None:
+        super().__init__(mechanism, {}, mode)
 
     def describe(self) -> dict[str, Any]:
-        return {"workspace": self.workspace}
+        return {"workspace": self.workspace, "mode": self.mode_selection}
 
 
 class FixedIntermediate(_MechanismTask):
@@ -156,11 +220,15 @@ class FixedIntermediate(_MechanismTask):
         One value per fixed intermediate, in radians for angles.
     indices : sequence of int, optional
         Which intermediates are fixed; all of them by default.
+    mode : {"home", "all"}, optional
+        Assembly modes (see :class:`Accessible`); by default ``"all"`` when every
+        intermediate is fixed (the pose is then fixed by the outputs), else ``"home"``.
     """
 
     workspace = "fixed-orientation"
 
-    def __init__(self, mechanism: Mechanism, values: Sequence[float], indices: Sequence[int] | None = None) -> None:
+    def __init__(self, mechanism: Mechanism, values: Sequence[float], indices: Sequence[int] | None = None,
+                 mode: str | None = None) -> None:
         values = [float(x) for x in np.atleast_1d(np.asarray(values, float))]
         if indices is None:
             indices = list(range(mechanism.n_intermediates))
@@ -169,7 +237,11 @@ class FixedIntermediate(_MechanismTask):
                 f"{mechanism.name}: {len(values)} fixed values given for intermediates "
                 f"{[mechanism.intermediate_names[j] for j in indices]}"
             )
-        super().__init__(mechanism, dict(zip(indices, values)))
+        if mode is None:
+            # with every intermediate fixed a pose is fixed by its outputs: the set of reachable poses does not
+            # depend on the assembly mode (which only tells the forward kinematics' branches apart)
+            mode = "all" if len(set(indices)) == mechanism.n_intermediates else "home"
+        super().__init__(mechanism, dict(zip(indices, values)), mode)
         self.label_suffix = " " + self._suffix()
 
     def _suffix(self) -> str:
@@ -186,4 +258,5 @@ class FixedIntermediate(_MechanismTask):
         return {
             "workspace": self.workspace,
             "fixed": {mech.intermediate_names[j]: val for j, val in sorted(self.fixed.items())},
+            "mode": self.mode_selection,
         }
