@@ -367,8 +367,13 @@ def figure_spatial(G: nx.MultiGraph, title: str | None = None) -> Any:
         leg_name = str(s.get("input") or (inputs[leg] if leg < len(inputs) else f"leg {leg + 1}"))
         group = f"{leg_name} at {'max' if side else 'min'}"
         color = _LEG_COLORS[leg % len(_LEG_COLORS)]
+        limits = (G.graph.get("limits") or {}).get("max" if side else "min") or []
+        value = f" = {float(limits[leg]):.5g}" if leg < len(limits) else ""
+        orientation = G.graph.get("orientation") or {}
         text = (f"<b>surface {_html.escape(str(s.get('name', '')))} {_html.escape(short_label(str(s.get('label', '')), G))}</b>"
-                f"<br>{group} ({s.get('kind', '')})")
+                f"<br>{group} ({s.get('kind', '')}): leg length {leg_name}{value}"
+                + ("<br>orientation: " + ", ".join(f"{k} = {float(v):.3f}°" for k, v in orientation.items())
+                   if orientation else ""))
         fig.add_trace(go.Mesh3d(
             x=verts[:, 0], y=verts[:, 1], z=verts[:, 2], i=tris[:, 0], j=tris[:, 1], k=tris[:, 2],
             color=color, opacity=0.55 if side else 0.4, flatshading=False, name=group, legendgroup=group,

@@ -162,6 +162,9 @@ def test_spatial_map_in_chromium(browser, html_files):
     meshes = [t for t in data if t["type"] == "mesh3d"]
     assert len(meshes) == len(G.graph["surfaces"]) == 12
     assert {t["name"] for t in meshes} == {f"l{k} at {s}" for k in range(1, 7) for s in ("min", "max")}
+    top = next(t for t in meshes if t["name"] == "l1 at max")
+    hi = G.graph["limits"]["max"][0]
+    assert f"leg length l1 = {hi:.5g}" in top["hover"] and "orientation: alpha = 0.000°" in top["hover"]
     points = next(t for t in data if t["kind"] == "points")
     hover = next(h for h in points["hover"] if h.startswith("<b>B "))
     assert "(0 1 - - 1 0)" in hover and "leg lengths: l1 = " in hover and "orientation: alpha = 0.000°" in hover
@@ -182,3 +185,16 @@ def test_dextrous_set_in_chromium(browser, html_files):
     assert sorted(pieces) == sorted(p["label"] for p in G.graph["task"]["pieces"])
     assert errors == [] and requests == []
     page.close()
+
+
+def test_missing_browser_skips_locally_and_fails_on_ci(monkeypatch):
+    """The reason is said either way; TRACER_REQUIRE_BROWSER turns the skip into a failure."""
+    import sys
+
+    module = sys.modules[__name__]
+    monkeypatch.setattr(module, "REQUIRED", False)
+    with pytest.raises(pytest.skip.Exception, match="no Chromium found"):
+        _unavailable("no Chromium found (apt-get install chromium, or set TRACER_CHROMIUM)")
+    monkeypatch.setattr(module, "REQUIRED", True)
+    with pytest.raises(pytest.fail.Exception, match="TRACER_REQUIRE_BROWSER is set"):
+        _unavailable("no Chromium found")
