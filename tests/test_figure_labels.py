@@ -139,3 +139,17 @@ def test_crowded_labels_go_to_a_numbered_legend():
     placed = layout.finish()
     assert 0 < len(layout.legend_rows) < 40
     assert overlapping_pairs(label_boxes(placed)) == []
+
+
+def test_dextrous_figure_labels_do_not_overlap():
+    """The dextrous set A[(-10°) - (10°)] (Fig. 2.14): corners and pieces labeled, no two boxes overlapping."""
+    from tracer.maps.dextrous import map_dextrous
+
+    res = map_dextrous(get_mechanism("planar-stewart"), (math.radians(-10.0), math.radians(10.0)))
+    G = graphs.build_graph(res.to_workspace_map())
+    fixed = [graphs.build_graph(res.fixed[k]) for k in ("min", "max")]
+    ax = graphs.plot_dextrous(G, fixed).axes[0]
+    texts = [t.get_text() for t in ax.texts]
+    assert {p["label"] for p in G.graph["task"]["pieces"]} <= set(texts)
+    assert {f"{d['name']} {d['label'].split(' phi')[0]}" for _, d in G.nodes(data=True)} <= set(texts)
+    assert overlapping_pairs(label_boxes(ax.texts)) == []
