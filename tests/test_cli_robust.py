@@ -262,8 +262,12 @@ def test_random_argument_lists_never_leak_a_traceback(tmp_path, capsys, mech, re
     argv = ["map", mech, *rest]
     if mech == "stewart-6-3":
         argv += ["--fan", "0"]
-    os.chdir(tmp_path)
-    code = main(argv)
+    here = os.getcwd()
+    os.chdir(tmp_path)  # any relative output lands in the test's folder
+    try:
+        code = main(argv)
+    finally:
+        os.chdir(here)
     captured = capsys.readouterr()
     assert "Traceback" not in captured.err and "Traceback" not in captured.out
     assert code in DOCUMENTED, (argv, captured.err)
