@@ -1,7 +1,11 @@
-"""A small hand-made :class:`~tracer.base.result.WorkspaceMap`: the unit square.
+"""A small hand-made :class:`~tracer.base.result.WorkspaceMap`: the unit square (a documented public example).
 
-Used by the doctests and tests of :mod:`graphs`, and as a template of what
-:func:`graphs.build_graph` expects from the tracer.
+``graphs.square_map()`` is part of the public API on purpose: it is the
+smallest complete map (corners, a transition, a fold, a closed boundary), so
+the docstrings of :mod:`graphs` run on it, and it shows what
+:func:`graphs.build_graph` expects from the tracer.  The tracer never imports
+it; the independent references the tests check the tracer against live in
+``tests/oracles/``.
 """
 
 from __future__ import annotations

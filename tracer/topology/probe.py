@@ -29,6 +29,7 @@ from tracer.base.errors import InvalidInputError
 from tracer.geometry.polygons import inside, polyline_distance
 from tracer.topology.seed import Radiating, SeedPoint, _limit_constraints, _polish, active_set_of
 from tracer.core.standard_form import StandardForm
+from tracer.base.reading import DEFAULT_PROBE_RAYS
 
 __all__ = ["random_starts", "probe_boundary", "push_out", "probe_gaps"]
 
@@ -92,7 +93,7 @@ def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.nd
     return z, t
 
 
-def probe_boundary(form: StandardForm, rad: Radiating, n_rays: int = 36, n_starts: int = 8, seed: int = 0,
+def probe_boundary(form: StandardForm, rad: Radiating, n_rays: int = DEFAULT_PROBE_RAYS, n_starts: int = 8, seed: int = 0,
                    first_direction: Sequence[float] = (1.0, 0.0)) -> list[SeedPoint]:
     """The global optimum of the ray problem on ``n_rays`` rays from the radiating point.
 
