@@ -205,6 +205,7 @@ def tracer_row(name: str, lo, hi, options: MapOptions, repeat: int, cache: dict,
         row.extra["boundary_labels"] = sorted(corner_bits(p.v, wmap.lo, wmap.hi) for p in bif if p.on_boundary)
         row.extra["mode"] = wmap.mode
         row.extra["curves"] = len(wmap.curves)
+        row.extra["points_traced"] = int(wmap.stats.get("points_traced", 0))
         tol = wmap.stats.get("chord_tolerance", options.trace.chord_tolerance)
         if tol is not None:
             row.name = row.name.replace("{tol}", f"chord {float(tol):.2g}")
@@ -381,6 +382,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             eq_text = f"not reached up to {max(series)} rays"
     print(f"  equal accuracy: {eq_text}")
+
+    # ---- equal accuracy: input sampling (its boundary error shrinks like the sample spacing, ~ n^-1/2)
+    print()
+    print("input sampling at the tracer's accuracy (err = err(robust); err ~ n^-1/2, time ~ n, extrapolated):")
+    samp_text = "no sampling row measured"
+    for n, r in zip(samples, [row for row in rows if row.name.startswith("input sampling")]):
+        if not r.times or r.acc is None or r.acc.n_still_capped or not (e_tracer == e_tracer and e_tracer > 0):
+            continue
+        n_need = n * (r.acc.robust / e_tracer) ** 2
+        t_need = r.time * n_need / n
+        samp_text = (f"{n:.0e} samples: err {r.acc.robust:.2e} in {r.time:.3f} s -> ~{n_need:.1e} samples, "
+                     f"~{t_need:.3g} s -> speed ratio at equal accuracy ~{t_need / ref_time:.3g}")
+        print(f"  {samp_text}")
+    if full.extra.get("points_traced"):
+        per_point = ref_time / full.extra["points_traced"] * 1e6
+        print(f"tracer full topology: {full.extra['points_traced']} traced points, {per_point:.0f} us per point")
 
     # ---- summary
     print()

@@ -43,10 +43,46 @@ def test_quadprog_is_installed():
     assert "quadprog" in qpsolvers.available_solvers
 
 
-def test_both_backends_call_their_qp(maps):
-    # the planar map approaches limits, so the QP (not only the min-norm step) is exercised
-    assert maps["osqp"].stats["qp_calls"] > 0
-    assert maps["other"].stats["qp_calls"] > 0
+def test_a_step_beyond_a_limit_is_pulled_back_by_each_backend(maps):
+    """Corrected from a point predicted past a corner, the QP (not the min-norm step) lands on the limit.
+
+    The tracer caps its steps at limit crossings, so maps rarely need the QP;
+    here it is forced: every edge curve that ends at a corner is predicted one
+    step beyond it and corrected with the limits kept.  Both backends must
+    keep the corner's limit (1e-10) and land at the same point (1e-9).
+    """
+    from tracer.core.trace import CurveTracer
+    from tracer.tasks.task import Accessible
+
+    form = Accessible(PlanarStewart())
+    wmap = maps["osqp"]
+    checked = 0
+    for c in wmap.curves:
+        if c.end is None or wmap.points[c.end].kind is not PointKind.BIFURCATION or c.n_points < 3:
+            continue
+        corner = wmap.points[c.end]
+        (j,) = [i for i in corner.active.indices if i not in c.active.indices]
+        side = corner.active.as_dict()[j]
+        bound = form.hi[j] if side else form.lo[j]
+        beyond = c.z[-1] + 0.5 * (c.z[-1] - c.z[-2])
+        landed = []
+        for backend in ("osqp", f"qpsolvers:{SOLVER}"):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                tracer_ = CurveTracer(form, c.active, TraceOptions(chord_tolerance=1e-5, qp_backend=backend))
+                out = tracer_.correct(beyond, 1.0)
+            assert tracer_.qp.qp_calls >= 1
+            if not out.ok:  # e.g. OSQP's polishing failed: the tracer would halve the step
+                break
+            g_j = form.evaluate(out.x).g[j]
+            # kept as a linearized bound: the limit holds (to 1e-10), and the point is next to it
+            assert (g_j <= bound + 1e-10) if side else (g_j >= bound - 1e-10)
+            assert abs(g_j - bound) <= 1e-4
+            landed.append(out.x)
+        if len(landed) == 2:
+            assert np.max(np.abs(landed[0] - landed[1])) <= 1e-9
+            checked += 1
+    assert checked >= 4
 
 
 def test_same_corners_and_area(maps):

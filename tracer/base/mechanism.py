@@ -128,6 +128,34 @@ class ParallelMechanism(Mechanism):
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """A configuration ``(u, w)`` in the working mode, used as a first guess."""
 
+    def inputs_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray | None:
+        """Optional: ``sum_i weights_i d^2 v_i / d(u, w)^2``, shape ``(nu + nw, nu + nw)``.
+
+        The fold curves' Jacobians need the second derivatives of the inputs;
+        a mechanism that does not override this (it returns None) gets them
+        by finite differences of its Jacobians, which is slower but exact
+        enough (the located points satisfy the exact equations either way).
+        """
+        return None
+
+    def constraints_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray | None:
+        """Optional: ``sum_i weights_i d^2 c_i / d(u, w)^2`` of the extra bounded functions (as :meth:`inputs_hessian`).
+
+        Zero when there are none; None (finite differences) otherwise unless overridden.
+        """
+        if not self.constraint_names:
+            n = self.n_outputs + self.n_intermediates
+            return np.zeros((n, n))
+        return None
+
+    def has_second_derivatives(self) -> bool:
+        """Whether :meth:`inputs_hessian` (and :meth:`constraints_hessian` when there are constraints) are given."""
+        cls = type(self)
+        given = cls.inputs_hessian is not ParallelMechanism.inputs_hessian
+        if self.constraint_names:
+            given = given and cls.constraints_hessian is not ParallelMechanism.constraints_hessian
+        return given
+
 
 class SerialMechanism(Mechanism):
     """Case (ii): forward kinematics ``u = u(v, w)`` is explicit."""
@@ -150,3 +178,15 @@ class SerialMechanism(Mechanism):
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """A configuration ``(v, w)``: mid-range inputs by default (eq. 2.12)."""
         return self.input_limits.mid.copy(), self.intermediate_limits.mid.copy()
+
+    def outputs_hessian(self, v: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray | None:
+        """Optional: ``sum_k weights_k d^2 u_k / d(v, w)^2``, shape ``(nv + nw, nv + nw)``.
+
+        As :meth:`ParallelMechanism.inputs_hessian`: None (the default) means
+        finite differences of the Jacobians.
+        """
+        return None
+
+    def has_second_derivatives(self) -> bool:
+        """Whether :meth:`outputs_hessian` is given."""
+        return type(self).outputs_hessian is not SerialMechanism.outputs_hessian

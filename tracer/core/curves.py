@@ -227,8 +227,10 @@ class FoldSystem(CurveSystem):
     Unknowns ``X = (z, n, lambda_S, nu)``; equations ``g_S = b_S``, ``h = 0``,
     ``dR^T n - dg_S^T lambda - dh^T nu = 0`` and ``(|n|^2 - 1) / 2 = 0``.
     The z-derivative of the multiplier equation (second derivatives of the
-    mechanism) is taken by central differences of the analytic Jacobians; the
-    residual itself is exact, so located points are exact too.
+    mechanism) is the form's :meth:`~tracer.core.standard_form.StandardForm.weighted_hessian`
+    when it has one; otherwise forward differences of the analytic Jacobians
+    (then the Jacobian is expensive and the corrector freezes it).  The
+    residual itself is exact, so located points are exact either way.
     """
 
     kind = "fold"
@@ -237,6 +239,13 @@ class FoldSystem(CurveSystem):
         super().__init__(form, active)
         self.s = len(active)
         self.n_vars = form.N + form.k + self.s + form.m
+        #: None until known: whether the form gives analytic second derivatives.
+        self._analytic: bool | None = None
+
+    @property
+    def expensive_jacobian(self) -> bool:  # type: ignore[override]
+        """True when the second derivatives are finite differences (N extra evaluations)."""
+        return self._analytic is not True
 
     @property
     def n_equations(self) -> int:
@@ -248,8 +257,6 @@ class FoldSystem(CurveSystem):
 
     def _stationarity(self, ev: Evaluation, n: np.ndarray, lam: np.ndarray, nu: np.ndarray) -> np.ndarray:
         return ev.dr.T @ n - ev.dg[self.idx].T @ lam - ev.dh.T @ nu
-
-    expensive_jacobian = True
 
     def residual(self, ev: Evaluation, x: np.ndarray) -> np.ndarray:
         _, n, lam, nu = self._parts(x)
@@ -271,12 +278,21 @@ class FoldSystem(CurveSystem):
         jac[:s, :big_n] = ev.dg[self.idx]
         jac[s : s + m, :big_n] = ev.dh
         row = s + m
-        eps = 1e-7 * (1.0 + float(np.max(np.abs(z))))
-        base = res[row : row + big_n]
-        for j in range(big_n):
-            zp = z.copy()
-            zp[j] += eps
-            jac[row : row + big_n, j] = (self._stationarity(form.evaluate(zp), n, lam, nu) - base) / eps
+        hess = None
+        if self._analytic is not False:
+            g_weights = np.zeros(form.p)
+            g_weights[self.idx] = -lam
+            hess = form.weighted_hessian(z, n, g_weights, -nu)
+            self._analytic = hess is not None
+        if hess is not None:
+            jac[row : row + big_n, :big_n] = hess
+        else:
+            eps = 1e-7 * (1.0 + float(np.max(np.abs(z))))
+            base = res[row : row + big_n]
+            for j in range(big_n):
+                zp = z.copy()
+                zp[j] += eps
+                jac[row : row + big_n, j] = (self._stationarity(form.evaluate(zp), n, lam, nu) - base) / eps
         jac[row : row + big_n, big_n : big_n + k] = ev.dr.T
         jac[row : row + big_n, big_n + k : big_n + k + s] = -ev.dg[self.idx].T
         jac[row : row + big_n, big_n + k + s :] = -ev.dh.T

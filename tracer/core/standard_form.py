@@ -72,6 +72,17 @@ class StandardForm(ABC):
         """Plain data describing the task (stored in the map)."""
         return {"workspace": self.workspace}
 
+    def weighted_hessian(self, z: np.ndarray, r_weights: np.ndarray, g_weights: np.ndarray,
+                         h_weights: np.ndarray) -> np.ndarray | None:
+        """``sum a_k d^2 R_k + sum b_i d^2 g_i + sum c_j d^2 h_j`` at z, shape ``(N, N)``, or None.
+
+        Optional second derivatives for the fold systems (their Jacobian is
+        the derivative of ``dR^T n - dg_S^T lambda - dh^T nu``).  None (the
+        default) makes the fold system take finite differences of the
+        analytic Jacobians instead.
+        """
+        return None
+
     def violation(self, g: np.ndarray) -> float:
         """How far g is outside its bounds (0 when feasible)."""
         return float(max(0.0, np.max(self.lo - g, initial=0.0), np.max(g - self.hi, initial=0.0)))

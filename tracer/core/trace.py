@@ -12,6 +12,7 @@ The same code follows edge curves (``X = z``) and fold curves
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -30,6 +31,14 @@ from tracer.geometry.polygons import segment_distance
 __all__ = ["CurveTracer", "TraceResult", "TraceEvent", "Corrected"]
 
 logger = logging.getLogger(__name__)
+
+def _norm(v: np.ndarray) -> float:
+    """Euclidean norm of a small vector (cheaper than ``np.linalg.norm``)."""
+    return math.sqrt(float(v @ v))
+
+
+#: A step capped at a linearized limit crossing goes this fraction beyond it.
+_OVERSHOOT = 0.02
 
 
 @dataclass
@@ -89,6 +98,8 @@ class _State:
     mult: Multipliers
     h: float
     jac: np.ndarray  # Jacobian of the curve system at x
+    #: Change of the X tangent per unit step on the step that led here (second-order predictor).
+    bend: np.ndarray | None = None
 
 
 class _Polyline:
@@ -149,19 +160,28 @@ class CurveTracer:
                                  eps=options.osqp_eps)
         self._lo_i = form.lo[inactive]
         self._hi_i = form.hi[inactive]
+        self._inactive_list = [int(i) for i in inactive]
+        self._lo_list, self._hi_list = self._lo_i.tolist(), self._hi_i.tolist()
 
     # -- layer 1: one corrector solve ---------------------------------------------
-    def correct(self, x_pred: np.ndarray, h: float, frozen: np.ndarray | None = None) -> Corrected:
+    def correct(self, x_pred: np.ndarray, h: float, frozen: np.ndarray | None = None,
+                released: np.ndarray | None = None) -> Corrected:
         """Newton iterations, each a QP keeping the inactive limits as linear bounds.
 
         ``frozen`` is a Jacobian to reuse in every iteration (a chord method,
         for systems whose Jacobian is expensive); the residual is always exact.
+        ``released`` marks (in the inactive rows) limits the step is meant to
+        cross: they are not kept, the step ends beyond them and the event
+        locator finds the crossing exactly.
         """
         opts, system, form = self.options, self.system, self.form
         inactive = system.inactive
         x = x_pred
         moved = 0.0
         iters = opts.max_newton + 1 if frozen is None else 2 * opts.max_newton + 1
+        lo_i, hi_i = self._lo_i, self._hi_i
+        if released is not None and released.any():
+            lo_i, hi_i = np.where(released, -np.inf, lo_i), np.where(released, np.inf, hi_i)
         for _ in range(iters):
             ev = form.evaluate(system.z_of(x))
             if frozen is None:
@@ -171,11 +191,11 @@ class CurveTracer:
             if float(np.max(np.abs(res), initial=0.0)) <= opts.newton_tolerance:
                 return Corrected(x, ev, True, jac=jac if frozen is None else None)
             g_i = ev.g[inactive]
-            step = self.qp.solve(jac, res, system.pad(ev.dg[inactive]), self._lo_i - g_i, self._hi_i - g_i)
+            step = self.qp.solve(jac, res, system.pad(ev.dg[inactive]), lo_i - g_i, hi_i - g_i)
             if not step.ok:
                 return Corrected(x, None, False, reason=step.reason)
             x = x + step.dz
-            moved += float(np.linalg.norm(step.dz))
+            moved += _norm(step.dz)
             if moved > 0.5 * h + 1e-10:
                 return Corrected(x, None, False, reason="corrector moved farther than half the step")
         return Corrected(x, None, False, reason="corrector did not converge")
@@ -189,7 +209,7 @@ class CurveTracer:
         if t_prev is not None and float(t @ t_prev) < 0.0:
             t = -t
         v_out = ev.dr @ self.system.z_of(t)
-        speed = float(np.linalg.norm(v_out))
+        speed = _norm(v_out)
         t_out = v_out / speed if speed > 0 else v_out
         return t, t_out, cond, speed, jac
 
@@ -200,34 +220,82 @@ class CurveTracer:
         return mult
 
     def _reached(self, g_old: np.ndarray, g_new: np.ndarray) -> list[tuple[int, int]]:
-        """Inactive functions that reached (or passed) a bound on this step."""
+        """Inactive functions that reached (or passed) a bound on this step (upper bounds first)."""
         inactive = self.system.inactive
-        old, new = g_old[inactive], g_new[inactive]
-        tol = 1e-10 * (1.0 + np.abs(new))
-        out = [(int(inactive[r]), 1) for r in np.nonzero((new >= self._hi_i - tol) & (old < self._hi_i - tol))[0]]
-        out += [(int(inactive[r]), 0) for r in np.nonzero((new <= self._lo_i + tol) & (old > self._lo_i + tol))[0]]
-        return out
+        old, new = g_old[inactive].tolist(), g_new[inactive].tolist()
+        ups, downs = [], []
+        for i, a, b, lo, hi in zip(self._inactive_list, old, new, self._lo_list, self._hi_list):
+            tol = 1e-10 * (1.0 + abs(b))
+            if b >= hi - tol and a < hi - tol:
+                ups.append((i, 1))
+            if b <= lo + tol and a > lo + tol:
+                downs.append((i, 0))
+        return ups + downs
+
+    def _crossing(self, state: _State) -> tuple[float, np.ndarray]:
+        """Step length at which the linearized inactive limits are first reached, and which they are.
+
+        Along ``x + h t`` the inactive ``g_i`` change by ``h dg_i t`` to first
+        order; a limit already within the event tolerance of its bound is
+        not counted (the event test would not report it).
+        """
+        inactive = self.system.inactive
+        if inactive.size == 0:
+            return math.inf, np.zeros(0, bool)
+        g = state.ev.g[inactive].tolist()
+        rate = (state.ev.dg[inactive] @ self.system.z_of(state.t)).tolist()
+        dist = []
+        for gi, ri, lo, hi in zip(g, rate, self._lo_list, self._hi_list):
+            tol = 1e-10 * (1.0 + abs(gi))
+            if ri > 0.0 and gi < hi - tol:
+                dist.append((hi - gi) / ri)
+            elif ri < 0.0 and gi > lo + tol:
+                dist.append((lo - gi) / ri)
+            else:
+                dist.append(math.inf)
+        first = min(dist)
+        return first, np.array([d <= first * (1.0 + 1e-9) for d in dist])
 
     # -- layer 2: one adaptive step -------------------------------------------------
     def step(self, state: _State) -> tuple[_State | None, str]:
-        """Advance by one accepted step, with the chord error below the tolerance."""
+        """Advance by one accepted step, with the chord error below the tolerance.
+
+        The step is capped where the linearized inactive limits are first
+        reached (plus a small overshoot), and that limit is released in the
+        corrector: the step lands just beyond it and the event locator finds
+        the crossing exactly, so approaching a limit costs no rejected steps
+        and no QP solves.  The predictor is of second order, with the change
+        of tangent of the previous step as curvature, so one corrector
+        iteration usually suffices.
+        """
         opts = self.options
         h = state.h
+        h_cross, crossing = self._crossing(state)
+        frozen = state.jac if self.system.expensive_jacobian else None
         while h >= opts.min_step:
-            corr = self.correct(state.x + h * state.t, h, state.jac if self.system.expensive_jacobian else None)
+            released = None
+            if h >= h_cross:
+                h = max(h_cross * (1.0 + _OVERSHOOT), 4.0 * opts.min_step)
+                released = crossing
+            x_pred = state.x + h * state.t
+            if state.bend is not None:
+                x_pred = x_pred + (0.5 * h * h) * state.bend
+            corr = self.correct(x_pred, h, frozen, released)
             if not corr.ok or corr.ev is None:
                 h *= 0.5
                 continue
             t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, state.t, corr.jac)
-            chord = float(np.linalg.norm(corr.ev.r - state.ev.r))
-            turn = float(np.linalg.norm(t_out - state.t_out)) if speed > 0 else 0.0
+            chord = _norm(corr.ev.r - state.ev.r)
+            turn = _norm(t_out - state.t_out) if speed > 0 else 0.0
             err = chord * turn / 8.0
             if err > self._step_tol or turn > 0.35:
                 h *= 0.5
                 continue
             factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * self._step_tol / err))))
             mult = self._mult(corr.ev, corr.x, state.mult.normal if state.mult.ok else None)
-            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac), ""
+            length = _norm(corr.x - state.x)
+            bend = (t - state.t) / length if length > 0 else None
+            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac, bend), ""
         return None, "step size fell below min_step without a converged corrector"
 
     # -- layer 3: iterate --------------------------------------------------------------
@@ -258,7 +326,7 @@ class CurveTracer:
             event = self._event(state, new, line)
             if event is not None:
                 return self._result(line, event)
-            far = max(far, float(np.linalg.norm(new.x - x0)))
+            far = max(far, _norm(new.x - x0))
             if n_step >= 2 and far > 4.0 * opts.initial_step and segment_distance(x0, state.x, new.x) < 0.25 * max(new.h, opts.initial_step):
                 line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)
                 return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))

@@ -26,6 +26,7 @@ MODIFIED_LIMITS = ((math.sqrt(2.0), math.sqrt(2.0), 1.0), (2.0, 2.0, 3.0))
 
 _BASE = np.array([[-1.0, 0.0], [1.0, 0.0], [2.0, 0.0]])  # C, D, E
 _ATTACH = np.array([-1.0, -1.0, 1.0])  # legs 1, 2 at A = P - e; leg 3 at B = P + e
+_LEGS = tuple(((float(b[0]), float(b[1])), float(a)) for b, a in zip(_BASE, _ATTACH))
 
 
 class PlanarStewart(ParallelMechanism):
@@ -71,13 +72,51 @@ class PlanarStewart(ParallelMechanism):
         return dv_du, dv_dw
 
     def inputs_with_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        d = self._legs(u, w)
-        length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
-        dv_du = d / length[:, None]
+        # plain floats: three legs are cheaper in Python arithmetic than in small numpy arrays
+        x, y, phi = float(u[0]), float(u[1]), float(w[0])
+        c, s = math.cos(phi), math.sin(phi)
+        lengths, unit, dphi = [], [], []
+        for (bx, by), a in _LEGS:
+            dx, dy = x + a * c - bx, y + a * s - by
+            length = math.sqrt(dx * dx + dy * dy)
+            lengths.append(length)
+            unit.append((dx / length, dy / length))
+            # d/dphi of the leg vector is attach * (-sin, cos)
+            dphi.append(((a * (dy * c - dx * s)) / length,))
+        return np.array(lengths), np.array(unit), np.array(dphi)
+
+    def inputs_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """``sum_i weights_i d^2 l_i / d(x, y, phi)^2`` (3, 3).
+
+        With the leg vector ``d_i``, its Jacobian ``J_i`` and ``l_i = |d_i|``:
+        ``d^2 l_i = (J_i^T J_i - grad l_i grad l_i^T) / l_i + (d_i / l_i) . d_phiphi d_i e_phi e_phi^T``.
+
+        >>> m = PlanarStewart()
+        >>> u, w = np.array([1.0, 1.2]), np.array([0.3])
+        >>> h = m.inputs_hessian(u, w, np.array([1.0, 0.0, 0.0]))
+        >>> eps = 1e-6
+        >>> fd = (m.inputs_jacobian(u, w + [eps, ])[1] - m.inputs_jacobian(u, w - [eps, ])[1])[0, 0] / (2 * eps)
+        >>> bool(abs(h[2, 2] - fd) < 1e-7)
+        True
+        """
         c, s = math.cos(w[0]), math.sin(w[0])
-        # d/dphi of the leg vector is attach * (-sin, cos)
-        dv_dw = ((d[:, 0] * (-_ATTACH * s) + d[:, 1] * (_ATTACH * c)) / length)[:, None]
-        return length, dv_du, dv_dw
+        out = [[0.0] * 3 for _ in range(3)]
+        for i in range(3):
+            wt = float(weights[i])
+            if wt == 0.0:
+                continue
+            a = float(_ATTACH[i])
+            dx, dy = float(u[0]) + a * c - float(_BASE[i, 0]), float(u[1]) + a * s - float(_BASE[i, 1])
+            length = math.sqrt(dx * dx + dy * dy)
+            ux, uy = dx / length, dy / length
+            cols = ((1.0, 0.0), (0.0, 1.0), (-a * s, a * c))  # J_i's columns
+            grad = [ux * jx + uy * jy for jx, jy in cols]
+            for p_ in range(3):
+                for q in range(3):
+                    jj = cols[p_][0] * cols[q][0] + cols[p_][1] * cols[q][1]
+                    out[p_][q] += wt * (jj - grad[p_] * grad[q]) / length
+            out[2][2] += wt * (ux * (-a * c) + uy * (-a * s))
+        return np.array(out)
 
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         # PLANSTEW's initial guess (x, y) = (1.0, 1.2) with a level platform.

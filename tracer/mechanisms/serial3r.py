@@ -121,6 +121,30 @@ class Serial3R(SerialMechanism):
         jac = np.array([[-y1, -y2, -y3], [x1, x2, x3]])
         return np.array([x1, y1]), jac, _NO_W
 
+    def outputs_hessian(self, v: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """``weights_x d^2 x + weights_y d^2 y`` with respect to the joint angles (3, 3).
+
+        ``d^2 x / dt_i dt_j = -sum_{k >= max(i, j)} L_k cos phi_k`` and the same with sin for y.
+
+        >>> arm = Serial3R()
+        >>> v = np.array([0.1, -0.4, 0.7])
+        >>> h = arm.outputs_hessian(v, np.zeros(0), np.array([0.0, 1.0]))
+        >>> eps = 1e-6
+        >>> fd = (arm.outputs_jacobian(v + [0, eps, 0], None)[0] - arm.outputs_jacobian(v - [0, eps, 0], None)[0]) / (2 * eps)
+        >>> bool(np.allclose(h[:, 1], fd[1], atol=1e-8))
+        True
+        """
+        l1, l2, l3 = self._links
+        a1 = float(v[0])
+        a2 = a1 + float(v[1])
+        a3 = a2 + float(v[2])
+        x3, y3 = l3 * math.cos(a3), l3 * math.sin(a3)
+        x2, y2 = x3 + l2 * math.cos(a2), y3 + l2 * math.sin(a2)
+        x1, y1 = x2 + l1 * math.cos(a1), y2 + l1 * math.sin(a1)
+        wx, wy = float(weights[0]), float(weights[1])
+        tail = (-(wx * x1 + wy * y1), -(wx * x2 + wy * y2), -(wx * x3 + wy * y3))
+        return np.array([[tail[max(i, j)] for j in range(3)] for i in range(3)])
+
     def joints(self, v: np.ndarray) -> dict[str, np.ndarray]:
         """Positions of joints J1 (origin), J2, J3 and the working point P (for drawing).
 

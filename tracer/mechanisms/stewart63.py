@@ -68,6 +68,30 @@ def _rz(t: float) -> tuple[np.ndarray, np.ndarray]:
             np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 0.0]]))
 
 
+def _second(t: float, axis: str) -> np.ndarray:
+    """Second derivative of the elementary rotation about ``axis`` by ``t``."""
+    c, s = math.cos(t), math.sin(t)
+    if axis == "x":
+        return np.array([[0.0, 0.0, 0.0], [0.0, -c, s], [0.0, -s, -c]])
+    if axis == "y":
+        return np.array([[-c, 0.0, -s], [0.0, 0.0, 0.0], [s, 0.0, -c]])
+    return np.array([[-c, s, 0.0], [-s, -c, 0.0], [0.0, 0.0, 0.0]])
+
+
+def _rotation_second_derivatives(w: Sequence[float]) -> np.ndarray:
+    """``d^2 R / dw_j dw_k`` for ``R = Ry(beta) Rx(alpha) Rz(gamma)``, shape (3, 3, 3, 3)."""
+    (rx, drx), (ry, dry), (rz, drz) = _rx(w[0]), _ry(w[1]), _rz(w[2])
+    ddx, ddy, ddz = _second(w[0], "x"), _second(w[1], "y"), _second(w[2], "z")
+    out = np.empty((3, 3, 3, 3))
+    out[0, 0] = ry @ ddx @ rz
+    out[1, 1] = ddy @ rx @ rz
+    out[2, 2] = ry @ rx @ ddz
+    out[0, 1] = out[1, 0] = dry @ drx @ rz
+    out[0, 2] = out[2, 0] = ry @ drx @ drz
+    out[1, 2] = out[2, 1] = dry @ rx @ drz
+    return out
+
+
 def rotation(w: Sequence[float]) -> np.ndarray:
     """Platform orientation ``R = Ry(beta) Rx(alpha) Rz(gamma)`` for ``w = (alpha, beta, gamma)``.
 
@@ -226,6 +250,49 @@ class Stewart63(ParallelMechanism):
         """
         _, unit, dv_dw = self.inputs_with_jacobian(u, w)
         return unit, dv_dw
+
+    def inputs_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """``sum_i weights_i d^2 l_i / d(x, y, z, alpha, beta, gamma)^2`` (6, 6).
+
+        With the leg vector ``L_i = u + R p_k - B_i``, its Jacobian ``J_i = [I | dR/dw p_k]``
+        and ``l_i = |L_i|``: ``d^2 l_i = (J_i^T J_i - grad l_i grad l_i^T) / l_i``
+        plus ``(L_i / l_i) . (d^2 R / dw_j dw_k) p_k`` in the orientation block.
+
+        >>> m = Stewart63()
+        >>> u, w = np.array([1.0, -0.5, 9.0]), np.array([0.1, -0.2, 0.3])
+        >>> wts = np.arange(1.0, 7.0)
+        >>> eps, h = 1e-6, m.inputs_hessian(u, w, wts)
+        >>> grad = lambda w_: wts @ np.hstack(m.inputs_jacobian(u, w_))
+        >>> fd = (grad(w + [0, eps, 0]) - grad(w - [0, eps, 0])) / (2 * eps)
+        >>> bool(np.allclose(h[:, 4], fd, atol=1e-6))
+        True
+        """
+        offs, dps, _ = self._frame(w)
+        legs = np.asarray(u, float) + offs  # (6, 3)
+        length = np.sqrt(np.einsum("ij,ij->i", legs, legs))
+        unit = legs / length[:, None]
+        jac = np.concatenate([np.broadcast_to(np.eye(3), (6, 3, 3)), np.transpose(dps, (1, 2, 0))], axis=2)  # (6, 3, 6)
+        grad = np.einsum("ic,icq->iq", unit, jac)
+        wts = np.asarray(weights, float) / length
+        out = np.einsum("i,icp,icq->pq", wts, jac, jac) - np.einsum("i,ip,iq->pq", wts, grad, grad)
+        p = self.platform[_PLATFORM_OF_LEG]
+        second = _rotation_second_derivatives(w)  # (j, k, 3, 3)
+        out[3:, 3:] += np.einsum("i,ic,jkcd,id->jk", np.asarray(weights, float), unit, second, p)
+        return out
+
+    def constraints_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """Second derivatives of the joint heights and the branch selector, weighted (6, 6)."""
+        out = np.zeros((6, 6))
+        weights = np.asarray(weights, float)
+        k = 0
+        if self.mechanical:
+            second = _rotation_second_derivatives(w)
+            tops = self.platform  # T1, T2, T3 in platform coordinates
+            out[3:, 3:] += np.einsum("i,jkd,id->jk", weights[:3], second[:, :, 2, :], tops)
+            k = 3
+        if self.branch is not None:
+            out[4, 4] += weights[k] * self.branch * math.sin(float(w[1]))
+        return out
 
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """Level platform on the axis: z = 10 if all legs fit, else legs at mid-range."""

@@ -62,6 +62,12 @@ class PlaneSection(StandardForm):
         dh = np.vstack([ev.dh, self.normal @ ev.dr])
         return Evaluation(z, r, dr, ev.g, ev.dg, h, dh)
 
+    def weighted_hessian(self, z: np.ndarray, r_weights: np.ndarray, g_weights: np.ndarray,
+                         h_weights: np.ndarray) -> np.ndarray | None:
+        """The base task's, with the in-plane outputs and the plane equation folded into its output weights."""
+        base_r = self.basis @ np.asarray(r_weights, float) + float(h_weights[-1]) * self.normal
+        return self.base.weighted_hessian(z, base_r, g_weights, np.asarray(h_weights, float)[:-1])
+
     def coordinates(self, z: np.ndarray):
         return self.base.coordinates(z)
 

@@ -19,6 +19,9 @@ from tracer.core.standard_form import Evaluation, StandardForm
 
 __all__ = ["Accessible", "FixedIntermediate"]
 
+_NO_H = np.zeros(0)
+_NO_H.setflags(write=False)
+
 
 class _MechanismTask(StandardForm):
     """Shared plumbing: which intermediates are free, which are bounded."""
@@ -62,7 +65,14 @@ class _MechanismTask(StandardForm):
             self._dr_parallel[:, : self.nz_main] = np.eye(self.k)
         self._dr_parallel.setflags(write=False)
         self._free_list = list(self.free_w)
+        #: every intermediate free: dv/dw needs no column selection
+        self._all_free = self._free_list == list(range(nw))
+        #: (row in g, column in z) of each bounded intermediate
+        self._bounded_cells = [(nv + row, self.nz_main + self._free_list.index(j)) for row, j in enumerate(self.bounded_w)]
         self._eye_v = np.eye(nv)
+        self._eye_v.setflags(write=False)
+        self._no_dh = np.zeros((0, self.N))
+        self._no_dh.setflags(write=False)
         self._w_fixed = np.zeros(nw)
         for j, val in fixed.items():
             self._w_fixed[j] = val
@@ -77,35 +87,68 @@ class _MechanismTask(StandardForm):
     def evaluate(self, z: np.ndarray) -> Evaluation:
         mech = self.mechanism
         w = self._w(z)
-        zm = z[: self.nz_main]
-        free = list(self.free_w)
+        nzm = self.nz_main
+        zm = z[:nzm]
         nv = mech.n_inputs
-        g = np.empty(self.p)
-        dg = np.zeros((self.p, self.N))
+        plain = not self.bounded_w and not self.n_extra and self._all_free
         if isinstance(mech, ParallelMechanism):
             r = zm.copy()
             dr = self._dr_parallel
-            g[:nv], dv_du, dv_dw = mech.inputs_with_jacobian(zm, w)
-            dg[:nv, : self.nz_main] = dv_du
-            dg[:nv, self.nz_main :] = dv_dw[:, free]
+            v, dv_du, dv_dw = mech.inputs_with_jacobian(zm, w)
+            if plain:  # the common case: g = v, dg = [dv/du dv/dw]
+                dg = np.concatenate([dv_du, dv_dw], axis=1) if dv_dw.size else np.array(dv_du, float)
+                return Evaluation(z, r, dr, np.asarray(v, float), dg, _NO_H, self._no_dh)
+            g = np.empty(self.p)
+            dg = np.zeros((self.p, self.N))
+            g[:nv] = v
+            dg[:nv, :nzm] = dv_du
+            dg[:nv, nzm:] = dv_dw if self._all_free else dv_dw[:, self._free_list]
         else:
             assert isinstance(mech, SerialMechanism)
             r, du_dv, du_dw = mech.outputs_with_jacobian(zm, w)
-            dr = np.empty((self.k, self.N))
-            dr[:, : self.nz_main] = du_dv
-            dr[:, self.nz_main :] = du_dw[:, free]
+            if self._all_free:
+                dr = np.concatenate([du_dv, du_dw], axis=1) if du_dw.size else np.array(du_dv, float)
+            else:
+                dr = np.empty((self.k, self.N))
+                dr[:, :nzm] = du_dv
+                dr[:, nzm:] = du_dw[:, self._free_list]
+            if plain:
+                return Evaluation(z, np.asarray(r, float), dr, zm.copy(), self._eye_v, _NO_H, self._no_dh)
+            g = np.empty(self.p)
+            dg = np.zeros((self.p, self.N))
             g[:nv] = zm
             dg[:nv, :nv] = self._eye_v
-        for row, j in enumerate(self.bounded_w):
-            g[nv + row] = w[j]
-            dg[nv + row, self.nz_main + free.index(j)] = 1.0
+        for (row, col), j in zip(self._bounded_cells, self.bounded_w):
+            g[row] = w[j]
+            dg[row, col] = 1.0
         if self.n_extra:
             c, dc_du, dc_dw = mech.constraints(zm, w)
             start = nv + len(self.bounded_w)
             g[start:] = c
             dg[start:, : self.nz_main] = dc_du
-            dg[start:, self.nz_main :] = dc_dw[:, free]
-        return Evaluation(z, r, dr, g, dg, np.zeros(0), np.zeros((0, self.N)))
+            dg[start:, self.nz_main :] = dc_dw if self._all_free else dc_dw[:, self._free_list]
+        return Evaluation(z, r, dr, g, dg, _NO_H, self._no_dh)
+
+    def weighted_hessian(self, z: np.ndarray, r_weights: np.ndarray, g_weights: np.ndarray,
+                         h_weights: np.ndarray) -> np.ndarray | None:
+        """The mechanism's second derivatives (when it offers them) in the task's variables."""
+        mech = self.mechanism
+        if not mech.has_second_derivatives():
+            return None
+        w = self._w(z)
+        zm = z[: self.nz_main]
+        nv = mech.n_inputs
+        cols = list(range(self.nz_main)) + [self.nz_main + j for j in self.free_w]
+        if isinstance(mech, ParallelMechanism):
+            full = mech.inputs_hessian(zm, w, g_weights[:nv])
+            if full is not None and self.n_extra:
+                extra = mech.constraints_hessian(zm, w, g_weights[nv + len(self.bounded_w):])
+                full = None if extra is None else full + extra
+        else:
+            full = mech.outputs_hessian(zm, w, r_weights)
+        if full is None:
+            return None
+        return np.asarray(full, float)[np.ix_(cols, cols)]
 
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         mech = self.mechanism

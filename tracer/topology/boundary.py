@@ -105,6 +105,23 @@ def _exits_at(vertex: int, r_v: np.ndarray, curves: list, tol: float, exact_tol:
     return exits
 
 
+#: Turns closer than this (radians) are a tie: coincident curves, decided by `_least_turn`'s order.
+_TIE = 1e-9
+
+
+def _least_turn(exits: list[Exit], d_in: np.ndarray) -> Exit:
+    """The exit that turns least to the left; ties (coincident curves) go to the lowest (curve, index, step).
+
+    Coincident curves leave a vertex in the same direction up to rounding, so
+    a plain minimum would pick one by the last bits of the tangents; the walk
+    must not depend on them.
+    """
+    turns = [_turn(d_in, e.direction) for e in exits]
+    least = min(turns)
+    tied = [e for e, t in zip(exits, turns) if t <= least + _TIE]
+    return min(tied, key=lambda e: (e.curve, e.index, e.step))
+
+
 def _segment_crossings(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, float]]:
     """Proper crossings of polylines ``a`` and ``b``: (segment of a, segment of b, parameter on a's segment)."""
     if a.shape[0] < 2 or b.shape[0] < 2:
@@ -150,7 +167,7 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
             if (oc, jj, way) in taken or not _sign_test(other, jj, way, d):
                 continue
             turn = _turn(d_here, d)
-            if turn < -1e-6 and (best is None or turn < best[0]):
+            if turn < -1e-6 and (best is None or turn < best[0] - _TIE):
                 best = (turn, jj, way, d)
         if best is not None:
             point = path[k] + t * (path[k + 1] - path[k])
@@ -206,7 +223,7 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
         good = [e for e in exits if e.consistent]
         if not good:
             return BoundaryWalk(pieces, vertices, f"no boundary-consistent curve leaves point {vertex}")
-        chosen = min(good, key=lambda g: _turn(d_in, g.direction))
+        chosen = _least_turn(good, d_in)
         if (chosen.curve, chosen.index, chosen.step) in taken:
             return BoundaryWalk(pieces, vertices, f"the boundary walk returned to curve {chosen.curve} without closing")
         taken.add((chosen.curve, chosen.index, chosen.step))
