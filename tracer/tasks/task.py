@@ -23,6 +23,9 @@ __all__ = ["Accessible", "FixedIntermediate", "MODE_CHOICES"]
 #: Which assembly modes a task maps: the home configuration's, or the union of all.
 MODE_CHOICES = ("home", "all")
 
+_NO_H = np.zeros(0)
+_NO_H.setflags(write=False)
+
 
 class _MechanismTask(StandardForm):
     """Shared plumbing: which intermediates are free, which are bounded."""
@@ -87,7 +90,14 @@ class _MechanismTask(StandardForm):
             self._dr_parallel[:, : self.nz_main] = np.eye(self.k)
         self._dr_parallel.setflags(write=False)
         self._free_list = list(self.free_w)
+        #: every intermediate free: dv/dw needs no column selection
+        self._all_free = self._free_list == list(range(nw))
+        #: (row in g, column in z) of each bounded intermediate
+        self._bounded_cells = [(nv + row, self.nz_main + self._free_list.index(j)) for row, j in enumerate(self.bounded_w)]
         self._eye_v = np.eye(nv)
+        self._eye_v.setflags(write=False)
+        self._no_dh = np.zeros((0, self.N))
+        self._no_dh.setflags(write=False)
         self._w_fixed = np.zeros(nw)
         for j, val in fixed.items():
             self._w_fixed[j] = val
@@ -102,41 +112,74 @@ class _MechanismTask(StandardForm):
     def evaluate(self, z: np.ndarray) -> Evaluation:
         mech = self.mechanism
         w = self._w(z)
-        zm = z[: self.nz_main]
-        free = list(self.free_w)
+        nzm = self.nz_main
+        zm = z[:nzm]
         nv = mech.n_inputs
-        g = np.empty(self.p)
-        dg = np.zeros((self.p, self.N))
+        plain = not self.bounded_w and not self.n_extra and not self.mode_indices and self._all_free
         if isinstance(mech, ParallelMechanism):
             r = zm.copy()
             dr = self._dr_parallel
-            g[:nv], dv_du, dv_dw = mech.inputs_with_jacobian(zm, w)
-            dg[:nv, : self.nz_main] = dv_du
-            dg[:nv, self.nz_main :] = dv_dw[:, free]
+            v, dv_du, dv_dw = mech.inputs_with_jacobian(zm, w)
+            if plain:  # the common case: g = v, dg = [dv/du dv/dw]
+                dg = np.concatenate([dv_du, dv_dw], axis=1) if dv_dw.size else np.array(dv_du, float)
+                return Evaluation(z, r, dr, np.asarray(v, float), dg, _NO_H, self._no_dh)
+            g = np.empty(self.p)
+            dg = np.zeros((self.p, self.N))
+            g[:nv] = v
+            dg[:nv, :nzm] = dv_du
+            dg[:nv, nzm:] = dv_dw if self._all_free else dv_dw[:, self._free_list]
         else:
             assert isinstance(mech, SerialMechanism)
             r, du_dv, du_dw = mech.outputs_with_jacobian(zm, w)
-            dr = np.empty((self.k, self.N))
-            dr[:, : self.nz_main] = du_dv
-            dr[:, self.nz_main :] = du_dw[:, free]
+            if self._all_free:
+                dr = np.concatenate([du_dv, du_dw], axis=1) if du_dw.size else np.array(du_dv, float)
+            else:
+                dr = np.empty((self.k, self.N))
+                dr[:, :nzm] = du_dv
+                dr[:, nzm:] = du_dw[:, self._free_list]
+            if plain:
+                return Evaluation(z, np.asarray(r, float), dr, zm.copy(), self._eye_v, _NO_H, self._no_dh)
+            g = np.empty(self.p)
+            dg = np.zeros((self.p, self.N))
             g[:nv] = zm
             dg[:nv, :nv] = self._eye_v
-        for row, j in enumerate(self.bounded_w):
-            g[nv + row] = w[j]
-            dg[nv + row, self.nz_main + free.index(j)] = 1.0
+        for (row, col), j in zip(self._bounded_cells, self.bounded_w):
+            g[row] = w[j]
+            dg[row, col] = 1.0
         if self.n_extra:
             c, dc_du, dc_dw = mech.constraints(zm, w)
             start = nv + len(self.bounded_w)
             g[start : start + self.n_extra] = c
             dg[start : start + self.n_extra, : self.nz_main] = dc_du
-            dg[start : start + self.n_extra, self.nz_main :] = dc_dw[:, free]
+            dg[start : start + self.n_extra, self.nz_main :] = dc_dw if self._all_free else dc_dw[:, self._free_list]
         if self.mode_indices:
             mv, dm_du, dm_dw = mech.mode_functions(zm, w)
             i0 = self.mode_indices[0]
             g[i0:] = mv
             dg[i0:, : self.nz_main] = dm_du
-            dg[i0:, self.nz_main :] = dm_dw[:, free]
-        return Evaluation(z, r, dr, g, dg, np.zeros(0), np.zeros((0, self.N)))
+            dg[i0:, self.nz_main :] = dm_dw if self._all_free else dm_dw[:, self._free_list]
+        return Evaluation(z, r, dr, g, dg, _NO_H, self._no_dh)
+
+    def weighted_hessian(self, z: np.ndarray, r_weights: np.ndarray, g_weights: np.ndarray,
+                         h_weights: np.ndarray) -> np.ndarray | None:
+        """The mechanism's second derivatives (when it offers them) in the task's variables."""
+        mech = self.mechanism
+        if self.mode_indices or not mech.has_second_derivatives():  # mode functions: finite differences
+            return None
+        w = self._w(z)
+        zm = z[: self.nz_main]
+        nv = mech.n_inputs
+        cols = list(range(self.nz_main)) + [self.nz_main + j for j in self.free_w]
+        if isinstance(mech, ParallelMechanism):
+            full = mech.inputs_hessian(zm, w, g_weights[:nv])
+            if full is not None and self.n_extra:
+                extra = mech.constraints_hessian(zm, w, g_weights[nv + len(self.bounded_w):])
+                full = None if extra is None else full + extra
+        else:
+            full = mech.outputs_hessian(zm, w, r_weights)
+        if full is None:
+            return None
+        return np.asarray(full, float)[np.ix_(cols, cols)]
 
     def values(self, z: np.ndarray, modes: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """``(r, g)`` without Jacobians (cheap; used to test sampled configurations).
@@ -198,7 +241,7 @@ class Accessible(_MechanismTask):
     >>> from tracer.mechanisms import PlanarStewart
     >>> t = Accessible(PlanarStewart())
     >>> (t.N, t.k, t.p, t.m), t.z_names
-    ((3, 2, 3, 0), ('x', 'y', 'phi'))
+    ((3, 2, 5, 0), ('x', 'y', 'phi'))
     """
 
     workspace = "accessible"
