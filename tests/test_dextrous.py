@@ -145,23 +145,29 @@ def test_fixed_areas_against_grid_sampling(fixed, deg, area):
 # -- dextrous sets -------------------------------------------------------------------------------
 
 
-def test_exact_dextrous_10_against_dense_phi_sampling(dex):
-    res = dex[10]
+def _dense_phi_area(res, deg: float, n: int = 200, n_phi: int = 2001):
+    """Area of {P : P in A[phi] for all phi in [-deg, deg]} on an n x n midpoint grid (closed-form membership
+    of oracles.planar_stewart_exact at every one of n_phi orientations, no tracer), its discretisation error
+    bar (3 sqrt(boundary cells) cells: boundary cells err either way), and whether the ends decide alone."""
     x0, y0, x1, y1 = res.exact.bounds
-    n = 200
     hx, hy = (x1 - x0 + 0.02) / n, (y1 - y0 + 0.02) / n
     X, Y = np.meshgrid(x0 - 0.01 + (np.arange(n) + 0.5) * hx, y0 - 0.01 + (np.arange(n) + 0.5) * hy)
-    ends = ex.fixed_orientation_reachable(X, Y, RAD(-10), LO, HI) & ex.fixed_orientation_reachable(X, Y, RAD(10), LO, HI)
+    ends = ex.fixed_orientation_reachable(X, Y, RAD(-deg), LO, HI) & ex.fixed_orientation_reachable(X, Y, RAD(deg), LO, HI)
     x, y = X[ends], Y[ends]
     ok = np.ones(x.shape, bool)
-    for phi in np.linspace(RAD(-10), RAD(10), 2001):
+    for phi in np.linspace(RAD(-deg), RAD(deg), n_phi):
         ok &= ex.fixed_orientation_reachable(x, y, phi, LO, HI)
-    sampled = ok.sum() * hx * hy
     h = max(hx, hy)
-    sampling_error = 3.0 * math.sqrt(res.exact.length / h) * h * h  # boundary cells, errors of either sign
+    return ok.sum() * hx * hy, 3.0 * math.sqrt(res.exact.length / h) * h * h, ok.sum() == ends.sum()
+
+
+@pytest.mark.parametrize("deg, pinned", [(5, 0.20966), (10, 0.098553), (15, 0.03006)])
+def test_exact_dextrous_against_dense_phi_sampling(dex, deg, pinned):
+    res = dex[deg]
+    sampled, sampling_error, ends_decide = _dense_phi_area(res, deg)
     assert res.area_exact == pytest.approx(sampled, abs=sampling_error)
-    assert res.area_exact == pytest.approx(0.098553, abs=2e-6)
-    assert ok.sum() == ends.sum()  # no interior orientation cuts: eq. 2.30 is exact here
+    assert res.area_exact == pytest.approx(pinned, abs=2e-6 if deg == 10 else 1e-5)
+    assert ends_decide  # no interior orientation cuts: eq. 2.30 is exact here
     assert res.difference_area < 1e-12 and res.hausdorff < 1e-9 and not res.differs
     assert res.area_intersection == pytest.approx(res.area_exact, abs=1e-12)
 

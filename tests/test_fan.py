@@ -296,6 +296,8 @@ def test_thesis_plane_at_0_is_the_old_plane(thesis_fan):
     wmap = thesis_fan.maps[0]
     assert wmap.boundary_status == "" and wmap.task["theta"] == 0.0
     assert wmap.area() == pytest.approx(114.415, abs=1e-3)
+    oracle = sections.thesis_area(0.0)  # exact membership over beta, columns, shifted grids
+    assert wmap.area() == pytest.approx(oracle.area, abs=oracle.area_tol)  # 114.406 +- 0.03
     # the fan maps boundaries only (probes); where the walk changes sheet at a crossing it bridges one
     # traced segment, so the two maps differ by < 1e-3 in area
     assert wmap.area() == pytest.approx(tracer.map_workspace(old).area(), abs=1e-3)
@@ -392,6 +394,8 @@ def test_thesis_plane_with_probes_holds_every_feasible_point(deg):
     wmap = tracer.map_workspace(thesis_plane(theta), options=MapOptions(interior=False, probe_rays=36))
     assert wmap.boundary_status == "" and wmap.stats["probe_gap"] < 1e-3
     assert len(_outside(wmap, _feasible_points(theta))) == 0
+    oracle = sections.thesis_area(theta)
+    assert wmap.area() == pytest.approx(oracle.area, abs=oracle.area_tol)  # 25°: 59.4246 +- 0.005
     if deg == 25.0:
         assert wmap.area() == pytest.approx(59.425, abs=2e-3)
     branch = thesis_plane(theta).p - 1  # the branch selector z - k sin(beta) >= 0 never binds
@@ -399,14 +403,79 @@ def test_thesis_plane_with_probes_holds_every_feasible_point(deg):
     assert min(float(np.min(c.g[:, branch])) for c in wmap.curves) > 2.0
 
 
-def test_degenerate_plane_is_nudged():
+def _selector_on_feasible_poses(theta: float, h: float = 0.3, n_beta: int = 240) -> np.ndarray:
+    """``z - k sin(beta)`` on every sampled feasible pose (rho, z, beta) of the thesis plane at ``theta``
+    (legs in [8, 15]; rho, z on a grid of step ``h``, beta on ``n_beta`` angles; no tracer)."""
+    m = Stewart63(frame=theta)
+    k = thesis_plane(theta).mechanism.branch
+    assert k in (3.0, -3.0)
+    rho, z = np.arange(-12.0, 12.0, h) + h / 2, np.arange(-15.0, 15.0, h) + h / 2  # |rho| < 12: legs <= 15
+    R, Z = np.meshgrid(rho, z)
+    P = np.column_stack([R.ravel(), np.zeros(R.size), Z.ravel()])
+    out = []
+    for beta in np.linspace(-math.pi, math.pi, n_beta, endpoint=False):
+        tops = m.platform @ rotation([0.0, beta, 0.0]).T
+        ok = np.ones(len(P), bool)
+        for leg, j in enumerate((0, 0, 1, 1, 2, 2)):
+            length = np.linalg.norm(P[ok] + tops[j] - m.base[leg], axis=1)
+            keep = (length >= 8.0) & (length <= 15.0)
+            ok[np.nonzero(ok)[0][~keep]] = False
+        out.append(P[ok, 2] - k * math.sin(beta))
+    return np.concatenate(out)
+
+
+@pytest.mark.parametrize("deg", [float(d) for d in range(0, 120, 10)])
+def test_branch_selector_never_binds_on_feasible_poses(deg):
+    """The selector z - k sin(beta) of ``thesis_plane`` keeps |z - k sin beta| >= 2.5 on every sampled
+    feasible pose, on a grid of planes every 10° over the 120° period: it separates a pose from its
+    mirror image in the base plane and never binds.  Exact in beta too: the closed-form arc test finds
+    no (rho, z) of a 0.15 grid with a feasible beta where |z - k sin beta| < 2.5.  (The docstring of
+    ``thesis_plane`` says 2.6; the exact-in-beta minimum at 0° is 2.546, near (rho, z) = (2, -5.4).)"""
+    theta = math.radians(deg)
+    sel = _selector_on_feasible_poses(theta)
+    assert len(sel) > 10_000
+    assert np.min(np.abs(sel)) >= 2.5
+    assert np.any(sel > 0) and np.any(sel < 0)  # both branches are feasible
+    k = thesis_plane(theta).mechanism.branch
+    R, Z = np.meshgrid(np.arange(-12.0, 12.0, 0.15) + 0.075, np.arange(-15.0, 15.0, 0.15) + 0.075)
+    A, B, C = sections.thesis_constraints(theta, R, Z)
+    z = Z.ravel()[:, None]
+    assert sections.arc_member(A, B, C, 0.0).sum() > 2000  # the plane's feasible (rho, z), both branches
+    band = [z + 2.5, 2.5 - z]  # -2.5 <= z - k sin(beta) <= 2.5
+    A = np.hstack([A] + band)
+    B = np.hstack([B, np.zeros((len(z), 2))])
+    C = np.hstack([C, np.full((len(z), 1), -k), np.full((len(z), 1), k)])
+    assert not sections.arc_member(A, B, C, 0.0).any()
+
+
+@pytest.fixture(scope="module")
+def nudged30():
+    return map_fan(lambda t: thesis_plane(t), [math.radians(30.0)], period=THREE_FOLD, mirror=True,
+                   options=MapOptions(interior=False, probe_rays=36))
+
+
+def test_degenerate_plane_is_nudged(nudged30):
     """At 30° legs 5 and 6 do not depend on the in-plane tilt (T3 lies on the tilt axis): every
     point of leg 5's limit surface is a fold, the plane fails and is mapped at 30° + NUDGE."""
-    fan = map_fan(lambda t: thesis_plane(t), [math.radians(30.0)], period=THREE_FOLD, mirror=True,
-                  options=MapOptions(interior=False, probe_rays=36))
+    fan = nudged30
     assert fan.failed == [] and fan.nudged == [0]
     assert fan.areas[0] == pytest.approx(51.3256, abs=1e-3)
     assert fan.summary()["nudged_deg"] == [pytest.approx(30.0)]
+    # independent: the exact-membership oracle at 30° + NUDGE gives 51.3298 +- 0.004 (fine grids: +- 1e-4);
+    # the map misses a sliver of ~0.0043 along the lower-left boundary, rho -5.3 .. -1, z 7.6 .. 4.7
+    # (test_degenerate_plane_area_against_oracle_tight, xfail), so 5e-3 more is allowed here
+    oracle = sections.thesis_area(math.radians(30.0) + NUDGE)
+    assert fan.areas[0] == pytest.approx(oracle.area, abs=oracle.area_tol + 5e-3)
+    assert fan.areas[0] < oracle.area + oracle.area_tol
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="known: the nudged 30° plane misses a sliver of area ~0.0043 (reported)")
+def test_degenerate_plane_area_against_oracle_tight(nudged30):
+    """The oracle on 400 columns: 51.3298, error bar ~4e-4 (4 standard errors + scan bound)."""
+    oracle = sections.thesis_area(math.radians(30.0) + NUDGE, n_rho=400)
+    assert oracle.area_tol < 1.5e-3
+    assert nudged30.areas[0] == pytest.approx(oracle.area, abs=oracle.area_tol)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -422,6 +491,16 @@ def test_thesis_and_mechanical_fans(thesis_fan, mechanical_fan):
     assert np.all(mechanical_fan.areas < thesis_fan.areas)
     assert mechanical_fan.volume < thesis_fan.volume
     assert thesis_fan.volume > 317.0  # more than the level platform's A[0,0,0]
+    # independent: the oracle's areas and moments of the planes 0° and 20° (exact membership over beta,
+    # with the joint heights for the mechanical option), and the 6-plane trapezoid rule on its moments
+    for fan, mech in ((thesis_fan, False), (mechanical_fan, True)):
+        for k, deg in ((0, 0.0), (1, 20.0)):
+            oracle = sections.thesis_area(math.radians(deg), mechanical=mech)
+            assert fan.areas[k] == pytest.approx(oracle.area, abs=oracle.area_tol), (mech, deg)
+            assert fan.moments[k] == pytest.approx(oracle.moment, abs=oracle.moment_tol), (mech, deg)
+        vol, tol = _oracle_fan_volume(fan.thetas, lambda d, mech=mech: sections.thesis_area(math.radians(d),
+                                                                                          mechanical=mech))
+        assert fan.volume == pytest.approx(vol, abs=tol)
     summary = thesis_fan.summary()
     assert summary["planes_mapped"] == 2 and summary["theta_deg"][1] == pytest.approx(20.0)
 
@@ -486,3 +565,14 @@ def test_thesis_fan_of_twelve_planes_closes_and_matches_brute_force_within_its_d
     assert res.volume == pytest.approx(607.205, abs=0.05)
     assert res.volume_extrapolated == pytest.approx(590.136, abs=0.05)
     assert res.areas[0] == pytest.approx(114.414, abs=2e-3) and res.areas[3] == pytest.approx(51.3256, abs=1e-3)
+    # independent: the same rules on the oracle's moments of 0°, 10°, 20° and 30° + NUDGE (+ 0.03 for the
+    # sliver the nudged plane misses, test_degenerate_plane_is_nudged: moment ~3 x 0.0043, twice in 12 planes)
+    def oracle(d: float) -> sections.Estimate:
+        return sections.thesis_area(math.radians(d) + (NUDGE if d == 30.0 else 0.0))
+
+    for k in range(4):
+        assert res.moments[k] == pytest.approx(oracle(10.0 * k).moment, abs=oracle(10.0 * k).moment_tol + 0.015)
+    v12, tol12 = _oracle_fan_volume(res.thetas, oracle)
+    v6, tol6 = _oracle_fan_volume(res.thetas[::2], oracle)
+    assert res.volume == pytest.approx(v12, abs=tol12 + 0.01)
+    assert res.volume_extrapolated == pytest.approx((4 * v12 - v6) / 3, abs=(4 * tol12 + tol6) / 3 + 0.015)

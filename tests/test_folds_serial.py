@@ -94,11 +94,25 @@ def test_interior_arcs_closed_forms(graph, label, radius, col, value):
 
 
 def test_fold_constants_are_the_closed_forms():
-    # |u|^2 = 21 + 16 cos t2 + 8 cos(t2 + t3) + 4 cos t3 does not depend on t1; its folds in t2 (t3 = pi/3)
-    # and t3 (t2 = pi/3) are at tan t2 = -sqrt3/5 and tan t3 = -sqrt3/2, radii 4 + sqrt7 and 1 + 2 sqrt7.
-    r2 = lambda t2, t3: 21 + 16 * math.cos(t2) + 8 * math.cos(t2 + t3) + 4 * math.cos(t3)
-    assert math.sqrt(r2(-math.atan(S3 / 5), math.pi / 3)) == pytest.approx(4 + S7, abs=1e-12)
-    assert math.sqrt(r2(math.pi / 3, -math.atan(S3 / 2))) == pytest.approx(1 + 2 * S7, abs=1e-12)
+    """tan t2 = -sqrt3/5 (t3 = pi/3) and tan t3 = -sqrt3/2 (t2 = pi/3), radii 4 + sqrt7 and 1 + 2 sqrt7:
+    checked against the arm's own forward kinematics (not the closed form |u|^2 = 21 + 16 cos t2 + ...),
+    by a bounded scalar optimiser of the radius over the free joint (the folds are its maxima)."""
+    from scipy.optimize import minimize_scalar
+
+    arm = Serial3R()
+
+    def radius(free: int, t: float) -> float:
+        v = np.array([0.3, math.pi / 3, math.pi / 3])  # t1 does not change the radius
+        v[free] = t
+        return float(np.linalg.norm(arm.outputs(v, np.zeros(0))))
+
+    for free, t_star, r_star in ((1, -math.atan(S3 / 5), 4 + S7), (2, -math.atan(S3 / 2), 1 + 2 * S7)):
+        res = minimize_scalar(lambda t: -radius(free, t), bounds=(-math.pi / 3, math.pi / 3), method="bounded",
+                              options={"xatol": 1e-12})
+        assert res.x == pytest.approx(t_star, abs=1e-6)  # a stationary point is flat: x to ~sqrt(eps)
+        assert -res.fun == pytest.approx(r_star, abs=1e-12)
+        ts = np.linspace(-math.pi / 3, math.pi / 3, 401)
+        assert max(radius(free, t) for t in ts) <= r_star + 1e-12  # the largest over the joint range
 
 
 def test_cg_interior_fold(graph):

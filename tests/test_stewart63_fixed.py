@@ -41,6 +41,7 @@ import pytest
 from scipy.optimize import fsolve
 
 import oracles.stewart63_exact as ex
+import tracer
 from tracer.mechanisms.stewart63 import Stewart63
 
 LO, HI = 8.0, 15.0
@@ -112,7 +113,7 @@ def test_single_annulus_area_is_exact(mech):
 
 def test_slice_area_against_polygons_with_richardson(mech):
     """Arc geometry vs shapely polygons of 2^13 and 2^14 segments per circle, Richardson-extrapolated."""
-    shapely = pytest.importorskip("shapely.geometry")
+    import shapely.geometry as shapely  # a hard dependency of the package: a missing shapely fails here
     c = ex.shell_centres(mech, W0)
 
     def poly_area(z: float, n: int) -> float:
@@ -283,7 +284,9 @@ def test_disconnected_slices(sm0, sm30, mech, w, z):
 
     A[0,0,0] in 6.613006 < z < 6.614378: a main piece and three islands (~1e-4 each) that
     merge with it at 6.614378; A[0,0,-30] below 6.93051: three lobes (plus a central piece
-    above 6.53524).  Uses the private helpers of ``tracer.maps.spatial`` (skipped if renamed).
+    above 6.53524).  Uses the private helpers of ``tracer.maps.spatial``: if they are renamed this
+    test fails (AttributeError) and must follow the rename; the public route is checked in
+    :func:`test_disconnected_slices_public`.
 
     Known failure (reported): for about 6.6141 < z < 6.6143 the mapper returns only the
     three islands (2.96e-4 instead of 37.8633 at z = 6.61425) with an empty status.
@@ -293,8 +296,6 @@ def test_disconnected_slices(sm0, sm30, mech, w, z):
     from tracer.tasks.slices import horizontal_slice
     from tracer.tasks.task import FixedIntermediate
 
-    if not (hasattr(spatial, "_slice_map") and hasattr(spatial, "_crossings")):
-        pytest.skip("tracer.maps.spatial slice helpers not available")
     sm = sm0 if w is W0 else sm30
     form = FixedIntermediate(Stewart63(), w)
     size = 2.0 * max(float(np.linalg.norm(p.r[:2])) for p in sm.points)
@@ -302,6 +303,17 @@ def test_disconnected_slices(sm0, sm30, mech, w, z):
     section = horizontal_slice(form, z)
     wmap = spatial._slice_map(section, spatial._crossings(section, sm.lines, z), opts)
     assert wmap is not None and not wmap.boundary_status
+    assert wmap.area() == pytest.approx(ex.slice_area(mech, w, z), rel=1e-6)
+
+
+@pytest.mark.parametrize(("w", "z"), [(W0, 6.61425), (W30, 6.47)])
+def test_disconnected_slices_public(mech, w, z):
+    """The same disconnected slices through public names only: ``tracer.map_workspace`` of the
+    horizontal slice with ``all_components=True`` against the exact arc-geometry area."""
+    from tracer.tasks.slices import horizontal_slice
+
+    wmap = tracer.map_workspace(horizontal_slice(tracer.FixedIntermediate(Stewart63(), w), z), all_components=True)
+    assert not wmap.boundary_status
     assert wmap.area() == pytest.approx(ex.slice_area(mech, w, z), rel=1e-6)
 
 

@@ -20,6 +20,7 @@ from tracer.mechanisms import Stewart63
 from tracer.tasks.slices import vertical_plane
 from tracer.base.status import PointKind
 from tracer.tasks.task import FixedIntermediate
+import oracles.stewart63_sections as sections
 
 MECH = Stewart63()
 
@@ -46,11 +47,25 @@ def _solve(legs_target, guess):
 def test_radiating_point_on_the_axis(wmap):
     assert wmap.radiating_point[0] == pytest.approx(0.0, abs=1e-9)
     assert wmap.radiating_point[1] == pytest.approx(8.675, abs=1e-3)  # mid-range legs; the thesis used 7.804
+    # closed form: level on the axis every leg has the horizontal reach h with h^2 = |B1 - T1|^2 in the
+    # base plane, from eq. (3.3) with a, b, d = 10, 15, 1: B1 = (d / 2 sqrt3 + b / sqrt3, d / 2),
+    # T1 = a / sqrt3 (cos 60°, sin 60°); h^2 = 57.  All legs at the mid-range 11.5: z = sqrt(11.5^2 - h^2).
+    s3 = math.sqrt(3.0)
+    b1 = np.array([1.0 / (2 * s3) + 15.0 / s3, 0.5])
+    t1 = 10.0 / s3 * np.array([0.5, s3 / 2])
+    h2 = float(np.sum((b1 - t1) ** 2))
+    assert h2 == pytest.approx(57.0, abs=1e-12)
+    assert wmap.radiating_point[1] == pytest.approx(math.sqrt(11.5 ** 2 - h2), abs=1e-9)  # 8.67468
 
 
 def test_boundary_closes(wmap):
     assert wmap.boundary_status == ""
-    assert wmap.area() > 100.0
+    # independent: exact membership over the tilt beta (arcs in closed form) integrated by columns
+    # (oracles.stewart63_sections; the branch selector of the fan's thesis_plane only picks one of the two
+    # mirror-image halves: without it the oracle's area is exactly twice as large)
+    oracle = sections.thesis_area(0.0)
+    assert wmap.area() == pytest.approx(oracle.area, abs=oracle.area_tol)  # 114.406 +- 0.03
+    assert wmap.area() == pytest.approx(114.415, abs=1e-3)
 
 
 @pytest.mark.parametrize("sides, thesis_beta, exact_beta, guess", [
@@ -115,6 +130,8 @@ def mechanical() -> tracer.WorkspaceMap:
 def test_mechanical_option_keeps_the_joints_above_the_base(wmap, mechanical):
     assert mechanical.boundary_status == ""
     assert 0.0 < mechanical.area() < wmap.area()  # the thesis's point A has a joint below the base
+    oracle = sections.thesis_area(0.0, mechanical=True)  # exact membership with the joint heights >= 0
+    assert mechanical.area() == pytest.approx(oracle.area, abs=oracle.area_tol)  # 90.300 +- 0.03
     feasible = Stewart63(mechanical=True)
     for c in mechanical.curves:
         for u, w in zip(c.u[::5], c.w[::5]):

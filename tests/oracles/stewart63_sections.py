@@ -41,7 +41,7 @@ import numpy as np
 
 from tracer.mechanisms.stewart63 import Stewart63
 
-__all__ = ["thesis_constraints", "thesis_member", "fixed_member", "column_integral", "area_shifted",
+__all__ = ["thesis_constraints", "arc_member", "thesis_member", "fixed_member", "column_integral", "area_shifted",
            "bounding_box", "thesis_area", "Estimate", "PLATFORM_OF_LEG"]
 
 PLATFORM_OF_LEG = np.array([0, 0, 1, 1, 2, 2])
@@ -78,7 +78,7 @@ def thesis_constraints(theta: float, rho: np.ndarray, z: np.ndarray, *, mechanic
     return np.hstack(A), np.hstack(B), np.hstack(C)
 
 
-def _arc_member(A: np.ndarray, B: np.ndarray, C: np.ndarray, tol: float) -> np.ndarray:
+def arc_member(A: np.ndarray, B: np.ndarray, C: np.ndarray, tol: float) -> np.ndarray:
     """Whether some angle satisfies every ``A + B cos + C sin >= -tol`` (rows of ``(n, m)`` arrays)."""
     R = np.hypot(B, C)
     phi = np.arctan2(C, B)
@@ -110,7 +110,7 @@ def thesis_member(theta: float, *, mechanical: bool = False, branch: float | Non
         for s in range(0, rho.size, _CHUNK):
             A, B, C = thesis_constraints(theta, rho[s:s + _CHUNK], z[s:s + _CHUNK], mechanical=mechanical,
                                          branch=branch, lo=lo, hi=hi)
-            out[s:s + _CHUNK] = _arc_member(A, B, C, tol)
+            out[s:s + _CHUNK] = arc_member(A, B, C, tol)
         return out.reshape(shape)
 
     return member
