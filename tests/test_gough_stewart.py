@@ -5,6 +5,7 @@ and passive-joint limits checked against closed-form cones and by sampling poses
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,11 +13,12 @@ import pytest
 import tracer
 from tracer.base.errors import InvalidInputError
 from tracer.maps.spatial import map_spatial
-from tracer.mechanisms import Stewart63
+from tracer.mechanisms import Stewart63, load_mechanism
 from tracer.mechanisms.gough_stewart import GoughStewart, circular_layout, rotation_and_derivatives
 from tracer.tasks.slices import horizontal_slice
 from oracles.annuli import annuli_area, annuli_region, shell_slice, shell_slice_area, shell_z_support
 
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 #: Two geometries of our own (not the thesis's): a classic hexapod and a wide base with a small platform.
 GEOMETRIES = {
     "hexapod": dict(base=circular_layout(10.0, [-10, 10, 110, 130, 230, 250]),
@@ -68,11 +70,13 @@ def test_thesis_6_3_kinematics_are_the_builtin():
 
 
 def test_thesis_6_3_volume_at_level_orientation_is_the_builtin():
-    """The same volume to 1e-6 (here the same 2-node quadrature on both, to keep the test short;
-    the default 6-node volumes agree too: 317.87207989513 both)."""
+    """examples/stewart_6_3.toml gives the built-in's volume to 1e-6 (here the same 2-node quadrature on both,
+    to keep the test short; the default 6-node volumes agree too: 317.87207989513 both, 1.7e-13 apart)."""
     kw = dict(gauss_nodes=2, slice_tolerance=1e-3)
+    fam = load_mechanism(EXAMPLES / "stewart_6_3.toml")
+    assert isinstance(fam, GoughStewart)
     ref = map_spatial(tracer.FixedIntermediate(Stewart63(), [0.0, 0.0, 0.0]), **kw)
-    got = map_spatial(tracer.FixedIntermediate(_thesis_family(), [0.0, 0.0, 0.0]), **kw)
+    got = map_spatial(tracer.FixedIntermediate(fam, [0.0, 0.0, 0.0]), **kw)
     assert got.volume == pytest.approx(ref.volume, abs=1e-6)
     assert (len(got.points), len(got.lines)) == (len(ref.points), len(ref.lines))
     assert (got.z_min, got.z_max) == pytest.approx((ref.z_min, ref.z_max), abs=1e-9)

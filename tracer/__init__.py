@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from tracer.base.active import ActiveSet
+from tracer.base.check import MechanismCheck, MechanismCheckError, check_mechanism
 from tracer.base.errors import (
     EmptyWorkspaceError,
+    GeometryFileError,
     InvalidInputError,
     InvalidLimitsError,
     TracerError,
@@ -20,6 +22,9 @@ from tracer.tasks.task import Accessible, FixedIntermediate
 from tracer.base.options import MapOptions, TraceOptions
 from tracer.maps.workspace import map_workspace
 from tracer.maps.dextrous import DextrousResult, map_dextrous
+from tracer.maps.fan import map_fan
+from tracer.maps.spatial import SpatialMap, map_spatial
+from tracer.maps.spatial_dextrous import SpatialDextrous, map_spatial_dextrous
 from tracer.maps.dextrous_pieces import DextrousPiece
 from tracer.tasks.envelope import EnvelopeTask
 
@@ -36,16 +41,21 @@ __all__ = [
     "EnvelopeTask",
     "Evaluation",
     "FixedIntermediate",
+    "GeometryFileError",
     "InvalidInputError",
     "InvalidLimitsError",
     "Limits",
     "MapCurve",
     "MapPoint",
     "Mechanism",
+    "MechanismCheck",
+    "MechanismCheckError",
     "ParallelMechanism",
     "PointKind",
     "SerialMechanism",
     "Side",
+    "SpatialDextrous",
+    "SpatialMap",
     "StandardForm",
     "TracerError",
     "UnknownMechanismError",
@@ -53,7 +63,11 @@ __all__ = [
     "WorkspaceMap",
     "MapOptions",
     "TraceOptions",
+    "check_mechanism",
     "map_workspace",
+    "map_spatial",
     "map_dextrous",
+    "map_spatial_dextrous",
+    "map_fan",
 ]
 __version__ = "0.1.0"
