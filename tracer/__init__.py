@@ -22,15 +22,16 @@ from tracer.tasks.task import Accessible, FixedIntermediate
 from tracer.base.options import MapOptions, TraceOptions
 from tracer.maps.workspace import map_workspace
 from tracer.maps.dextrous import DextrousResult, map_dextrous
-from tracer.maps.fan import map_fan
-from tracer.maps.spatial import SpatialMap, map_spatial
-from tracer.maps.spatial_dextrous import SpatialDextrous, map_spatial_dextrous
 from tracer.maps.dextrous_pieces import DextrousPiece
 from tracer.tasks.envelope import EnvelopeTask
 
 __all__ = [
     "Accessible",
     "ActiveSet",
+    "check_mechanism",
+    "GeometryFileError",
+    "MechanismCheck",
+    "MechanismCheckError",
     "BoundaryPiece",
     "Case",
     "CurveKind",
@@ -41,21 +42,16 @@ __all__ = [
     "EnvelopeTask",
     "Evaluation",
     "FixedIntermediate",
-    "GeometryFileError",
     "InvalidInputError",
     "InvalidLimitsError",
     "Limits",
     "MapCurve",
     "MapPoint",
     "Mechanism",
-    "MechanismCheck",
-    "MechanismCheckError",
     "ParallelMechanism",
     "PointKind",
     "SerialMechanism",
     "Side",
-    "SpatialDextrous",
-    "SpatialMap",
     "StandardForm",
     "TracerError",
     "UnknownMechanismError",
@@ -63,11 +59,7 @@ __all__ = [
     "WorkspaceMap",
     "MapOptions",
     "TraceOptions",
-    "check_mechanism",
     "map_workspace",
-    "map_spatial",
     "map_dextrous",
-    "map_spatial_dextrous",
-    "map_fan",
 ]
 __version__ = "0.1.0"
