@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from tracer.base.active import ActiveSet
+from tracer.base.check import MechanismCheck, MechanismCheckError, check_mechanism
 from tracer.base.errors import (
     EmptyWorkspaceError,
+    GeometryFileError,
     InvalidInputError,
     InvalidLimitsError,
     TracerError,
@@ -34,6 +36,10 @@ from tracer.maps.fan import FanResult, map_fan, map_reading_fan
 __all__ = [
     "Accessible",
     "ActiveSet",
+    "check_mechanism",
+    "GeometryFileError",
+    "MechanismCheck",
+    "MechanismCheckError",
     "BoundaryPiece",
     "Case",
     "CurveKind",
