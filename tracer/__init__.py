@@ -22,6 +22,8 @@ from tracer.maps.workspace import map_workspace
 from tracer.maps.dextrous import DextrousResult, map_dextrous
 from tracer.maps.dextrous_pieces import DextrousPiece
 from tracer.tasks.envelope import EnvelopeTask
+from tracer.studies.study import Study, StudyError, load_study
+from tracer.studies.sweep import SweepProgress, sweep
 
 __all__ = [
     "Accessible",
@@ -55,5 +57,10 @@ __all__ = [
     "TraceOptions",
     "map_workspace",
     "map_dextrous",
+    "Study",
+    "StudyError",
+    "SweepProgress",
+    "load_study",
+    "sweep",
 ]
 __version__ = "0.1.0"

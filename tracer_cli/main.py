@@ -136,6 +136,11 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--plot", type=Path, help="write a plot (PNG, PDF or SVG by extension)")
     mp.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     mp.add_argument("-v", "--verbose", action="store_true", help="log every step of the map")
+    from tracer_cli.cluster import add_cluster_options
+    from tracer_cli.sweep import add_parser as add_sweep_parser
+
+    add_cluster_options(mp, default_local=False)  # --fan planes and 3-D volume slices on Dask
+    add_sweep_parser(sub)
     return parser
 
 
@@ -283,11 +288,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     for handler in logging.getLogger().handlers:
         handler.setLevel(level)
     progress = None
-    if not args.quiet and not args.verbose:
+    if not args.quiet and not args.verbose and args.command == "map":
         progress = _Progress()
         logging.getLogger("tracer").addHandler(progress)
         logging.getLogger("tracer").setLevel(logging.INFO)
     try:
+        if args.command == "sweep":
+            from tracer_cli.sweep import run as run_sweep
+
+            return run_sweep(args)
         return _run_map(args)
     except TracerError as exc:
         if progress is not None and progress.tty:

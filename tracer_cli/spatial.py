@@ -22,6 +22,17 @@ from tracer.maps.workspace import map_workspace
 __all__: list[str] = []
 
 
+def _client(args: argparse.Namespace):
+    """A Dask client for ``--workers`` / ``--scheduler``; none (serial) without them."""
+    import contextlib
+
+    if getattr(args, "workers", None) is None and getattr(args, "scheduler", None) is None:
+        return contextlib.nullcontext(None)
+    from tracer_cli.cluster import open_client
+
+    return open_client(args.workers, args.scheduler, quiet=not args.verbose)
+
+
 def _spatial_section(args: argparse.Namespace, target):
     """``--plane``: the vertical section of a 3-D task (the target itself otherwise)."""
     if args.plane is None:
@@ -76,7 +87,8 @@ def _run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
         sys.stderr.flush()
 
     t0 = time.perf_counter()
-    smap = map_spatial(form, options=options, volume=not args.no_volume, progress=progress)
+    with _client(args) as client:
+        smap = map_spatial(form, options=options, volume=not args.no_volume, progress=progress, executor=client)
     elapsed = time.perf_counter() - t0
     G = build_spatial_graph(smap)
     written = _write(args, G, save_spatial_plot)
@@ -149,8 +161,9 @@ def _run_fan(args: argparse.Namespace, options: MapOptions) -> int:
             sys.stderr.write(("\r" + f"  {msg}"[:100].ljust(100)) if tty and not args.verbose else f"  {msg}\n")
             sys.stderr.flush()
 
-    res = map_stewart63_fan(reading, orientation=orientation, mechanical=args.mechanical, n_planes=args.fan,
-                            options=options, progress=progress)
+    with _client(args) as client:
+        res = map_stewart63_fan(reading, orientation=orientation, mechanical=args.mechanical, n_planes=args.fan,
+                                options=options, progress=progress, executor=client)
     written = []
     if args.json is not None:
         import json

@@ -44,6 +44,7 @@ import numpy as np
 from tracer.geometry.cycles import boundary_cycles, cycles_problem, polygon_moments
 from tracer.base.errors import InvalidInputError
 from tracer.base.options import MapOptions
+from tracer.base.parallel import Executor, run_all
 from tracer.base.result import WorkspaceMap
 from tracer.core.standard_form import StandardForm
 from tracer.maps.workspace import map_workspace
@@ -244,6 +245,7 @@ def map_fan(
     options: MapOptions | None = None,
     all_components: bool = True,
     progress: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
 ) -> FanResult:
     """Map the vertical planes ``section(theta)`` and integrate the volume (Pappus, module docstring).
 
@@ -270,6 +272,12 @@ def map_fan(
         radiating point.
     progress : callable, optional
         Called with one line per plane.
+    executor : Executor, optional
+        Map the planes there (a ``distributed.Client``, a
+        ``concurrent.futures`` pool: :func:`tracer.base.parallel.run_all`);
+        ``section`` must then be picklable (a lambda is, by cloudpickle, on
+        Dask).  Each plane is mapped by the same function either way, so the
+        result equals the serial one.
 
     Returns
     -------
@@ -313,43 +321,61 @@ def map_fan(
     seen: dict[float, int] = {}
     nudged: list[int] = []
     same = _plane_period(float(period))
+    todo: list[int] = []
     for i, theta in enumerate(angles.tolist()):
         key = _key(theta, same, mirror)
         if key in seen:
-            j = seen[key]
-            maps.append(maps[j])
-            areas[i], moments[i] = areas[j], moments[j]
-            statuses.append(statuses[j])
-            sources.append(j)
+            sources.append(seen[key])
             continue
         seen[key] = i
         sources.append(i)
-        t_plane = time.perf_counter()
-        wmap, status = _map_plane(section, theta, options, all_components)
-        if status:
-            # a plane where the task is degenerate (the 6-3 thesis reading at 30°: two legs do not
-            # depend on the tilt) maps at a plane turned by NUDGE; M is continuous, the volume moves ~NUDGE
-            again, status_again = _map_plane(section, theta + NUDGE, options, all_components)
-            if not status_again:
-                logger.info("plane theta = %.6g° failed (%s); mapped at +%g rad instead", math.degrees(theta), status, NUDGE)
-                wmap, status = again, ""
-                nudged.append(i)
-        maps.append(wmap)
+        todo.append(i)
+    mapped: dict[int, tuple[WorkspaceMap | None, str, bool, float]] = {}
+
+    def done(j: int, out: tuple[WorkspaceMap | None, str, bool, float]) -> None:
+        i = todo[j]
+        mapped[i] = out
+        wmap, status, was_nudged, seconds = out
         if wmap is not None and not status:
             areas[i], moments[i] = plane_moments(wmap)
-        statuses.append(status)
-        line = (f"plane {i + 1}/{n} at theta = {math.degrees(theta):.6g}°: " +
+        line = (f"plane {i + 1}/{n} at theta = {math.degrees(angles[i]):.6g}°: " +
                 (f"area {areas[i]:.6f}, moment {moments[i]:.6f}" if not status else f"not closed ({status})") +
-                f", {time.perf_counter() - t_plane:.2f} s")
+                f", {seconds:.2f} s")
         (logger.warning if status else logger.info)("%s", line)
         if progress is not None:
             progress(line)
+
+    run_all(_plane_task, [(section, float(angles[i]), options, all_components) for i in todo], executor, done)
+    for i in range(n):
+        j = sources[i]
+        wmap, status, was_nudged, _ = mapped[j]
+        maps.append(wmap)
+        areas[i], moments[i] = areas[j], moments[j]
+        statuses.append(status)
+        if i == j and was_nudged:
+            nudged.append(i)
     volume = fan_volume(angles, moments, period)
     extrapolated = _extrapolated(angles, moments, period) if math.isfinite(volume) else math.nan
     logger.info("fan of %d planes (%d mapped): volume %.8g (extrapolated %.8g) in %.2f s", n, len(seen), volume,
                 extrapolated, time.perf_counter() - t0)
     return FanResult(angles, maps, areas, moments, statuses, volume, time.perf_counter() - t0, float(period), sources,
                      extrapolated, nudged)
+
+
+def _plane_task(section: SectionFactory, theta: float, options: MapOptions | None,
+                all_components: bool) -> tuple[WorkspaceMap | None, str, bool, float]:
+    """Map one plane, again at ``theta + NUDGE`` if it fails: ``(map, status, nudged, seconds)``."""
+    t_plane = time.perf_counter()
+    wmap, status = _map_plane(section, theta, options, all_components)
+    nudged = False
+    if status:
+        # a plane where the task is degenerate (the 6-3 thesis reading at 30°: two legs do not
+        # depend on the tilt) maps at a plane turned by NUDGE; M is continuous, the volume moves ~NUDGE
+        again, status_again = _map_plane(section, theta + NUDGE, options, all_components)
+        if not status_again:
+            logger.info("plane theta = %.6g° failed (%s); mapped at +%g rad instead", math.degrees(theta), status, NUDGE)
+            wmap, status, nudged = again, "", True
+    return wmap, status, nudged, time.perf_counter() - t_plane
 
 
 def _map_plane(section: SectionFactory, theta: float, options: MapOptions | None,

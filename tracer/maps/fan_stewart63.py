@@ -17,6 +17,7 @@ from tracer.tasks.dedup import Deduplicated
 from tracer.base.errors import InvalidInputError
 from tracer.maps.fan import THREE_FOLD, FanResult, SectionFactory, fan_angles, map_fan
 from tracer.base.options import MapOptions
+from tracer.base.parallel import Executor
 from tracer.tasks.slices import PlaneSection, vertical_plane
 from tracer.core.standard_form import StandardForm
 from tracer.tasks.task import FixedIntermediate
@@ -131,6 +132,7 @@ def map_stewart63_fan(
     n_planes: int = 24,
     options: MapOptions | None = None,
     progress: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
 ) -> FanResult:
     """The 6-3 platform's workspace from ``n_planes`` planes over one symmetry period, with its volume.
 
@@ -149,6 +151,8 @@ def map_stewart63_fan(
     options : MapOptions, optional
     progress : callable, optional
         Called with one line per plane.
+    executor : Executor, optional
+        Map the planes there, e.g. a ``distributed.Client`` (:func:`tracer.maps.fan.map_fan`).
 
     Returns
     -------
@@ -159,4 +163,4 @@ def map_stewart63_fan(
         # sheets the boundary switches to are seeded, and every plane is verified, by global probes
         options = MapOptions(interior=False, probe_rays=36)
     return map_fan(section, fan_angles(n_planes, period), period=period, mirror=mirror,
-                   options=options, progress=progress)
+                   options=options, progress=progress, executor=executor)

@@ -24,6 +24,7 @@ from tracer.topology.corners import all_corners
 from tracer.base.errors import InvalidInputError
 from tracer.topology.explore import Explorer
 from tracer.base.options import MapOptions, TraceOptions
+from tracer.base.parallel import Executor, run_all
 from tracer.base.result import MapCurve, MapPoint
 from tracer.topology.seed import radiating_point
 from tracer.core.curves import curve_system
@@ -107,18 +108,16 @@ def z_range(form: StandardForm, starts: list[np.ndarray]) -> tuple[float, float,
     return lo, hi, z_lo, z_hi
 
 
-def _gauss_volume(area: Callable[[float], float], breaks: list[float], nodes: int) -> tuple[float, list[tuple[float, float]]]:
+def _gauss_nodes(breaks: list[float], nodes: int) -> list[tuple[float, float]]:
+    """``(z, weight)`` of composite Gauss-Legendre with ``nodes`` per interval between ``breaks``."""
     x, wts = np.polynomial.legendre.leggauss(nodes)
-    total, samples = 0.0, []
+    out = []
     for a, b in zip(breaks[:-1], breaks[1:]):
         if b - a <= 1e-12:
             continue
         for xi, wi in zip(x, wts):
-            z = 0.5 * (a + b) + 0.5 * (b - a) * xi
-            val = area(float(z))
-            samples.append((float(z), val))
-            total += 0.5 * (b - a) * wi * val
-    return total, samples
+            out.append((float(0.5 * (a + b) + 0.5 * (b - a) * xi), float(0.5 * (b - a) * wi)))
+    return out
 
 
 def map_spatial(
@@ -129,6 +128,7 @@ def map_spatial(
     gauss_nodes: int = 6,
     slice_tolerance: float = 1e-4,
     progress: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
 ) -> SpatialMap:
     """Map a 3-D workspace: every bifurcation point, line and surface, its z range and volume.
 
@@ -142,6 +142,11 @@ def map_spatial(
     slice_tolerance : float
         Relative chord tolerance of the slices (their areas use the traced
         tangents, so a coarse tolerance still gives accurate areas).
+    executor : Executor, optional
+        Map the volume's slices there (a ``distributed.Client``, a
+        ``concurrent.futures`` pool: :func:`tracer.base.parallel.run_all`).
+        Each slice is mapped by the same function either way, so the volume
+        equals the serial one.
     """
     t0 = time.perf_counter()
     if form.k != 3:
@@ -177,7 +182,7 @@ def map_spatial(
     )
     t_topology = time.perf_counter()
     if volume:
-        out.volume, out.slices, out.contours = _volume(form, out, gauss_nodes, slice_tolerance, say)
+        out.volume, out.slices, out.contours = _volume(form, out, gauss_nodes, slice_tolerance, say, executor)
     out.stats = {"seconds": time.perf_counter() - t0, "topology_seconds": t_topology - t0,
                  "points_traced": int(sum(c.n_points for c in lines)), "slices": len(out.slices)}
     return out
@@ -298,7 +303,21 @@ def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptio
     return workspace_to_map(section, ex, np.zeros(2), section.mode(corners[0])), failed
 
 
-def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, say: Callable[[str], None]):
+def _slice_task(form: StandardForm, lines: list[MapCurve], z: float,
+                opts: MapOptions) -> tuple[float, list[tuple[ActiveSet, np.ndarray]] | None]:
+    """Map the slice at height ``z``: ``(area, boundary pieces)``, ``(0, None)`` if it failed."""
+    section = horizontal_slice(form, z)
+    wmap = _slice_map(section, _crossings(section, lines, z), opts)
+    if wmap is None or wmap.boundary_status:
+        logger.warning("slice z = %.6g: %s", z, "no corner" if wmap is None else wmap.boundary_status)
+        return 0.0, None
+    pieces = [(wmap.curves[b.curve].active, b.polyline(wmap.curves[b.curve].r))
+              for cycle in [wmap.boundary, *wmap.extra_cycles] for b in cycle]
+    return wmap.area(), pieces
+
+
+def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, say: Callable[[str], None],
+            executor: Executor | None = None):
     """Integrate slice areas between the z values where the slice topology can change."""
     breaks = {smap.z_min, smap.z_max}
     breaks.update(float(p.r[2]) for p in smap.points)
@@ -312,18 +331,20 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
     size = 2.0 * max(float(np.linalg.norm(p.r[:2])) for p in smap.points) if smap.points else 1.0
     opts = MapOptions(trace=TraceOptions(), interior=False, relative_tolerance=rel_tol).resolved(size)
     contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = []
+    gauss = _gauss_nodes(merged, nodes)
 
-    def area(z: float) -> float:
-        section = horizontal_slice(form, z)
-        wmap = _slice_map(section, _crossings(section, smap.lines, z), opts)
-        if wmap is None or wmap.boundary_status:
-            logger.warning("slice z = %.6g: %s", z, "no corner" if wmap is None else wmap.boundary_status)
-            return 0.0
-        pieces = [(wmap.curves[b.curve].active, b.polyline(wmap.curves[b.curve].r))
-                  for cycle in [wmap.boundary, *wmap.extra_cycles] for b in cycle]
-        contours.append((z, pieces))
-        say(f"slice {len(contours)} at z = {z:.4f}: area {wmap.area():.6f}")
-        return wmap.area()
+    def done(i: int, out: tuple[float, list | None]) -> None:
+        if out[1] is not None:
+            contours.append((gauss[i][0], out[1]))
+            say(f"slice {len(contours)} at z = {gauss[i][0]:.4f}: area {out[0]:.6f}")
 
-    vol, samples = _gauss_volume(area, merged, nodes)
-    return vol, samples, contours
+    lines = smap.lines
+    if executor is not None and hasattr(executor, "scatter"):
+        # a Dask client: ship the lines to the workers once, not once per slice
+        [lines] = executor.scatter([lines], broadcast=True)
+    results = run_all(_slice_task, [(form, lines, z, opts) for z, _ in gauss], executor, done)
+    total, samples = 0.0, []
+    for (z, weight), (val, _) in zip(gauss, results):
+        samples.append((z, val))
+        total += weight * val
+    return total, samples, contours

@@ -1,0 +1,1 @@
+"""Design studies: sweeps of geometries over a task, one CSV row per design, on Dask or here."""
