@@ -262,3 +262,15 @@ def test_spatial_slices_on_cluster_equal_serial(client):
     assert [z for z, _ in serial[2]] == [z for z, _ in parallel[2]]
     # one Gauss node per interval is coarse (the volume's accuracy is tested in test_stewart63_fixed.py)
     assert 0.8 * 317.877 < serial[0] < 317.877
+
+
+def test_cli_fan_on_cluster_equals_serial(client, tmp_path):
+    """``tracer map stewart-6-3 --fan 4 --orientation 0,0,0 --scheduler ADDRESS`` writes the serial run's fan."""
+    import json
+
+    base = ["map", "stewart-6-3", "--fan", "4", "--orientation", "0,0,0", "-q"]
+    assert main(base + ["--json", str(tmp_path / "serial.json")]) == 0
+    assert main(base + ["--json", str(tmp_path / "dask.json"), "--scheduler", client.scheduler.address]) == 0
+    serial, dask = (json.loads((tmp_path / f"{n}.json").read_text()) for n in ("serial", "dask"))
+    serial.pop("seconds"), dask.pop("seconds")
+    assert serial == dask and serial["statuses"] == ["", "", "", ""]

@@ -68,6 +68,8 @@ def open_client(workers: int | None, scheduler: str | None, *, quiet: bool = Tru
         finally:
             client.close()
         return
+    if quiet:  # e.g. "Worker process still alive after 4.0 seconds, killing" when the cluster closes
+        logging.getLogger("distributed").setLevel(logging.ERROR)
     cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=logging.ERROR)
     try:

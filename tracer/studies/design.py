@@ -37,7 +37,7 @@ measure        columns                 meaning
 ``corners``    ``corners``             bifurcation points (on the boundary, for planar maps)
 ``status``     ``status``              ``ok``, or why the design failed (always recorded)
 ``verified``   ``verified``            the map checked itself (below)
-``time``       ``seconds``             wall time of the design's map
+``time``       ``seconds``             wall time of the design's map and measures
 =============  ======================  ===============================================
 
 ``verified`` is true when the boundary closed, its cycles are simple and
@@ -262,9 +262,11 @@ def run_design(spec: Mapping[str, Any], graph_writer: Callable[[Any, str], None]
     measures = list(spec.get("measures", []))
     values: dict[str, Any] = {}
     t0 = time.perf_counter()
+    seconds = math.nan
     try:
         with single_threaded():  # the same bits in every process (tracer.base.parallel)
             result, values = _map_and_measure(spec)
+        seconds = time.perf_counter() - t0
         if spec.get("graph") and graph_writer is not None and result is not None:
             writer = _resolve(graph_writer)
             writer(result, str(spec["graph"]))
@@ -273,7 +275,8 @@ def run_design(spec: Mapping[str, Any], graph_writer: Callable[[Any, str], None]
     except Exception as exc:  # a design that fails is a row, never the end of the sweep
         logger.debug("design %s failed", spec.get("design"), exc_info=True)
         values = {"status": f"failed: {type(exc).__name__}: {exc}"}
-    seconds = time.perf_counter() - t0
+    if not math.isfinite(seconds):
+        seconds = time.perf_counter() - t0
     for col in columns_of(measures):
         if col == "seconds":
             row[col] = seconds

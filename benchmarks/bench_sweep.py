@@ -1,0 +1,110 @@
+"""Benchmark: a design study and a fan of planes on Dask, with 1 and with 2 worker processes, in one run.
+
+* the sweep: planar Stewart platforms at phi = 0 with leg 1's minimum and leg 3's
+  maximum varied (6 x 4 = 24 designs, interior curves traced);
+* the fan: the 6-3 platform at A[0°, 0.1 rad, 0°] (tilted: no three-fold symmetry),
+  24 vertical planes over 180°, every one mapped (no mirror).
+
+Each run starts its own ``LocalCluster`` (one thread per worker process) and
+warms the workers up (imports, one design) before the clock starts, so the
+times are of the work, not of the start-up.  The rows and the fan are checked
+to be equal across 1 and 2 workers and the serial run.  The ideal ratio on a
+2-core machine is 2; other processes on the machine lower it (the load
+average is printed).
+
+Run ``PYTHONPATH=. python benchmarks/bench_sweep.py`` (``--quick``: 12 designs, 12 planes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import distributed  # noqa: E402
+
+import tracer  # noqa: E402
+from tracer.maps.fan import map_fan  # noqa: E402
+from tracer.mechanisms import Stewart63  # noqa: E402
+from tracer.studies.rows import same_rows  # noqa: E402
+from tracer.tasks.slices import vertical_plane  # noqa: E402
+from tracer.tasks.task import FixedIntermediate  # noqa: E402
+
+
+def study(quick: bool) -> dict:
+    return {
+        "geometry": {"mechanism": "planar-stewart"},
+        "parameters": {"limits.0.0": "1.2:1.4:3" if quick else "1.2:1.4:6", "limits.2.1": [1.6, 1.65, 1.7, 1.8]},
+        "task": {"kind": "fixed", "orientation": [0]},
+        "measures": ["area", "components", "corners", "status", "verified", "time"],
+    }
+
+
+class Section:
+    """The tilted 6-3 platform's vertical plane at theta (picklable)."""
+
+    def __init__(self) -> None:
+        self.task = FixedIntermediate(Stewart63(), [0.0, 0.1, 0.0])
+
+    def __call__(self, theta: float):
+        return vertical_plane(self.task, theta)
+
+
+def _warm(client: distributed.Client, data: dict) -> None:
+    one = dict(data, parameters={k: [v[0] if isinstance(v, list) else float(v.split(":")[0])]
+                                 for k, v in data["parameters"].items()})
+    client.run(lambda: bool(__import__("tracer.studies.design")))
+    tracer.sweep(one, client)
+
+
+def timed(workers: int | None, data: dict, planes: int):
+    """(sweep seconds, rows, fan seconds, fan) on ``workers`` processes, or here without Dask (None)."""
+    if workers is None:
+        t0 = time.perf_counter()
+        rows = tracer.sweep(data)
+        t1 = time.perf_counter()
+        fan = map_fan(Section(), planes, period=math.pi, options=tracer.MapOptions(interior=False))
+        return t1 - t0, rows, time.perf_counter() - t1, fan
+    with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=40) as cluster, \
+            distributed.Client(cluster) as client:
+        _warm(client, data)
+        t0 = time.perf_counter()
+        rows = tracer.sweep(data, client)
+        t1 = time.perf_counter()
+        fan = map_fan(Section(), planes, period=math.pi, options=tracer.MapOptions(interior=False), executor=client)
+        return t1 - t0, rows, time.perf_counter() - t1, fan
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="12 designs and 12 planes")
+    args = parser.parse_args()
+    data = study(args.quick)
+    planes = 12 if args.quick else 24
+    n = len(tracer.Study.from_dict(data).designs())
+    print(f"cores: {len(os.sched_getaffinity(0))}, load average before: {os.getloadavg()[0]:.1f}")
+    results = {}
+    for workers in (None, 1, 2):
+        results[workers] = timed(workers, data, planes)
+        s, rows, f, fan = results[workers]
+        name = "serial (no Dask)" if workers is None else f"{workers} worker{'s' if workers > 1 else ''}"
+        ok = sum(r["status"] == "ok" for r in rows)
+        print(f"{name:>17}: sweep of {n} designs {s:7.2f} s ({ok} ok)   fan of {planes} planes {f:7.2f} s "
+              f"(volume {fan.volume:.6f}, {len(set(fan.sources))} planes mapped)   load {os.getloadavg()[0]:.1f}")
+    ref_rows, ref_fan = results[None][1], results[None][3]
+    for workers in (1, 2):
+        _, rows, _, fan = results[workers]
+        same = all(same_rows(a, b) for a, b in zip(rows, ref_rows)) and len(rows) == len(ref_rows)
+        same_fan = fan.areas.tolist() == ref_fan.areas.tolist() and fan.volume == ref_fan.volume
+        print(f"{workers} worker(s) equal to serial: rows {same}, fan {same_fan}")
+    print(f"ratio 1 worker / 2 workers: sweep {results[1][0] / results[2][0]:.2f}x, "
+          f"fan {results[1][2] / results[2][2]:.2f}x (ideal 2 on 2 free cores)")
+
+
+if __name__ == "__main__":
+    main()
