@@ -274,3 +274,22 @@ def test_cli_fan_on_cluster_equals_serial(client, tmp_path):
     serial, dask = (json.loads((tmp_path / f"{n}.json").read_text()) for n in ("serial", "dask"))
     serial.pop("seconds"), dask.pop("seconds")
     assert serial == dask and serial["statuses"] == ["", "", "", ""]
+
+
+def test_geometry_file_sweep(tmp_path):
+    """A study over a geometry file (examples/rpr_triangle.toml, a 3-RPR): areas against the annuli to 1e-6."""
+    from oracles.annuli import annuli_area
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "rpr_triangle.toml"
+    (tmp_path / "rpr.toml").write_text(example.read_text())
+    (tmp_path / "study.toml").write_text(
+        'geometry = "rpr.toml"\nmeasures = ["area", "components", "status", "verified"]\n'
+        '[parameters]\n"legs.2.1" = "7:8:3"\n[task]\nkind = "fixed"\norientation = [0]\ninterior = false\n')
+    rows = tracer.sweep(tmp_path / "study.toml")
+    assert (tmp_path / "study.csv").exists()
+    base = np.array([[0, 0], [10, 0], [5, 12]], float)
+    platform = np.array([[-1, 0], [1, 0], [0, 1.5]], float)
+    for r in rows:
+        assert r["status"] == "ok" and r["verified"], r
+        ref = annuli_area(base - platform, [6, 6, 4], [10, 10, r["legs.2.1"]])
+        assert abs(r["area"] - ref) < 1e-6 * ref, (r, ref)

@@ -110,8 +110,8 @@ def build_mechanism(geometry: Mapping[str, Any]) -> Mechanism:
     ``mechanism = NAME`` builds a registered mechanism (``tracer list``) with
     the table's other keys as its constructor's arguments; ``limits`` is a list
     of ``[min, max]`` pairs, one per input, in the constructor's units.
-    ``kind = ...`` is a geometry file (:mod:`tracer.mechanisms.files`, when
-    present).
+    ``kind = ...`` is the content of a geometry file
+    (:func:`tracer.mechanisms.files.mechanism_from_dict`; angles in degrees).
 
     >>> build_mechanism({"mechanism": "planar-stewart", "limits": [[1.5, 2], [1.5, 2], [1, 1.7]]}).input_limits.lo.tolist()
     [1.5, 1.5, 1.0]
@@ -121,13 +121,10 @@ def build_mechanism(geometry: Mapping[str, Any]) -> Mechanism:
     if not isinstance(geometry, Mapping):
         raise InvalidInputError(f"a geometry is a table of keys; got {geometry!r}")
     if "kind" in geometry:
-        try:
-            files = importlib.import_module("tracer.mechanisms.files")
-        except ImportError:
-            raise InvalidInputError(
-                f"geometry kind = {geometry['kind']!r}: geometry files need tracer.mechanisms.files, which this "
-                "installation lacks; give mechanism = NAME (tracer list) instead") from None
-        return files.mechanism_from_dict(dict(geometry))
+        from tracer.mechanisms.files import mechanism_from_dict
+
+        data = dict(geometry)
+        return mechanism_from_dict(data, source=str(data.get("name", "geometry")) + ".toml")
     if "mechanism" not in geometry:
         raise InvalidInputError("the geometry names neither a kind (a geometry file) nor a mechanism (tracer list)")
     kwargs = {k: v for k, v in geometry.items() if k != "mechanism"}

@@ -226,7 +226,9 @@ def _geometry(value: Any, base: Path, where: str) -> dict[str, Any]:
         raise StudyError(f"{where}: geometry = {value!r}: give a file name or a table")
     path = base / value
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data.setdefault("name", path.stem)  # a geometry file's name defaults to its stem
+        return data
     except OSError as exc:
         raise StudyError(f"{where}: geometry = {value!r}: cannot read {str(path)!r} ({exc.strerror or exc})") from None
     except tomllib.TOMLDecodeError as exc:
