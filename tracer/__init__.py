@@ -24,6 +24,10 @@ from tracer.maps.dextrous_pieces import DextrousPiece
 from tracer.tasks.envelope import EnvelopeTask
 from tracer.studies.study import Study, StudyError, load_study
 from tracer.studies.sweep import SweepProgress, sweep
+from tracer.studies.design import set_mechanism_builder as _set_mechanism_builder
+from tracer.mechanisms import mechanism_from_geometry as _mechanism_from_geometry
+
+_set_mechanism_builder(_mechanism_from_geometry)  # the studies' designs name their mechanisms as plain data
 
 __all__ = [
     "Accessible",

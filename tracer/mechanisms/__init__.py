@@ -6,9 +6,11 @@ import logging
 import os
 from importlib.metadata import EntryPoint, entry_points
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable, Mapping
 
-from tracer.base.errors import UnknownMechanismError
+import numpy as np
+
+from tracer.base.errors import InvalidInputError, UnknownMechanismError
 from tracer.base.mechanism import Mechanism
 from tracer.mechanisms.files import load_mechanism
 from tracer.mechanisms.gough_stewart import GoughStewart
@@ -34,6 +36,7 @@ __all__ = [
     "load_mechanism",
     "get_mechanism",
     "mechanism_names",
+    "mechanism_from_geometry",
 ]
 
 REGISTRY: dict[str, Callable[..., Mechanism]] = {
@@ -99,3 +102,43 @@ def get_mechanism(name: str | os.PathLike[str], **kwargs: object) -> Mechanism:
     if not isinstance(mech, Mechanism):
         raise UnknownMechanismError(f"mechanism {key!r}: entry point {ep.value!r} returned {type(mech).__name__}, not a Mechanism")
     return mech
+
+
+def mechanism_from_geometry(geometry: Mapping[str, Any]) -> Mechanism:
+    """The mechanism a geometry table describes.
+
+    ``kind = ...``: the content of a geometry file
+    (:func:`tracer.mechanisms.files.mechanism_from_dict`; angles in degrees).
+    ``mechanism = NAME``: a registered mechanism (``tracer list``) with the
+    table's other keys as its constructor's arguments; ``limits`` is a list of
+    ``[min, max]`` pairs, one per input, in the constructor's units.
+
+    >>> mechanism_from_geometry({"mechanism": "planar-stewart", "limits": [[1.5, 2], [1.5, 2], [1, 1.7]]}).input_limits.lo.tolist()
+    [1.5, 1.5, 1.0]
+    >>> mechanism_from_geometry({"kind": "planar-serial", "name": "arm", "links": [2, 1],
+    ...                          "joint_limits_deg": [[-90, 90], [-90, 90]]}).input_names
+    ('t1', 't2')
+    """
+    from tracer.mechanisms.files import mechanism_from_dict
+
+    if not isinstance(geometry, Mapping):
+        raise InvalidInputError(f"a geometry is a table of keys; got {geometry!r}")
+    if "kind" in geometry:
+        data = dict(geometry)
+        return mechanism_from_dict(data, source=str(data.get("name", "geometry")) + ".toml")
+    if "mechanism" not in geometry:
+        raise InvalidInputError("the geometry names neither a kind (a geometry file) nor a mechanism (tracer list)")
+    kwargs = {k: v for k, v in geometry.items() if k != "mechanism"}
+    if "limits" in kwargs:
+        pairs = kwargs.pop("limits")
+        try:
+            arr = np.asarray(pairs, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"limits = {pairs!r}: give one [min, max] pair of numbers per input") from None
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            raise InvalidInputError(f"limits = {pairs!r}: give one [min, max] pair per input")
+        kwargs["lo"], kwargs["hi"] = arr[:, 0].tolist(), arr[:, 1].tolist()
+    try:
+        return get_mechanism(str(geometry["mechanism"]), **kwargs)
+    except TypeError as exc:
+        raise InvalidInputError(f"mechanism {geometry['mechanism']!r}: {exc}") from None

@@ -62,7 +62,7 @@ from tracer.base.options import MapOptions, TraceOptions
 from tracer.base.parallel import single_threaded
 from tracer.base.status import PointKind
 
-__all__ = ["MEASURES", "TASK_KINDS", "build_mechanism", "check_task", "columns_of", "run_design"]
+__all__ = ["MEASURES", "TASK_KINDS", "build_mechanism", "check_task", "columns_of", "run_design", "set_mechanism_builder"]
 
 logger = logging.getLogger(__name__)
 
@@ -104,43 +104,31 @@ def columns_of(measures: list[str]) -> list[str]:
     return cols
 
 
-def build_mechanism(geometry: Mapping[str, Any]) -> Mechanism:
-    """The mechanism a geometry table describes.
+#: Turns a geometry table into a mechanism; set by ``tracer/__init__`` (the API layer, which may name
+#: the mechanisms) to :func:`tracer.mechanisms.mechanism_from_geometry`.
+_BUILDER: Callable[[Mapping[str, Any]], Mechanism] | None = None
 
-    ``mechanism = NAME`` builds a registered mechanism (``tracer list``) with
-    the table's other keys as its constructor's arguments; ``limits`` is a list
-    of ``[min, max]`` pairs, one per input, in the constructor's units.
-    ``kind = ...`` is the content of a geometry file
-    (:func:`tracer.mechanisms.files.mechanism_from_dict`; angles in degrees).
+
+def set_mechanism_builder(builder: Callable[[Mapping[str, Any]], Mechanism]) -> None:
+    """Use ``builder(geometry) -> Mechanism`` for the designs' geometries (importing ``tracer`` sets the default)."""
+    global _BUILDER
+    _BUILDER = builder
+
+
+def build_mechanism(geometry: Mapping[str, Any]) -> Mechanism:
+    """The mechanism a geometry table describes (:func:`tracer.mechanisms.mechanism_from_geometry`).
+
+    ``kind = ...`` is the content of a geometry file (angles in degrees);
+    ``mechanism = NAME`` a registered mechanism (``tracer list``) with the
+    table's other keys as its constructor's arguments, ``limits`` one
+    ``[min, max]`` pair per input.
 
     >>> build_mechanism({"mechanism": "planar-stewart", "limits": [[1.5, 2], [1.5, 2], [1, 1.7]]}).input_limits.lo.tolist()
     [1.5, 1.5, 1.0]
     """
-    from tracer.mechanisms import get_mechanism
-
-    if not isinstance(geometry, Mapping):
-        raise InvalidInputError(f"a geometry is a table of keys; got {geometry!r}")
-    if "kind" in geometry:
-        from tracer.mechanisms.files import mechanism_from_dict
-
-        data = dict(geometry)
-        return mechanism_from_dict(data, source=str(data.get("name", "geometry")) + ".toml")
-    if "mechanism" not in geometry:
-        raise InvalidInputError("the geometry names neither a kind (a geometry file) nor a mechanism (tracer list)")
-    kwargs = {k: v for k, v in geometry.items() if k != "mechanism"}
-    if "limits" in kwargs:
-        pairs = kwargs.pop("limits")
-        try:
-            arr = np.asarray(pairs, dtype=float)
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"limits = {pairs!r}: give one [min, max] pair of numbers per input") from None
-        if arr.ndim != 2 or arr.shape[1] != 2:
-            raise InvalidInputError(f"limits = {pairs!r}: give one [min, max] pair per input")
-        kwargs["lo"], kwargs["hi"] = arr[:, 0].tolist(), arr[:, 1].tolist()
-    try:
-        return get_mechanism(str(geometry["mechanism"]), **kwargs)
-    except TypeError as exc:
-        raise InvalidInputError(f"mechanism {geometry['mechanism']!r}: {exc}") from None
+    if _BUILDER is None:  # pragma: no cover - importing tracer.studies imports tracer, which sets it
+        raise InvalidInputError("no mechanism builder: import tracer first")
+    return _BUILDER(geometry)
 
 
 def base_geometry(geometry: Mapping[str, Any]) -> dict[str, Any]:
