@@ -9,8 +9,9 @@ Each run starts its own ``LocalCluster`` (one thread per worker process) and
 warms the workers up (imports, one design) before the clock starts, so the
 times are of the work, not of the start-up.  The rows and the fan are checked
 to be equal across 1 and 2 workers and the serial run.  The ideal ratio on a
-2-core machine is 2; other processes on the machine lower it (the load
-average is printed).
+2-core machine is 2; other processes on the machine lower it, so the load
+average and the cores' worth of CPU the workers got (their CPU seconds over
+the wall time) are printed beside each time.
 
 Run ``PYTHONPATH=. python benchmarks/bench_sweep.py`` (``--quick``: 12 designs, 12 planes).
 """
@@ -25,6 +26,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+import dask  # noqa: E402
 import distributed  # noqa: E402
 
 import tracer  # noqa: E402
@@ -61,23 +63,32 @@ def _warm(client: distributed.Client, data: dict) -> None:
     tracer.sweep(one, client)
 
 
+def _cpu(client: distributed.Client | None) -> float:
+    """CPU seconds used so far: by this process, or summed over the workers."""
+    if client is None:
+        return time.process_time()
+    return float(sum(client.run(time.process_time).values()))
+
+
 def timed(workers: int | None, data: dict, planes: int):
-    """(sweep seconds, rows, fan seconds, fan) on ``workers`` processes, or here without Dask (None)."""
+    """``(sweep s, rows, fan s, fan, sweep CPU s, fan CPU s)`` on ``workers`` processes, or here (None)."""
     if workers is None:
-        t0 = time.perf_counter()
+        c0, t0 = _cpu(None), time.perf_counter()
         rows = tracer.sweep(data)
-        t1 = time.perf_counter()
+        c1, t1 = _cpu(None), time.perf_counter()
         fan = map_fan(Section(), planes, period=math.pi, options=tracer.MapOptions(interior=False))
-        return t1 - t0, rows, time.perf_counter() - t1, fan
-    with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                  dashboard_address=None, silence_logs=40) as cluster, \
+        return t1 - t0, rows, time.perf_counter() - t1, fan, c1 - c0, _cpu(None) - c1
+    with dask.config.set({"distributed.worker.profile.enabled": False}), \
+            distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                     dashboard_address=None, silence_logs=40) as cluster, \
             distributed.Client(cluster) as client:
         _warm(client, data)
-        t0 = time.perf_counter()
+        c0, t0 = _cpu(client), time.perf_counter()
         rows = tracer.sweep(data, client)
-        t1 = time.perf_counter()
+        c1, t1 = _cpu(client), time.perf_counter()
         fan = map_fan(Section(), planes, period=math.pi, options=tracer.MapOptions(interior=False), executor=client)
-        return t1 - t0, rows, time.perf_counter() - t1, fan
+        t2 = time.perf_counter()
+        return t1 - t0, rows, t2 - t1, fan, c1 - c0, _cpu(client) - c1
 
 
 def main() -> None:
@@ -91,19 +102,24 @@ def main() -> None:
     results = {}
     for workers in (None, 1, 2):
         results[workers] = timed(workers, data, planes)
-        s, rows, f, fan = results[workers]
+        s, rows, f, fan, cs, cf = results[workers]
         name = "serial (no Dask)" if workers is None else f"{workers} worker{'s' if workers > 1 else ''}"
         ok = sum(r["status"] == "ok" for r in rows)
-        print(f"{name:>17}: sweep of {n} designs {s:7.2f} s ({ok} ok)   fan of {planes} planes {f:7.2f} s "
-              f"(volume {fan.volume:.6f}, {len(set(fan.sources))} planes mapped)   load {os.getloadavg()[0]:.1f}")
+        print(f"{name:>17}: sweep of {n} designs {s:7.2f} s ({ok} ok, {cs / s:.2f} cores' CPU)   "
+              f"fan of {planes} planes {f:7.2f} s ({len(set(fan.sources))} mapped, volume {fan.volume:.6f}, "
+              f"{cf / f:.2f} cores' CPU)   load {os.getloadavg()[0]:.1f}")
     ref_rows, ref_fan = results[None][1], results[None][3]
     for workers in (1, 2):
-        _, rows, _, fan = results[workers]
+        _, rows, _, fan, _, _ = results[workers]
         same = all(same_rows(a, b) for a, b in zip(rows, ref_rows)) and len(rows) == len(ref_rows)
         same_fan = fan.areas.tolist() == ref_fan.areas.tolist() and fan.volume == ref_fan.volume
         print(f"{workers} worker(s) equal to serial: rows {same}, fan {same_fan}")
     print(f"ratio 1 worker / 2 workers: sweep {results[1][0] / results[2][0]:.2f}x, "
           f"fan {results[1][2] / results[2][2]:.2f}x (ideal 2 on 2 free cores)")
+    # CPU seconds per design: the work itself; what the wall time adds is waiting for a core
+    print(f"CPU seconds of the work, 1 / 2 workers: sweep {results[1][4]:.1f} / {results[2][4]:.1f}, "
+          f"fan {results[1][5]:.1f} / {results[2][5]:.1f} (equal: nothing is done twice; "
+          "'cores' CPU' below 2 with 2 workers: other processes held the cores)")
 
 
 if __name__ == "__main__":

@@ -70,8 +70,12 @@ def open_client(workers: int | None, scheduler: str | None, *, quiet: bool = Tru
         return
     if quiet:  # e.g. "Worker process still alive after 4.0 seconds, killing" when the cluster closes
         logging.getLogger("distributed").setLevel(logging.ERROR)
-    cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+    import dask
+
+    # no statistical profiler on the workers: its 10 ms stack samples cost CPU the maps could use
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
     try:
         with Client(cluster) as client:
             if quiet:
