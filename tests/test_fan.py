@@ -27,6 +27,7 @@ from tracer.geometry.cycles import boundary_cycles, hermite_points, polygon_mome
 from tracer.tasks.dedup import Deduplicated
 from tracer.base.errors import InvalidInputError
 from tracer.maps.fan import (
+    NUDGE,
     fan_angles,
     fan_volume,
     map_fan,

@@ -32,6 +32,12 @@ from tracer.tasks.readings import reading_plane
 from tracer.maps.spatial import SpatialMap, map_spatial
 from tracer.maps.spatial_dextrous import map_spatial_dextrous
 from tracer.maps.fan import FanResult, map_fan, map_reading_fan
+from tracer.studies.study import Study, StudyError, load_study
+from tracer.studies.sweep import SweepProgress, sweep
+from tracer.studies.design import set_mechanism_builder as _set_mechanism_builder
+from tracer.mechanisms import mechanism_from_geometry as _mechanism_from_geometry
+
+_set_mechanism_builder(_mechanism_from_geometry)  # the studies' designs name their mechanisms as plain data
 
 __all__ = [
     "Accessible",
@@ -82,5 +88,10 @@ __all__ = [
     "map_spatial_dextrous",
     "polyline_distance",
     "reading_plane",
+    "Study",
+    "StudyError",
+    "SweepProgress",
+    "load_study",
+    "sweep",
 ]
 __version__ = "0.1.0"

@@ -164,6 +164,11 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--html", type=Path, help="write an interactive, self-contained HTML view (plotly; opens offline)")
     mp.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     mp.add_argument("-v", "--verbose", action="store_true", help="log every step of the map")
+    from tracer_cli.cluster import add_cluster_options
+    from tracer_cli.sweep import add_parser as add_sweep_parser
+
+    add_cluster_options(mp, default_local=False)  # --fan planes and 3-D volume slices on Dask
+    add_sweep_parser(sub)
     return parser
 
 
@@ -215,7 +220,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for handler in logging.getLogger().handlers:
         handler.setLevel(level)
     progress = None
-    if not args.quiet and not args.verbose:
+    if not args.quiet and not args.verbose and args.command == "map":
         progress = _Progress()
         logging.getLogger("tracer").addHandler(progress)
         logging.getLogger("tracer").setLevel(logging.INFO)
@@ -229,6 +234,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"tracer: {message}", file=sys.stderr)
 
     try:
+        if args.command == "sweep":
+            from tracer_cli.sweep import run as run_sweep
+
+            return run_sweep(args)
         if args.max_points is not None and args.max_points < 2:
             raise InvalidInputError(f"--max-points {args.max_points}: give 2 or more points per curve")
         check_outputs(_output_paths(args), quiet=args.quiet)

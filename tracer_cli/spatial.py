@@ -24,6 +24,17 @@ from tracer_cli.outputs import Output, commit
 __all__ = ["plane_target", "run_spatial", "run_spatial_dextrous", "run_fan", "run_compare"]
 
 
+def _client(args: argparse.Namespace):
+    """A Dask client for ``--workers`` / ``--scheduler``; none (serial) without them."""
+    import contextlib
+
+    if getattr(args, "workers", None) is None and getattr(args, "scheduler", None) is None:
+        return contextlib.nullcontext(None)
+    from tracer_cli.cluster import open_client
+
+    return open_client(args.workers, args.scheduler, quiet=not args.verbose)
+
+
 def default_reading(args: argparse.Namespace, mech: Mechanism) -> str:
     """``--reading``, or the mechanism's first reading; refused if the mechanism does not offer it."""
     offered = mech.plane_readings()
@@ -82,7 +93,8 @@ def run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
         sys.stderr.flush()
 
     t0 = time.perf_counter()
-    smap = map_spatial(form, options=options, volume=not args.no_volume, progress=progress)
+    with _client(args) as client:
+        smap = map_spatial(form, options=options, volume=not args.no_volume, progress=progress, executor=client)
     elapsed = time.perf_counter() - t0
     G = build_spatial_graph(smap)
     written = write_outputs(args, G, save_spatial_plot)
@@ -156,7 +168,9 @@ def run_fan(args: argparse.Namespace, mech: Mechanism) -> int:
             sys.stderr.write(("\r" + f"  {msg}"[:100].ljust(100)) if tty and not args.verbose else f"  {msg}\n")
             sys.stderr.flush()
 
-    res = map_reading_fan(mech, reading, orientation=orientation, n_planes=args.fan, options=options, progress=progress)
+    with _client(args) as client:
+        res = map_reading_fan(mech, reading, orientation=orientation, n_planes=args.fan, options=options,
+                              progress=progress, executor=client)
     switches = [name for name in mech.switches if getattr(mech, name, False)]
     flags = {name: bool(getattr(mech, name, False)) for name in mech.switches}
     title = f"{mech.name} reachable workspace, {reading} reading" + "".join(f", {name}" for name in switches)
