@@ -1,7 +1,7 @@
 """The layers of docs/architecture.md, read from the source (ast), lazy imports included.
 
 * inside ``tracer`` imports go one way, down: base <- geometry <- core <- tasks
-  <- topology <- maps; ``tracer/__init__`` (the public API) sits on top;
+  <- topology <- maps <- studies; ``tracer/__init__`` (the public API) sits on top;
 * a mechanism package imports only ``tracer.base`` (and its own package);
 * nothing in ``tracer`` imports ``graphs`` or ``tracer_cli``;
 * ``graphs`` reads the tracer only through its public top level (``tracer``);
@@ -21,7 +21,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PACKAGES = ("tracer", "tracer_cli", "graphs")
-LAYERS = ["base", "geometry", "core", "tasks", "topology", "maps"]
+LAYERS = ["base", "geometry", "core", "tasks", "topology", "maps", "studies"]
 
 
 def module_name(path: pathlib.Path) -> str:
