@@ -19,6 +19,7 @@ from tracer.base.active import ActiveSet
 from tracer.base.mechanism import ParallelMechanism, SerialMechanism
 from tracer.core.curves import FoldSystem
 from tracer.mechanisms import PlanarStewart, Serial3R, Stewart63
+from tracer.tasks.dedup import Deduplicated
 from tracer.tasks.slices import vertical_plane
 from tracer.tasks.task import Accessible, FixedIntermediate
 
@@ -67,7 +68,7 @@ def _fold_jacobians(form, active: ActiveSet, z: np.ndarray) -> tuple[np.ndarray,
     return analytic.equations(ev, x)[1], differenced.equations(ev, x)[1]
 
 
-@pytest.mark.parametrize("case", ["planar", "serial", "6-3 plane", "6-3 fixed plane"])
+@pytest.mark.parametrize("case", ["planar", "serial", "6-3 plane", "6-3 fixed plane", "6-3 deduplicated plane"])
 def test_fold_jacobian_analytic_equals_differences(case):
     if case == "planar":
         form, active = Accessible(PlanarStewart()), ActiveSet.of({2: 1})
@@ -75,8 +76,10 @@ def test_fold_jacobian_analytic_equals_differences(case):
         form, active = Accessible(Serial3R()), ActiveSet.of({0: 0})
     elif case == "6-3 plane":
         form, active = vertical_plane(Accessible(Stewart63()), math.radians(20.0)), ActiveSet.of({0: 1, 1: 1, 2: 1})
-    else:
+    elif case == "6-3 fixed plane":
         form, active = vertical_plane(FixedIntermediate(Stewart63(), [0.0, 0.0], [0, 2]), 0.3), ActiveSet.of({0: 1})
+    else:
+        form, active = Deduplicated(vertical_plane(Accessible(Stewart63()), 0.0)), ActiveSet.of({0: 1, 1: 1})
     assert form.weighted_hessian(form.initial_guess(), np.ones(form.k), np.ones(form.p), np.ones(form.m)) is not None
     rng = np.random.default_rng(3)
     z = form.initial_guess() + rng.normal(0.0, 0.05, form.N)

@@ -89,6 +89,13 @@ class Deduplicated(StandardForm):
         ev = self.base.evaluate(z)
         return Evaluation(z, ev.r, ev.dr, ev.g[self.keep], ev.dg[self.keep], ev.h, ev.dh)
 
+    def weighted_hessian(self, z: np.ndarray, r_weights: np.ndarray, g_weights: np.ndarray,
+                         h_weights: np.ndarray) -> np.ndarray | None:
+        """The base task's, with the kept functions' weights put back in place (dropped ones weigh 0)."""
+        base_g = np.zeros(self.base.p)
+        base_g[self.keep] = g_weights
+        return self.base.weighted_hessian(z, r_weights, base_g, h_weights)
+
     def coordinates(self, z: np.ndarray):
         return self.base.coordinates(z)
 

@@ -71,6 +71,8 @@ class _MechanismTask(StandardForm):
         self._bounded_cells = [(nv + row, self.nz_main + self._free_list.index(j)) for row, j in enumerate(self.bounded_w)]
         self._eye_v = np.eye(nv)
         self._eye_v.setflags(write=False)
+        #: the task's variables among the mechanism's (main coordinates, then every intermediate)
+        self._hessian_cols = list(range(self.nz_main)) + [self.nz_main + j for j in self.free_w]
         self._no_dh = np.zeros((0, self.N))
         self._no_dh.setflags(write=False)
         self._w_fixed = np.zeros(nw)
@@ -138,7 +140,7 @@ class _MechanismTask(StandardForm):
         w = self._w(z)
         zm = z[: self.nz_main]
         nv = mech.n_inputs
-        cols = list(range(self.nz_main)) + [self.nz_main + j for j in self.free_w]
+        cols = self._hessian_cols
         if isinstance(mech, ParallelMechanism):
             full = mech.inputs_hessian(zm, w, g_weights[:nv])
             if full is not None and self.n_extra:
@@ -148,7 +150,8 @@ class _MechanismTask(StandardForm):
             full = mech.outputs_hessian(zm, w, r_weights)
         if full is None:
             return None
-        return np.asarray(full, float)[np.ix_(cols, cols)]
+        full = np.asarray(full, float)
+        return full if self._all_free else full[np.ix_(cols, cols)]
 
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         mech = self.mechanism
