@@ -80,7 +80,9 @@ class HermiteCurve:
         n = self.points.shape[0]
         p0, p1 = self.points[:-1], self.points[1:]
         chord = p1 - p0
-        if tangents is None or np.shape(tangents) != self.points.shape:
+        #: True when every segment is its straight chord (no tangents given)
+        self.straight = tangents is None or np.shape(tangents) != self.points.shape
+        if self.straight:
             self.m0 = self.m1 = chord
         else:
             t = np.asarray(tangents, dtype=float)
@@ -140,6 +142,8 @@ class HermiteCurve:
         if self.n_segments == 0:
             return 0.0
         p0, p1 = self.points[:-1], self.points[1:]
+        if self.straight:  # the shoelace sum, exactly
+            return 0.5 * float(np.dot(p0[:, 0], p1[:, 1]) - np.dot(p1[:, 0], p0[:, 1]))
         total = 0.0
         for s, wt in zip(_GX, _GW):
             h, d = hermite_basis(s), hermite_basis(s, 1)
