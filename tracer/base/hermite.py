@@ -80,7 +80,7 @@ class HermiteCurve:
         n = self.points.shape[0]
         p0, p1 = self.points[:-1], self.points[1:]
         chord = p1 - p0
-        #: Straight chords (no tangents): areas are the exact shoelace sum.
+        #: True when every segment is its straight chord (no tangents given)
         self.straight = tangents is None or np.shape(tangents) != self.points.shape
         if self.straight:
             self.m0 = self.m1 = chord
@@ -142,7 +142,7 @@ class HermiteCurve:
         if self.n_segments == 0:
             return 0.0
         p0, p1 = self.points[:-1], self.points[1:]
-        if self.straight:  # exactly, without the quadrature's round-off
+        if self.straight:  # the shoelace sum, exactly
             return 0.5 * float(np.dot(p0[:, 0], p1[:, 1]) - np.dot(p1[:, 0], p0[:, 1]))
         total = 0.0
         for s, wt in zip(_GX, _GW):
