@@ -23,6 +23,7 @@ from tracer.mechanisms import Stewart63
 from tracer.base.options import MapOptions
 from tracer.tasks.slices import vertical_plane
 from tracer.tasks.task import Accessible, FixedIntermediate
+import oracles.stewart63_sections as sections
 
 MECH = Stewart63()
 
@@ -58,7 +59,68 @@ def test_free_contains_the_thesis_reading(free, thesis):
     assert free.area() > thesis.area() + 100.0
     assert thesis.area() == pytest.approx(114.415, abs=1e-3)
     assert free.area() == pytest.approx(306.991, abs=2e-2)
+    oracle = sections.thesis_area(0.0)  # exact membership over beta, column integration (114.406 +- 0.03)
+    assert thesis.area() == pytest.approx(oracle.area, abs=oracle.area_tol)
 
+
+_CLASSIFIED: dict = {}
+
+
+def _classified(theta: float, n: int, seed: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """Band points, their reachability by the optimizer, and the band's area (cached per arguments)."""
+    key = (theta, n, seed)
+    if key not in _CLASSIFIED:
+        rng = np.random.default_rng(seed)
+        pts, band = sections.free_band_points(theta, n, rng)
+        reach = np.array([sections.free_margin(theta, r, z, rng) >= 0.0 for r, z in pts])
+        _CLASSIFIED[key] = (pts, reach, band)
+    return _CLASSIFIED[key]
+
+
+def free_region_agrees(wmap, theta: float, n: int, seed: int) -> tuple[float, float, float, float, float]:
+    """Independent Monte Carlo check of a free-reading plane: ``n`` uniform points of the band the closed
+    forms leave undecided (``sections.free_band_points``: outside the thesis reading's exact set, inside
+    the triangle-inequality bound) are classified by multi-start SLSQP over (alpha, beta, gamma)
+    (``sections.free_margin``) and by the map's boundary cycles; they must agree (points within 1e-3 of
+    the boundary excepted).  0 disagreements out of n bound the area where map and truth differ by
+    ``3 band / n`` at 95 % confidence (the rule of three).
+
+    Returns the Monte Carlo estimate of the plane's area, ``2 A_thesis + band * fraction`` (the
+    thesis reading's set is mirror symmetric: both branches are twice the oracle's one), its error
+    bar (4 standard errors + the oracle's), the same for the moment ``\\iint |rho| dA``, and the
+    rule-of-three bound."""
+    from shapely import contains_xy, distance
+    from shapely.geometry import Point, Polygon
+
+    from tracer.geometry.cycles import boundary_cycles
+
+    pts, reach, band = _classified(theta, n, seed)
+    polys = [Polygon(c) for c in boundary_cycles(wmap)]
+    assert polys
+    inside = np.zeros(len(pts), bool)
+    for poly in polys:
+        inside ^= contains_xy(poly, pts[:, 0], pts[:, 1])  # nested cycles: holes toggle
+    near = np.array([min(distance(poly.exterior, Point(p)) for poly in polys) < 1e-3 for p in pts])
+    bad = (reach != inside) & ~near
+    assert not bad.any(), pts[bad]
+    thesis = sections.thesis_area(theta)
+    out = []
+    for f, base, tol in ((reach.astype(float), thesis.area, thesis.area_tol),
+                         (np.abs(pts[:, 0]) * reach, thesis.moment, thesis.moment_tol)):
+        se = band * max(float(np.std(f, ddof=1)), float(np.max(np.abs(pts[:, 0])))) / math.sqrt(n) \
+            if f.any() else band * float(np.max(np.abs(pts[:, 0]))) / n
+        out += [2.0 * base + band * float(f.mean()), 4.0 * se + 2.0 * tol]
+    return out[0], out[1], out[2], out[3], 3.0 * band / n
+
+
+@pytest.mark.slow
+def test_free_plane_0_against_monte_carlo(free, thesis):
+    """306.991 = the thesis reading's both branches (2 x 114.406, exact oracle) + the reachable part of the
+    band (~79): 120 optimizer-classified points agree with the map, so the area where map and truth
+    differ is < 3 band / 120 ~ 10 (95 %); the Monte Carlo area itself has an error bar of ~60."""
+    estimate, error, _, _, bound = free_region_agrees(free, 0.0, 120, seed=5)
+    assert bound < 12.0
+    assert free.area() == pytest.approx(estimate, abs=error)
 
 def test_free_section_is_mirror_symmetric_in_the_base_plane(free):
     ring = _ring(free)
@@ -160,3 +222,15 @@ def test_free_fan_of_four_planes_gives_a_volume():
     assert res.areas[0] == pytest.approx(306.991, abs=2e-2) and res.areas[1] == pytest.approx(329.872, abs=2e-2)
     assert res.areas[2] == pytest.approx(res.areas[0], abs=1e-9)  # 60° mirrors 0°
     assert res.volume == pytest.approx(3453.28, abs=1.0)
+    # independent (Monte Carlo with its error bars, see free_region_agrees): the planes 0° (its
+    # classification shared with test_free_plane_0_against_monte_carlo) and 30° (329.872), and the
+    # volume pi / 4 (M0 + M30 + M60 + M90) = pi / 2 (M0 + M30) from their Monte Carlo moments
+    moments = []
+    for k, (theta, seed) in enumerate(((0.0, 5), (math.radians(30.0), 6))):
+        area, area_err, moment, moment_err, bound = free_region_agrees(res.maps[k], theta, 120, seed=seed)
+        assert bound < 16.0  # band ~410 at 0°, ~570 at 30°
+        assert res.areas[k] == pytest.approx(area, abs=area_err)
+        assert res.moments[k] == pytest.approx(moment, abs=moment_err)
+        moments.append((moment, moment_err))
+    volume = math.pi / 2 * (moments[0][0] + moments[1][0])
+    assert res.volume == pytest.approx(volume, abs=math.pi / 2 * (moments[0][1] + moments[1][1]))

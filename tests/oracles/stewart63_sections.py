@@ -251,3 +251,73 @@ def thesis_area(theta: float, *, mechanical: bool = False, n_rho: int = 160, n_z
         box = bounding_box(member)
         _AREAS[key] = area_shifted(member, box[0], box[1], n_rho, n_z, shifts=shifts, seed=seed)
     return _AREAS[key]
+
+
+def free_margin(theta: float, rho: float, z: float, rng: np.random.Generator, *, starts: int = 6,
+                lo: float = 8.0, hi: float = 15.0) -> float:
+    """Largest ``t`` with every leg in ``[lo + t, hi - t]`` over all orientations ``(alpha, beta, gamma)`` at the
+    point ``(rho, z)`` of the vertical plane at ``theta`` (the free reading), by multi-start SLSQP.
+
+    ``>= 0`` means reachable (the optimizer's pose is checked directly); a missed global
+    optimum can only make a reachable point look unreachable (a one-sided error).
+    """
+    import warnings
+
+    from scipy.optimize import minimize
+
+    from tracer.mechanisms.stewart63 import rotation
+
+    geo = Stewart63()
+    base = np.asarray(geo.base, float)
+    plat = np.asarray(geo.platform, float)[PLATFORM_OF_LEG]
+    P = np.array([rho * math.cos(theta), rho * math.sin(theta), z])
+
+    def legs(w):
+        return np.linalg.norm(P + plat @ rotation(w).T - base, axis=1)
+
+    def margin(w):
+        v = legs(w)
+        return float(min(np.min(v - lo), np.min(hi - v)))
+
+    cons = [{"type": "ineq", "fun": lambda q: legs(q[:3]) - lo - q[3]},
+            {"type": "ineq", "fun": lambda q: hi - legs(q[:3]) - q[3]}]
+    best = -math.inf
+    for _ in range(starts):
+        w0 = rng.uniform([-math.pi / 2, -math.pi, -math.pi], [math.pi / 2, math.pi, math.pi])
+        q0 = np.append(w0, margin(w0))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = minimize(lambda q: -q[3], q0, constraints=cons, method="SLSQP", options={"maxiter": 100})
+        best = max(best, margin(res.x[:3]))
+        if best >= 0.0:
+            break
+    return best
+
+
+def free_band_points(theta: float, n: int, rng: np.random.Generator, *, reach: float = 16.0,
+                     lo: float = 8.0, hi: float = 15.0) -> tuple[np.ndarray, float]:
+    """``n`` uniform points ``(rho, z)`` of the band where the free reading's membership is not decided in
+    closed form, and the band's area (estimated from the rejection counts).
+
+    Decided without an optimizer: a point of the thesis reading's set (alpha = gamma = 0 in
+    the plane's frame, both branches; exact arcs) is reachable; a point with some
+    ``|P - B_i|`` outside ``[lo - r, hi + r]`` (``r`` the platform's circumradius: the
+    triangle inequality) is not.
+    """
+    geo = Stewart63()
+    base = np.asarray(geo.base, float)
+    r = float(np.linalg.norm(np.asarray(geo.platform, float)[0]))
+    inner = thesis_member(theta, lo=lo, hi=hi)
+    c, s = math.cos(theta), math.sin(theta)
+    out, tried = [], 0
+    while sum(len(p) for p in out) < n:
+        pts = rng.uniform(-reach, reach, (4 * n, 2))
+        tried += len(pts)
+        P = np.column_stack([pts[:, 0] * c, pts[:, 0] * s, pts[:, 1]])
+        d = np.linalg.norm(P[:, None, :] - base[None], axis=2)
+        outer = np.all((d >= lo - r) & (d <= hi + r), axis=1)
+        keep = outer & ~inner(pts[:, 0], pts[:, 1])
+        out.append(pts[keep])
+    pts = np.vstack(out)
+    band = (2 * reach) ** 2 * len(pts) / tried
+    return pts[:n], band
