@@ -41,9 +41,10 @@ measure        columns                 meaning
 =============  ======================  ===============================================
 
 ``verified`` is true when the boundary closed, its cycles are simple and
-disjoint (:func:`tracer.geometry.cycles.cycles_problem`), and any self-check
-the map reports in its ``stats["verified"]`` passed; for 3-D maps, when every
-slice or plane closed and the volume is finite.
+disjoint (:func:`tracer.geometry.cycles.cycles_problem`), and the map's
+self-check passed (random feasible configurations inside, face points
+feasible: ``WorkspaceMap.check_status`` empty, which is then the ``status``);
+for 3-D maps, when every slice or plane closed and the volume is finite.
 """
 
 from __future__ import annotations
@@ -314,9 +315,11 @@ def _planar_values(wmap: Any, area: float | None = None) -> dict[str, Any]:
     components, holes = _regions(rings)
     problem = cycles_problem(rings) if rings else ""
     check = wmap.stats.get("verified", True) if isinstance(wmap.stats, Mapping) else True
+    check_status = str(getattr(wmap, "check_status", "") or "")  # the map's self-check (issue 12)
+    check = bool(check) and not check_status
     corners = sum(1 for p in wmap.points if p.kind is PointKind.BIFURCATION and p.on_boundary)
     return {
-        "status": f"not closed: {status}" if status else "ok",
+        "status": f"not closed: {status}" if status else (check_status or "ok"),
         "area": (wmap.area() if area is None else area) if not status else math.nan,
         "components": components if not status else math.nan,
         "holes": holes if not status else math.nan,

@@ -42,7 +42,6 @@ import numpy as np
 from tracer.base.errors import InvalidInputError, TracerError
 from tracer.studies.design import (
     MEASURES,
-    TASK_KINDS,
     base_geometry,
     build_mechanism,
     check_task,
