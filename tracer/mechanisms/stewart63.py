@@ -375,7 +375,7 @@ class Stewart63(ParallelMechanism):
         family has two assembly branches, a pose and its mirror image in the
         base plane; the selector ``z - k sin(beta) >= 0`` keeps the radiating
         pose's one.  On a grid of every feasible ``(rho, z, beta)``,
-        ``|z - k sin beta| >= 2.6`` with ``k = 3`` for ``theta`` mod 120° within
+        ``|z - k sin beta| >= 2.5`` (2.546 at 0°) with ``k = 3`` for ``theta`` mod 120° within
         30° of 0° or 120° and ``k = -3`` within 30° of 60° (tests/test_fan.py):
         the selector never binds, it only keeps random probe starts on the
         radiating pose's branch.  ``"free"``: alpha, beta and gamma free.
