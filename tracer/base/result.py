@@ -100,6 +100,20 @@ def _hermite_green(r: np.ndarray, t: np.ndarray) -> float:
     return 0.5 * total
 
 
+def _shoelace(r: np.ndarray) -> float:
+    return 0.5 * float(np.dot(r[:, 0], np.roll(r[:, 1], -1)) - np.dot(np.roll(r[:, 0], -1), r[:, 1]))
+
+
+def _contains(ring: np.ndarray, p: np.ndarray) -> bool:
+    """Ray casting: whether ``p`` is inside the closed polyline ``ring``."""
+    x, y = ring[:, 0], ring[:, 1]
+    x2, y2 = np.roll(x, -1), np.roll(y, -1)
+    cross = (y > p[1]) != (y2 > p[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs = x + (p[1] - y) * (x2 - x) / (y2 - y)
+    return bool(np.sum(cross & (xs > p[0])) % 2)
+
+
 @dataclass(frozen=True)
 class BoundaryPiece:
     """A stretch of one curve on the boundary cycle: polyline indices ``first`` to ``last``.
@@ -183,7 +197,42 @@ class WorkspaceMap:
         """
         if self.boundary_status or not self.boundary:
             return 0.0
-        return float(sum(abs(self._cycle_area(c)) for c in [self.boundary, *self.extra_cycles]))
+        cycles = [self.boundary, *self.extra_cycles]
+        roles = self.cycle_roles()
+        return float(sum((1.0 if role == "outer" else -1.0) * abs(self._cycle_area(c))
+                         for c, (role, _) in zip(cycles, roles)))
+
+    def cycles(self) -> list[list[BoundaryPiece]]:
+        """Every closed cycle: the outer boundary first, then ``extra_cycles``."""
+        return [self.boundary, *self.extra_cycles] if self.boundary else []
+
+    def cycle_roles(self) -> list[tuple[str, int]]:
+        """``(role, component)`` per cycle of :meth:`cycles`: ``"outer"`` or ``"hole"`` by nesting depth.
+
+        A cycle inside an even number of other cycles bounds a component from
+        outside (its component id is its own position); inside an odd number it
+        is a hole of the innermost outer cycle around it.  The area is the outer
+        cycles' minus the holes' (the even-odd rule, as the self-check's region).
+        """
+        cycles = self.cycles()
+        rings = [np.vstack([p.polyline(self.curves[p.curve].r) for p in c]) for c in cycles]
+        probes = []
+        for c in cycles:
+            # a point of the cycle's longest piece, away from the corners other cycles may share
+            piece = max(c, key=lambda p: abs(p.indices(self.curves[p.curve].n_points)[1]
+                                             - p.indices(self.curves[p.curve].n_points)[0]))
+            r = piece.polyline(self.curves[piece.curve].r)
+            probes.append(r[r.shape[0] // 2])
+        inside = [[j for j in range(len(rings)) if j != i and _contains(rings[j], probes[i])] for i in range(len(rings))]
+        areas = [abs(_shoelace(r)) for r in rings]
+        out: list[tuple[str, int]] = []
+        for i in range(len(rings)):
+            if len(inside[i]) % 2 == 0:
+                out.append(("outer", i))
+                continue
+            outers = [j for j in inside[i] if len(inside[j]) % 2 == 0]
+            out.append(("hole", min(outers, key=lambda j: areas[j]) if outers else -1))
+        return out
 
     def _cycle_area(self, cycle: list[BoundaryPiece]) -> float:
         total = 0.0

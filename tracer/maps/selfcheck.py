@@ -107,26 +107,53 @@ def _box(form: StandardForm, wmap: WorkspaceMap, rng_box: np.ndarray) -> tuple[n
     return lo, hi
 
 
-def _feasible_at(form: StandardForm, r: np.ndarray, starts: list[np.ndarray], tol: float) -> bool:
-    """Whether some configuration with outputs ``r`` satisfies every limit (least squares from ``starts``)."""
-    lo, hi = form.lo, form.hi
+def _feasible_at(form: StandardForm, r: np.ndarray, starts: list[np.ndarray], tol: float,
+                 max_nfev: int = 60) -> np.ndarray | None:
+    """A configuration with outputs ``r`` within every limit (least squares from ``starts``), or None.
 
-    def fun(z: np.ndarray) -> np.ndarray:
-        ev = form.evaluate(z)
-        return np.concatenate([ev.r - r, np.maximum(lo - ev.g, 0.0), np.maximum(ev.g - hi, 0.0)])
+    A parallel task holds the outputs at ``r`` and solves over the intermediates
+    only; a serial one solves over every variable with ``R(z) = r`` as residuals.
+    """
+    lo, hi = form.lo, form.hi
+    parallel = getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i"
+    k = form.k
+
+    def full(x: np.ndarray) -> np.ndarray:
+        return np.concatenate([r, x]) if parallel else x
+
+    def fun(x: np.ndarray) -> np.ndarray:
+        ev = form.evaluate(full(x))
+        viol = np.concatenate([np.maximum(lo - ev.g, 0.0), np.maximum(ev.g - hi, 0.0)])
+        return viol if parallel else np.concatenate([ev.r - r, viol])
+
+    def jac(x: np.ndarray) -> np.ndarray:
+        ev = form.evaluate(full(x))
+        dg = ev.dg[:, k:] if parallel else ev.dg
+        low = (lo - ev.g > 0.0)[:, None] * -dg
+        high = (ev.g - hi > 0.0)[:, None] * dg
+        rows = np.vstack([low, high])
+        return rows if parallel else np.vstack([ev.dr, rows])
 
     for z0 in starts:
+        x0 = z0[k:] if parallel else z0
+        if parallel and x0.size == 0:
+            ev = form.evaluate(z0)
+            if form.violation(ev.g) <= tol:
+                return z0
+            return None
+        if float(np.max(np.abs(fun(x0)))) <= tol:
+            return full(x0)
         try:
-            sol = least_squares(fun, z0, xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=200)
+            sol = least_squares(fun, x0, jac=jac, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=max_nfev)
         except (ValueError, np.linalg.LinAlgError):
             continue
         if np.all(np.isfinite(sol.fun)) and float(np.max(np.abs(sol.fun))) <= tol:
-            return True
-    return False
+            return full(sol.x)
+    return None
 
 
 def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: int, tol: float,
-               probes: list | None = None, max_draws: int | None = None) -> CheckReport:
+               probes: list | None = None, max_draws: int | None = None, outside_points: int = 200) -> CheckReport:
     """Check a closed planar map against its mechanism (see the module docstring).
 
     Parameters
@@ -145,6 +172,9 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
         Probe optima to test in (c).
     max_draws : int, optional
         Budget of draws for (a); ``10 * samples`` by default.
+    outside_points : int
+        Parallel tasks: random outputs outside the region tested by a feasibility
+        solve over the intermediates (counted in the samples).
     """
     t0 = time.perf_counter()
     rep = CheckReport(seed=seed)
@@ -203,6 +233,34 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
                 far.append((d, z.copy()))
             if rep.samples >= samples:
                 break
+    # (a') parallel tasks: random outputs outside the region, each with a feasibility solve over the
+    # intermediates (catches thin or far-away parts of the set that uniform draws rarely hit)
+    if getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i" and nz < zlo.size:
+        near_box = np.array([[x0 - 0.25 * size, y0 - 0.25 * size], [x1 + 0.25 * size, y1 + 0.25 * size]])
+        tried = 0
+        n_grid = 48
+        while tried < outside_points:
+            box = near_box if tried % 2 else box_r  # half near the region, half over the whole box
+            r = box[0] + (box[1] - box[0]) * rng.random(2)
+            pt = Point(float(r[0]), float(r[1]))
+            d = float(region.distance(pt))
+            if d <= tol:
+                continue
+            tried += 1
+            rep.samples += 1
+            # screen the intermediates on a grid (random offset), solve from the least violating one
+            grid = zlo[nz:] + (zhi[nz:] - zlo[nz:]) * ((np.arange(n_grid)[:, None] + rng.random(zlo.size - nz)) / n_grid
+                                                      if zlo.size - nz == 1 else rng.random((n_grid, zlo.size - nz)))
+            best, best_v = None, math.inf
+            for wv in grid:
+                z0 = np.concatenate([r, wv])
+                _, g = values(z0, True)
+                v = float(np.max(np.concatenate([form.lo - g, g - form.hi, [0.0]])))
+                if v < best_v:
+                    best, best_v = z0, v
+            z_ok = best if best_v <= 0.0 else _feasible_at(form, r, [best], 0.0, max_nfev=40)
+            if z_ok is not None:
+                far.append((d, z_ok))
     rep.outside = len(far)
     far.sort(key=lambda t: -t[0])
     rep.largest_distance = far[0][0] if far else 0.0
@@ -238,7 +296,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             if nz < zlo.size and getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i":
                 z0[:nz] = r
             starts.append(z0)
-        if not _feasible_at(form, r, starts, 1e-9):
+        if _feasible_at(form, r, starts, 1e-9) is None:
             rep.infeasible += 1
             rep.infeasible_points.append(r)
     # (c) probe optima

@@ -85,8 +85,10 @@ def map_workspace(
     if radiating_point_at is not None:
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
     wmap, probes, options_r = _map_once(form, rad, options, corners, all_components, t0)
+    wmap.stats["radiating"] = rad
     if options.check_samples and _checkable(form) and not wmap.boundary_status:
         _check_and_reseed(form, wmap, probes, options, options_r, all_components)
+    wmap.stats.pop("radiating", None)
     wmap.stats["seconds"] = time.perf_counter() - t0
     return wmap
 
@@ -104,6 +106,20 @@ def _check_and_reseed(form: StandardForm, wmap: WorkspaceMap, probes, options: M
     kw = dict(samples=options.check_samples, seed=options.check_seed, tol=tol, probes=probes)
     rep = self_check(form, wmap, **kw)
     reseeds = 0
+    if rep.infeasible and not all_components:
+        # a face of the region no configuration reaches (a hole, an extra face): walk every component's cycles
+        try:
+            again, _, _ = _map_once(form, radiating_point(form) if wmap.stats.get("radiating") is None else
+                                    wmap.stats["radiating"], options_r, (), True, time.perf_counter())
+        except TracerError as exc:
+            again = None
+            logger.info("remap with every component failed: %s", exc)
+        if again is not None and not again.boundary_status:
+            rep_again = self_check(form, again, **kw)
+            if not rep_again.status or (rep_again.infeasible < rep.infeasible and not rep_again.outside):
+                logger.info("self-check: remapped with every component's cycles (%d cycles)", len(again.cycles()))
+                wmap.__dict__.update(again.__dict__)
+                rep = rep_again
     while rep.failing and reseeds < options.max_reseeds:
         z = rep.failing[0]
         reseeds += 1
