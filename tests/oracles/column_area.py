@@ -13,8 +13,8 @@ area of the set ``S`` then follows without any tracing:
 
 A column can only miss a run of ``S`` shorter than the grid step, which happens
 only within a grid step of a vertical tangent; the area lost there is of the
-order of ``step^{3/2}`` per tangent and is below ``1e-6`` relative for the
-default grid.  Only numpy and scipy are used; none of the tracer's code.
+order of ``step^{3/2}`` per tangent: about 5e-6 relative for the default
+grid (401 rows, panel tolerance 1e-5), measured against a 601-row, 1e-6 run.  Only numpy and scipy are used; none of the tracer's code.
 """
 
 from __future__ import annotations
