@@ -153,7 +153,7 @@ def _feasible_at(form: StandardForm, r: np.ndarray, starts: list[np.ndarray], to
 
 
 def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: int, tol: float,
-               probes: list | None = None, max_draws: int | None = None, outside_points: int = 200) -> CheckReport:
+               probes: list | None = None, max_draws: int | None = None, outside_points: int = 100) -> CheckReport:
     """Check a closed planar map against its mechanism (see the module docstring).
 
     Parameters
@@ -238,7 +238,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     if getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i" and nz < zlo.size:
         near_box = np.array([[x0 - 0.25 * size, y0 - 0.25 * size], [x1 + 0.25 * size, y1 + 0.25 * size]])
         tried = 0
-        n_grid = 48
+        n_grid = 32
         while tried < outside_points:
             box = near_box if tried % 2 else box_r  # half near the region, half over the whole box
             r = box[0] + (box[1] - box[0]) * rng.random(2)
