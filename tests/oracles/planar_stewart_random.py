@@ -55,10 +55,10 @@ def load_table() -> list[dict]:
     return json.loads(TABLE.read_text())
 
 
-def main(n: int = 40) -> None:
-    rows = load_table() if TABLE.exists() else []
+def main(n: int = 40, first: int = 0, table: Path = TABLE) -> None:
+    rows = json.loads(table.read_text()) if table.exists() else []
     done = {r["case"] for r in rows}
-    cases = [("issue", ISSUE_CASE)] + [(str(s), random_limits(s)) for s in range(n)]
+    cases = ([("issue", ISSUE_CASE)] if first == 0 else []) + [(str(s), random_limits(s)) for s in range(first, n)]
     for name, (lo, hi) in cases:
         if name in done:
             continue
@@ -66,8 +66,10 @@ def main(n: int = 40) -> None:
                "home": exact_area(lo, hi, "A+B-"), "all": exact_area(lo, hi, None)}
         rows.append(row)
         print(row, file=sys.stderr, flush=True)
-        TABLE.write_text(json.dumps(rows, indent=1) + "\n")
+        table.write_text(json.dumps(rows, indent=1) + "\n")
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 40)
+    # python -m oracles.planar_stewart_random [N [FIRST [TABLE]]]: seeds FIRST..N-1 (the issue case with FIRST = 0)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 40, int(sys.argv[2]) if len(sys.argv) > 2 else 0,
+         Path(sys.argv[3]) if len(sys.argv) > 3 else TABLE)

@@ -11,13 +11,17 @@ region against the mechanism directly, without the traced curves:
 (b) a point inside every face of the curves' arrangement that lies in the
     region must be reachable: a feasibility solve over the configuration with
     the outputs held there;
-(c) every probe optimum must lie in the region.
+(c) every probe optimum must lie in the region;
+(d) corners (as many limits active as there are variables) solved by least
+    squares from random starts in the box must lie in the region (a missed
+    component has corners too, however small it is).
 
 The result is a :class:`CheckReport`; its ``status`` is ``""`` when all hold.
 """
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import time
@@ -52,6 +56,8 @@ class CheckReport:
     infeasible: int = 0  #: face points no configuration reaches
     probes: int = 0
     probes_outside: int = 0
+    corners: int = 0  #: feasible corners found from random starts (d)
+    corners_outside: int = 0
     seconds: float = 0.0
     status: str = ""
     #: Failing sample configurations (z), farthest first, to reseed the map from.
@@ -62,7 +68,8 @@ class CheckReport:
     def as_dict(self) -> dict[str, object]:
         return {"samples": self.samples, "drawn": self.drawn, "seed": self.seed, "outside": self.outside,
                 "largest_distance": self.largest_distance, "faces": self.faces, "infeasible": self.infeasible,
-                "probes": self.probes, "probes_outside": self.probes_outside, "seconds": self.seconds,
+                "probes": self.probes, "probes_outside": self.probes_outside, "corners": self.corners,
+                "corners_outside": self.corners_outside, "seconds": self.seconds,
                 "status": self.status}
 
 
@@ -152,8 +159,46 @@ def _feasible_at(form: StandardForm, r: np.ndarray, starts: list[np.ndarray], to
     return None
 
 
+def _random_corners(form: StandardForm, zlo: np.ndarray, zhi: np.ndarray, rng: np.random.Generator,
+                    starts: int, max_systems: int = 64) -> list[np.ndarray]:
+    """Feasible corners (N limited functions at a bound) solved by least squares from random starts in the box."""
+    n_act = form.N - form.m
+    limited = [i for i in range(form.p) if np.isfinite(form.lo[i]) or np.isfinite(form.hi[i])]
+    systems = []
+    for combo in itertools.combinations(limited, n_act):
+        for sides in itertools.product((0, 1), repeat=n_act):
+            tg = np.array([form.hi[i] if sd else form.lo[i] for i, sd in zip(combo, sides)])
+            if np.all(np.isfinite(tg)):
+                systems.append((list(combo), tg))
+    if len(systems) > max_systems:
+        systems = [systems[i] for i in rng.choice(len(systems), max_systems, replace=False)]
+    out = []
+    for idx, tg in systems:
+        def fun(z: np.ndarray, idx=idx, tg=tg) -> np.ndarray:
+            ev = form.evaluate(z)
+            return np.concatenate([ev.g[idx] - tg, ev.h])
+
+        def jac(z: np.ndarray, idx=idx) -> np.ndarray:
+            ev = form.evaluate(z)
+            return np.vstack([ev.dg[idx], ev.dh])
+
+        for _ in range(starts):
+            z0 = zlo + (zhi - zlo) * rng.random(zlo.size)
+            try:
+                sol = least_squares(fun, z0, jac=jac, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=40)
+            except (ValueError, np.linalg.LinAlgError):
+                continue
+            if not np.all(np.isfinite(sol.fun)) or float(np.max(np.abs(sol.fun))) > 1e-10:
+                continue
+            g = form.evaluate(sol.x).g
+            if form.violation(g) <= 1e-9:
+                out.append(sol.x)
+    return out
+
+
 def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: int, tol: float,
-               probes: list | None = None, max_draws: int | None = None, outside_points: int = 100) -> CheckReport:
+               probes: list | None = None, max_draws: int | None = None, outside_points: int = 100,
+               corner_starts: int = 4) -> CheckReport:
     """Check a closed planar map against its mechanism (see the module docstring).
 
     Parameters
@@ -185,7 +230,9 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     rng = np.random.default_rng(seed)
     x0, y0, x1, y1 = region.bounds
     size = max(x1 - x0, y1 - y0)
-    box_r = np.array([[x0 - 0.5 * size, y0 - 0.5 * size], [x1 + 0.5 * size, y1 + 0.5 * size]])
+    free = len(getattr(form, "free_w", ())) > 0
+    margin = (0.5 if free else 2.0) * size  # without free intermediates a draw is cheap: a wider box
+    box_r = np.array([[x0 - margin, y0 - margin], [x1 + margin, y1 + margin]])
     mech = getattr(form, "mechanism", None)
     own = mech.output_box() if mech is not None and hasattr(mech, "output_box") else None
     if own is not None and form.workspace == "accessible":
@@ -261,6 +308,15 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             z_ok = best if best_v <= 0.0 else _feasible_at(form, r, [best], 0.0, max_nfev=40)
             if z_ok is not None:
                 far.append((d, z_ok))
+    # (d) corners solved from random starts: a component the map missed has corners too
+    if corner_starts:
+        for z_c in _random_corners(form, zlo, zhi, rng, corner_starts):
+            rr = values(z_c, False)[0]
+            d = float(region.distance(Point(float(rr[0]), float(rr[1]))))
+            rep.corners += 1
+            if d > tol:
+                rep.corners_outside += 1
+                far.append((d, z_c))
     rep.outside = len(far)
     far.sort(key=lambda t: -t[0])
     rep.largest_distance = far[0][0] if far else 0.0
@@ -307,10 +363,13 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             rep.probes_outside += 1
     rep.seconds = time.perf_counter() - t0
     problems = []
-    if rep.outside:
-        problems.append(f"{rep.outside} of {rep.samples} samples outside, largest distance {rep.largest_distance:.3g}")
+    n_samples_out = rep.outside - rep.corners_outside
+    if n_samples_out:
+        problems.append(f"{n_samples_out} of {rep.samples} samples outside, largest distance {rep.largest_distance:.3g}")
     if rep.infeasible:
         problems.append(f"{rep.infeasible} of {rep.faces} face points unreachable")
+    if rep.corners_outside:
+        problems.append(f"{rep.corners_outside} of {rep.corners} corners outside")
     if rep.probes_outside:
         problems.append(f"{rep.probes_outside} of {rep.probes} probe optima outside")
     if rep.samples == 0 and samples > 0:
