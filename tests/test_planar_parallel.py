@@ -69,7 +69,9 @@ def _curve_labels(wmap):
 def test_thesis_geometry_maps_as_the_builtin(home):
     """Same corners (labels, on/off boundary), same curves, area to 1e-9, with the default and the thesis's home."""
     ref = tracer.map_workspace(PlanarStewart())
-    got = tracer.map_workspace(PlanarParallel(**THESIS, home=home))
+    # the family's default mode function (det J) has the same sign on A+B- and on its mirror A-B+ below the
+    # base, so the self-check finds and adds the mirror; without it the map is the home component alone
+    got = tracer.map_workspace(PlanarParallel(**THESIS, home=home), options=tracer.MapOptions(check_samples=0))
     assert got.boundary_status == ""
     assert _labels(got) == _labels(ref)
     assert _curve_labels(got) == _curve_labels(ref)

@@ -226,7 +226,8 @@ class FixedIntermediate(_MechanismTask):
         Which intermediates are fixed; all of them by default.
     mode : {"home", "all"}, optional
         Assembly modes (see :class:`Accessible`); by default ``"all"`` when every
-        intermediate is fixed (the pose is then fixed by the outputs), else ``"home"``.
+        intermediate is fixed (the pose is then fixed by the outputs) and the
+        mechanism has only the default mode function, else ``"home"``.
     """
 
     workspace = "fixed-orientation"
@@ -242,9 +243,12 @@ class FixedIntermediate(_MechanismTask):
                 f"{[mechanism.intermediate_names[j] for j in indices]}"
             )
         if mode is None:
-            # with every intermediate fixed a pose is fixed by its outputs: the set of reachable poses does not
-            # depend on the assembly mode (which only tells the forward kinematics' branches apart)
-            mode = "all" if len(set(indices)) == mechanism.n_intermediates else "home"
+            # with every intermediate fixed a pose is fixed by its outputs: the default mode function (the
+            # Jacobian's determinant) only tells the forward kinematics' branches apart, so all modes are
+            # mapped; a mechanism that declares its own modes (the planar Stewart's joint A above the base)
+            # keeps its home mode
+            own = type(mechanism).mode_functions is not ParallelMechanism.mode_functions
+            mode = "all" if len(set(indices)) == mechanism.n_intermediates and not own else "home"
         super().__init__(mechanism, dict(zip(indices, values)), mode)
         self.label_suffix = " " + self._suffix()
 
