@@ -11,13 +11,17 @@ region against the mechanism directly, without the traced curves:
 (b) a point inside every face of the curves' arrangement that lies in the
     region must be reachable: a feasibility solve over the configuration with
     the outputs held there;
-(c) every probe optimum must lie in the region.
+(c) every probe optimum must lie in the region;
+(d) corners (as many limits active as there are variables) solved by least
+    squares from random starts in the box must lie in the region (a missed
+    component has corners too, however small it is).
 
 The result is a :class:`CheckReport`; its ``status`` is ``""`` when all hold.
 """
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import time
@@ -52,6 +56,8 @@ class CheckReport:
     infeasible: int = 0  #: face points no configuration reaches
     probes: int = 0
     probes_outside: int = 0
+    corners: int = 0  #: feasible corners found from random starts (d)
+    corners_outside: int = 0
     seconds: float = 0.0
     status: str = ""
     #: Failing sample configurations (z), farthest first, to reseed the map from.
@@ -62,7 +68,8 @@ class CheckReport:
     def as_dict(self) -> dict[str, object]:
         return {"samples": self.samples, "drawn": self.drawn, "seed": self.seed, "outside": self.outside,
                 "largest_distance": self.largest_distance, "faces": self.faces, "infeasible": self.infeasible,
-                "probes": self.probes, "probes_outside": self.probes_outside, "seconds": self.seconds,
+                "probes": self.probes, "probes_outside": self.probes_outside, "corners": self.corners,
+                "corners_outside": self.corners_outside, "seconds": self.seconds,
                 "status": self.status}
 
 
@@ -107,26 +114,91 @@ def _box(form: StandardForm, wmap: WorkspaceMap, rng_box: np.ndarray) -> tuple[n
     return lo, hi
 
 
-def _feasible_at(form: StandardForm, r: np.ndarray, starts: list[np.ndarray], tol: float) -> bool:
-    """Whether some configuration with outputs ``r`` satisfies every limit (least squares from ``starts``)."""
-    lo, hi = form.lo, form.hi
+def _feasible_at(form: StandardForm, r: np.ndarray, starts: list[np.ndarray], tol: float,
+                 max_nfev: int = 60) -> np.ndarray | None:
+    """A configuration with outputs ``r`` within every limit (least squares from ``starts``), or None.
 
-    def fun(z: np.ndarray) -> np.ndarray:
-        ev = form.evaluate(z)
-        return np.concatenate([ev.r - r, np.maximum(lo - ev.g, 0.0), np.maximum(ev.g - hi, 0.0)])
+    A parallel task holds the outputs at ``r`` and solves over the intermediates
+    only; a serial one solves over every variable with ``R(z) = r`` as residuals.
+    """
+    lo, hi = form.lo, form.hi
+    parallel = getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i"
+    k = form.k
+
+    def full(x: np.ndarray) -> np.ndarray:
+        return np.concatenate([r, x]) if parallel else x
+
+    def fun(x: np.ndarray) -> np.ndarray:
+        ev = form.evaluate(full(x))
+        viol = np.concatenate([np.maximum(lo - ev.g, 0.0), np.maximum(ev.g - hi, 0.0)])
+        return viol if parallel else np.concatenate([ev.r - r, viol])
+
+    def jac(x: np.ndarray) -> np.ndarray:
+        ev = form.evaluate(full(x))
+        dg = ev.dg[:, k:] if parallel else ev.dg
+        low = (lo - ev.g > 0.0)[:, None] * -dg
+        high = (ev.g - hi > 0.0)[:, None] * dg
+        rows = np.vstack([low, high])
+        return rows if parallel else np.vstack([ev.dr, rows])
 
     for z0 in starts:
+        x0 = z0[k:] if parallel else z0
+        if parallel and x0.size == 0:
+            ev = form.evaluate(z0)
+            if form.violation(ev.g) <= tol:
+                return z0
+            return None
+        if float(np.max(np.abs(fun(x0)))) <= tol:
+            return full(x0)
         try:
-            sol = least_squares(fun, z0, xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=200)
+            sol = least_squares(fun, x0, jac=jac, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=max_nfev)
         except (ValueError, np.linalg.LinAlgError):
             continue
         if np.all(np.isfinite(sol.fun)) and float(np.max(np.abs(sol.fun))) <= tol:
-            return True
-    return False
+            return full(sol.x)
+    return None
+
+
+def _random_corners(form: StandardForm, zlo: np.ndarray, zhi: np.ndarray, rng: np.random.Generator,
+                    starts: int, max_systems: int = 64) -> list[np.ndarray]:
+    """Feasible corners (N limited functions at a bound) solved by least squares from random starts in the box."""
+    n_act = form.N - form.m
+    limited = [i for i in range(form.p) if np.isfinite(form.lo[i]) or np.isfinite(form.hi[i])]
+    systems = []
+    for combo in itertools.combinations(limited, n_act):
+        for sides in itertools.product((0, 1), repeat=n_act):
+            tg = np.array([form.hi[i] if sd else form.lo[i] for i, sd in zip(combo, sides)])
+            if np.all(np.isfinite(tg)):
+                systems.append((list(combo), tg))
+    if len(systems) > max_systems:
+        systems = [systems[i] for i in rng.choice(len(systems), max_systems, replace=False)]
+    out = []
+    for idx, tg in systems:
+        def fun(z: np.ndarray, idx=idx, tg=tg) -> np.ndarray:
+            ev = form.evaluate(z)
+            return np.concatenate([ev.g[idx] - tg, ev.h])
+
+        def jac(z: np.ndarray, idx=idx) -> np.ndarray:
+            ev = form.evaluate(z)
+            return np.vstack([ev.dg[idx], ev.dh])
+
+        for _ in range(starts):
+            z0 = zlo + (zhi - zlo) * rng.random(zlo.size)
+            try:
+                sol = least_squares(fun, z0, jac=jac, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=40)
+            except (ValueError, np.linalg.LinAlgError):
+                continue
+            if not np.all(np.isfinite(sol.fun)) or float(np.max(np.abs(sol.fun))) > 1e-10:
+                continue
+            g = form.evaluate(sol.x).g
+            if form.violation(g) <= 1e-9:
+                out.append(sol.x)
+    return out
 
 
 def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: int, tol: float,
-               probes: list | None = None, max_draws: int | None = None) -> CheckReport:
+               probes: list | None = None, max_draws: int | None = None, outside_points: int = 100,
+               corner_starts: int = 4) -> CheckReport:
     """Check a closed planar map against its mechanism (see the module docstring).
 
     Parameters
@@ -145,6 +217,9 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
         Probe optima to test in (c).
     max_draws : int, optional
         Budget of draws for (a); ``10 * samples`` by default.
+    outside_points : int
+        Parallel tasks: random outputs outside the region tested by a feasibility
+        solve over the intermediates (counted in the samples).
     """
     t0 = time.perf_counter()
     rep = CheckReport(seed=seed)
@@ -155,7 +230,9 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     rng = np.random.default_rng(seed)
     x0, y0, x1, y1 = region.bounds
     size = max(x1 - x0, y1 - y0)
-    box_r = np.array([[x0 - 0.5 * size, y0 - 0.5 * size], [x1 + 0.5 * size, y1 + 0.5 * size]])
+    free = len(getattr(form, "free_w", ())) > 0
+    margin = (0.5 if free else 2.0) * size  # without free intermediates a draw is cheap: a wider box
+    box_r = np.array([[x0 - margin, y0 - margin], [x1 + margin, y1 + margin]])
     mech = getattr(form, "mechanism", None)
     own = mech.output_box() if mech is not None and hasattr(mech, "output_box") else None
     if own is not None and form.workspace == "accessible":
@@ -203,6 +280,43 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
                 far.append((d, z.copy()))
             if rep.samples >= samples:
                 break
+    # (a') parallel tasks: random outputs outside the region, each with a feasibility solve over the
+    # intermediates (catches thin or far-away parts of the set that uniform draws rarely hit)
+    if getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i" and nz < zlo.size:
+        near_box = np.array([[x0 - 0.25 * size, y0 - 0.25 * size], [x1 + 0.25 * size, y1 + 0.25 * size]])
+        tried = 0
+        n_grid = 32
+        while tried < outside_points:
+            box = near_box if tried % 2 else box_r  # half near the region, half over the whole box
+            r = box[0] + (box[1] - box[0]) * rng.random(2)
+            pt = Point(float(r[0]), float(r[1]))
+            d = float(region.distance(pt))
+            if d <= tol:
+                continue
+            tried += 1
+            rep.samples += 1
+            # screen the intermediates on a grid (random offset), solve from the least violating one
+            grid = zlo[nz:] + (zhi[nz:] - zlo[nz:]) * ((np.arange(n_grid)[:, None] + rng.random(zlo.size - nz)) / n_grid
+                                                      if zlo.size - nz == 1 else rng.random((n_grid, zlo.size - nz)))
+            best, best_v = None, math.inf
+            for wv in grid:
+                z0 = np.concatenate([r, wv])
+                _, g = values(z0, True)
+                v = float(np.max(np.concatenate([form.lo - g, g - form.hi, [0.0]])))
+                if v < best_v:
+                    best, best_v = z0, v
+            z_ok = best if best_v <= 0.0 else _feasible_at(form, r, [best], 0.0, max_nfev=40)
+            if z_ok is not None:
+                far.append((d, z_ok))
+    # (d) corners solved from random starts: a component the map missed has corners too
+    if corner_starts:
+        for z_c in _random_corners(form, zlo, zhi, rng, corner_starts):
+            rr = values(z_c, False)[0]
+            d = float(region.distance(Point(float(rr[0]), float(rr[1]))))
+            rep.corners += 1
+            if d > tol:
+                rep.corners_outside += 1
+                far.append((d, z_c))
     rep.outside = len(far)
     far.sort(key=lambda t: -t[0])
     rep.largest_distance = far[0][0] if far else 0.0
@@ -238,7 +352,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             if nz < zlo.size and getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i":
                 z0[:nz] = r
             starts.append(z0)
-        if not _feasible_at(form, r, starts, 1e-9):
+        if _feasible_at(form, r, starts, 1e-9) is None:
             rep.infeasible += 1
             rep.infeasible_points.append(r)
     # (c) probe optima
@@ -249,10 +363,13 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             rep.probes_outside += 1
     rep.seconds = time.perf_counter() - t0
     problems = []
-    if rep.outside:
-        problems.append(f"{rep.outside} of {rep.samples} samples outside, largest distance {rep.largest_distance:.3g}")
+    n_samples_out = rep.outside - rep.corners_outside
+    if n_samples_out:
+        problems.append(f"{n_samples_out} of {rep.samples} samples outside, largest distance {rep.largest_distance:.3g}")
     if rep.infeasible:
         problems.append(f"{rep.infeasible} of {rep.faces} face points unreachable")
+    if rep.corners_outside:
+        problems.append(f"{rep.corners_outside} of {rep.corners} corners outside")
     if rep.probes_outside:
         problems.append(f"{rep.probes_outside} of {rep.probes} probe optima outside")
     if rep.samples == 0 and samples > 0:
