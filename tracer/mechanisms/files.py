@@ -150,7 +150,11 @@ def _planar_parallel(r: _Reader, name: str, overrides: dict[str, Any]) -> Mechan
     if "home" in r.data:
         h = r.numbers("home", r.data["home"], 3, "x, y, phi_deg")
         home = (h[0], h[1], math.radians(h[2]))
-    kw: dict[str, Any] = {"lo": lo, "hi": hi, "home": home, "name": name, **overrides}
+    fixed_modes = r.data.get("fixed_orientation_modes", "all")
+    if fixed_modes not in ("all", "home"):
+        r.fail("fixed_orientation_modes", fixed_modes, "'all' (every assembly mode) or 'home' (the home mode only)")
+    kw: dict[str, Any] = {"lo": lo, "hi": hi, "home": home, "name": name, "fixed_orientation_modes": fixed_modes,
+                          **overrides}
     return PlanarParallel(base, platform, **kw)
 
 
@@ -204,7 +208,7 @@ def _planar_serial(r: _Reader, name: str, overrides: dict[str, Any]) -> Mechanis
 
 #: kind -> (keys a file may give besides kind and name, builder).
 KINDS: dict[str, tuple[tuple[str, ...], Callable[[_Reader, str, dict[str, Any]], Mechanism]]] = {
-    "planar-parallel": (("base", "platform", "legs", "home"), _planar_parallel),
+    "planar-parallel": (("base", "platform", "legs", "home", "fixed_orientation_modes"), _planar_parallel),
     "gough-stewart": (("base", "platform", "legs", "home", "base_max_deg", "platform_max_deg", "base_axes",
                        "platform_axes"), _gough_stewart),
     "planar-serial": (("links", "joint_limits_deg", "home_deg"), _planar_serial),

@@ -11,10 +11,16 @@ The thesis's planar Stewart platform (section 2.6) is the case
 ``base = C, D, E = (-1, 0), (1, 0), (2, 0)`` and ``platform = (-1, 0), (-1, 0), (1, 0)``:
 legs 1 and 2 share the platform joint A.
 
-Assembly modes: the family reports one mode (``"default"``).  A subclass (or a
-later mode declaration) overrides :meth:`PlanarParallel.mode`; the leg vectors
-and their Jacobians it needs are :meth:`PlanarParallel.legs` and
-:meth:`PlanarParallel.inputs_with_jacobian`.
+Assembly modes (:meth:`PlanarParallel.mode_functions`): with three distinct
+platform joints, the sign of ``det dv/d(u, w)`` (the mechanism base's default).
+When two legs share a platform joint (a dyad, as legs 1 and 2 of the planar
+Stewart platform), ``det J`` has the same sign on a pose and its mirror image in
+the dyad's base line, so the finer indicators are used, as the thesis does:
+for the dyad, the side of its base line the shared joint lies on,
+``cross(b_j - b_i, T - b_i)``; for the third leg, the side of the platform line
+its base joint lies on, ``cross(T_k - T, b_k - T_k)``.  For the thesis's
+geometry these are the built-in's ``A_y`` and ``cross(B-A,E-B)`` up to positive
+factors, so the same file maps the same mode.
 """
 
 from __future__ import annotations
@@ -90,8 +96,13 @@ class PlanarParallel(ParallelMechanism):
         hi: Sequence[float],
         home: Sequence[float] | None = None,
         name: str = "planar-parallel",
+        fixed_orientation_modes: str = "all",
     ) -> None:
         self.name = str(name)
+        if fixed_orientation_modes not in ("all", "home"):
+            raise InvalidInputError(f"{name}: fixed_orientation_modes = {fixed_orientation_modes!r}; give 'all' or 'home'")
+        #: ``"all"`` (default) or ``"home"``: the assembly modes a fixed-orientation map keeps.
+        self.fixed_orientation_modes = fixed_orientation_modes
         self.base = as_points(base, 3, 2, "base", self.name)
         self.platform = as_points(platform, 3, 2, "platform", self.name)
         check_distinct_legs(self.base, self.platform, self.name)
@@ -138,6 +149,67 @@ class PlanarParallel(ParallelMechanism):
         dv_du = d / length[:, None]
         dv_dw = (np.einsum("ij,ij->i", d, drp) / length)[:, None]
         return length, dv_du, dv_dw
+
+    # --- assembly modes ------------------------------------------------------------------------
+
+    @property
+    def modes_at_fixed_pose(self) -> bool:
+        """Whether a fixed orientation keeps the home mode (``fixed_orientation_modes="home"``, the thesis's A[0]).
+
+        By default a fixed orientation maps every mode: a pose is then fixed by its position and the workspace
+        is the intersection of the legs' annuli; the dyad's sides restrict the free-orientation map.
+        """
+        return self.fixed_orientation_modes == "home"
+
+    def _dyad(self) -> tuple[tuple[int, int], int] | None:
+        """``((i, j), k)``: legs ``i``, ``j`` share a platform joint, ``k`` is the third leg; None without a dyad."""
+        for i, j, k in ((0, 1, 2), (0, 2, 1), (1, 2, 0)):
+            if float(np.linalg.norm(self.platform[i] - self.platform[j])) <= 1e-12 * max(
+                    1.0, float(np.max(np.abs(self.platform)))):
+                return (i, j), k
+        return None
+
+    def mode_function_names(self) -> tuple[str, ...]:
+        """``("side{i}{j}", "side{k}")`` for a dyad (legs ``i``, ``j`` share a platform joint), else ``("det J",)``."""
+        dyad = self._dyad()
+        if dyad is None:
+            return super().mode_function_names()
+        (i, j), k = dyad
+        return (f"side{i + 1}{j + 1}", f"side{k + 1}")
+
+    def mode_functions(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The dyad's two side indicators with their analytic Jacobians (module docstring), else ``det J``.
+
+        >>> m = PlanarParallel([[-1, 0], [1, 0], [2, 0]], [[-1, 0], [-1, 0], [1, 0]], [1.5] * 3, [2.0] * 3)
+        >>> vals, du, dw = m.mode_functions(np.array([1.0, 1.2]), np.array([0.0]))
+        >>> vals.round(6).tolist(), du.round(6).tolist(), dw.round(6).tolist()
+        ([2.4, -2.4], [[0.0, 2.0], [0.0, -2.0]], [[-2.0], [-2.0]])
+        """
+        dyad = self._dyad()
+        if dyad is None:
+            return super().mode_functions(u, w)
+        (i, j), k = dyad
+        rp, drp = self._turned(float(w[0]))
+        tops = np.asarray(u, float)[None, :] + rp  # platform joints in the world frame
+        # d T / d(x, y, phi) for each joint: columns (1, 0), (0, 1), R' p
+        def jac(n: int) -> np.ndarray:
+            return np.array([[1.0, 0.0, drp[n, 0]], [0.0, 1.0, drp[n, 1]]])
+
+        e = self.base[j] - self.base[i]
+        t = tops[i] - self.base[i]
+        side_dyad = float(e[0] * t[1] - e[1] * t[0])
+        grad_dyad = e[0] * jac(i)[1] - e[1] * jac(i)[0]
+        a = tops[k] - tops[i]
+        b = self.base[k] - tops[k]
+        da = jac(k) - jac(i)
+        db = -jac(k)
+        side_leg = float(a[0] * b[1] - a[1] * b[0])
+        grad_leg = da[0] * b[1] + a[0] * db[1] - da[1] * b[0] - a[1] * db[0]
+        grads = np.vstack([grad_dyad, grad_leg])
+        return np.array([side_dyad, side_leg]), grads[:, :2], grads[:, 2:]
+
+    def mode_values(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        return self.mode_functions(u, w)[0]
 
     # --- home ---------------------------------------------------------------------------------
 

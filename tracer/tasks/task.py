@@ -290,6 +290,7 @@ class FixedIntermediate(_MechanismTask):
             # mapped; a mechanism that declares its own modes (the planar Stewart's joint A above the base)
             # keeps its home mode
             own = type(mechanism).mode_functions is not ParallelMechanism.mode_functions
+            own = own and getattr(mechanism, "modes_at_fixed_pose", True)
             mode = "all" if len(set(indices)) == mechanism.n_intermediates and not own else "home"
         super().__init__(mechanism, dict(zip(indices, values)), mode)
         self.label_suffix = " " + self._suffix()
