@@ -227,8 +227,9 @@ def test_fixed_orientation_fan_volume(fan24):
     assert err12 == pytest.approx(7.50e-3, rel=0.01)
     assert err == pytest.approx(1.89e-3, rel=0.01)  # 1 / N^2
     assert abs(fan24.volume_extrapolated - EXACT_A000) < 2e-5 * EXACT_A000  # 1.4e-5
-    # the 60° plane mapped on its own agrees with the 0° plane it was taken from
-    assert plane_moments(tracer.map_workspace(fixed_plane(math.pi / 3)))[1] == pytest.approx(fan24.moments[0], rel=1e-8)
+    # the 60° plane mapped on its own agrees with the 0° plane it was taken from, to the tracing accuracy
+    # (the two planes are traced independently: their Hermite areas differ by ~1.5e-8 of the moment)
+    assert plane_moments(tracer.map_workspace(fixed_plane(math.pi / 3)))[1] == pytest.approx(fan24.moments[0], rel=5e-8)
 
 
 def _reduced_deg(theta: float) -> float:

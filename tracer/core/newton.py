@@ -76,10 +76,10 @@ def newton(
     >>> from tracer.mechanisms import PlanarStewart
     >>> from tracer.tasks.task import Accessible
     >>> form = Accessible(PlanarStewart())
-    >>> def legs_at(ev, x):  # all three legs at length 1.5
-    ...     return ev.g - 1.5, ev.dg
+    >>> def legs_at(ev, x):  # all three legs at length 1.5 (g also holds the two mode functions)
+    ...     return ev.g[:3] - 1.5, ev.dg[:3]
     >>> out = newton(form, legs_at, form.initial_guess())
-    >>> out.converged, bool(np.allclose(form.evaluate(out.x).g, 1.5))
+    >>> out.converged, bool(np.allclose(form.evaluate(out.x).g[:3], 1.5))
     (True, True)
     """
     z_of = z_of or (lambda x: x)

@@ -37,8 +37,8 @@ class Intersection(StandardForm):
     >>> m = PlanarStewart()
     >>> both = Intersection([FixedIntermediate(m, [math.radians(-10)]), FixedIntermediate(m, [math.radians(10)])],
     ...                     " phi = (-10°) - (10°)", ["-10°", "10°"])
-    >>> (both.N, both.k, both.p), both.g_names[3]
-    ((2, 2, 6), 'l1@10°')
+    >>> (both.N, both.k, both.p), both.g_names[5]  # three legs and two mode functions per orientation
+    ((2, 2, 10), 'l1@10°')
     """
 
     def __init__(self, members: Sequence[StandardForm], suffix: str, names: Sequence[str]) -> None:

@@ -166,7 +166,7 @@ class _MechanismTask(StandardForm):
                          h_weights: np.ndarray) -> np.ndarray | None:
         """The mechanism's second derivatives (when it offers them) in the task's variables."""
         mech = self.mechanism
-        if self.mode_indices or not mech.has_second_derivatives():  # mode functions: finite differences
+        if not mech.has_second_derivatives():
             return None
         w = self._w(z)
         zm = z[: self.nz_main]
@@ -175,14 +175,36 @@ class _MechanismTask(StandardForm):
         if isinstance(mech, ParallelMechanism):
             full = mech.inputs_hessian(zm, w, g_weights[:nv])
             if full is not None and self.n_extra:
-                extra = mech.constraints_hessian(zm, w, g_weights[nv + len(self.bounded_w):])
+                start = nv + len(self.bounded_w)
+                extra = mech.constraints_hessian(zm, w, g_weights[start:start + self.n_extra])
                 full = None if extra is None else full + extra
         else:
             full = mech.outputs_hessian(zm, w, r_weights)
         if full is None:
             return None
         full = np.asarray(full, float)
+        if self.mode_indices and isinstance(mech, ParallelMechanism):
+            full = full + self._mode_hessian(zm, w, np.asarray(g_weights, float)[self.mode_indices[0]:])
         return full if self._all_free else full[np.ix_(cols, cols)]
+
+    def _mode_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """``sum_i weights_i d^2 m_i / d(u, w)^2`` of the mode functions, by central differences of their Jacobians."""
+        mech = self.mechanism
+        x = np.concatenate([np.asarray(u, float), np.asarray(w, float)])
+        nu = len(u)
+        out = np.zeros((x.size, x.size))
+        if not np.any(weights):
+            return out
+        for j in range(x.size):
+            h = 1e-6 * (1.0 + abs(x[j]))
+            rows = []
+            for sign in (1.0, -1.0):
+                xs = x.copy()
+                xs[j] += sign * h
+                _, dm_du, dm_dw = mech.mode_functions(xs[:nu], xs[nu:])
+                rows.append(weights @ np.hstack([dm_du, dm_dw]))
+            out[:, j] = (rows[0] - rows[1]) / (2.0 * h)
+        return 0.5 * (out + out.T)
 
     def values(self, z: np.ndarray, modes: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """``(r, g)`` without Jacobians (cheap; used to test sampled configurations).
