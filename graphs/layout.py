@@ -14,8 +14,8 @@ label moved away from its anchor gets a thin leader line.  A label with no
 free candidate is replaced by a small number next to its anchor (placed the
 same way) and listed in a numbered legend under the axes.
 
-:func:`label_boxes` and :func:`overlapping_pairs` measure a drawn figure
-(the tests count overlapping label boxes with them).
+:mod:`graphs.label_modes` says which labels are drawn; :mod:`graphs.label_boxes`
+measures a drawn figure (the tests count overlapping label boxes with it).
 
 Examples
 --------
@@ -36,21 +36,19 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.text import Annotation, Text
-from matplotlib.transforms import Bbox
+
+from graphs.label_boxes import label_boxes, overlapping_pairs
+from graphs.label_modes import LABEL_MODES, LabelMode, check_label_mode
 
 __all__ = ["LabelMode", "LABEL_MODES", "LabelRequest", "LabelLayout", "check_label_mode", "label_boxes",
            "overlapping_pairs", "freeze_layout", "place_labels"]
-
-#: Which labels a 2-D figure draws.
-LabelMode = Literal["all", "points", "boundary", "none"]
-LABEL_MODES: tuple[str, ...] = ("all", "points", "boundary", "none")
 
 _DIRECTIONS = 16
 _POINT_RADII = (7.0, 10.0, 14.0, 19.0, 25.0, 32.0, 40.0, 50.0, 62.0, 76.0, 92.0, 110.0, 130.0)
@@ -59,23 +57,6 @@ _CURVE_FRACTIONS = (0.5, 0.42, 0.58, 0.34, 0.66, 0.26, 0.74, 0.18, 0.82, 0.12, 0
 _LEADER_FROM = 13.0  # points: labels further from their anchor get a leader line
 _LEADER_TRIES = 40  # free candidates with a leader line compared for the curves their leader crosses
 _CROSSING_COST = 18.0  # points of distance one crossed curve is worth
-
-
-def check_label_mode(labels: Any) -> str:
-    """Validate a ``labels=`` argument (``True``/``False`` mean ``"all"``/``"none"``).
-
-    Examples
-    --------
-    >>> check_label_mode("points"), check_label_mode(False)
-    ('points', 'none')
-    """
-    if labels is True:
-        return "all"
-    if labels is False or labels is None:
-        return "none"
-    if labels not in LABEL_MODES:
-        raise ValueError(f"labels={labels!r}: choose one of {', '.join(LABEL_MODES)}")
-    return str(labels)
 
 
 def freeze_layout(ax: Axes) -> None:
@@ -492,51 +473,3 @@ def place_labels(ax: Axes, requests: list[tuple[int, "LabelRequest"]], curves: l
         layout.add(req)
     layout.finish(fontsize)
     return layout
-
-
-def label_boxes(texts: Iterable[Text], renderer: Any = None, with_patch: bool = True) -> list[Bbox]:
-    """Display boxes of drawn texts (the text and, with ``with_patch``, its bbox patch; leader lines are left out).
-
-    Examples
-    --------
-    >>> from graphs._figure import new_axes
-    >>> fig, ax = new_axes(None)
-    >>> t = ax.text(0.5, 0.5, "A")
-    >>> [bool(b.width > 0) for b in label_boxes([t])]
-    [True]
-    """
-    texts = list(texts)
-    if not texts:
-        return []
-    fig = texts[0].get_figure()
-    if renderer is None:
-        fig.canvas.draw()
-        renderer = fig.canvas.get_renderer()
-    out = []
-    for t in texts:
-        box = Text.get_window_extent(t, renderer)  # the text, not an annotation's leader line
-        patch = t.get_bbox_patch()
-        if with_patch and patch is not None:
-            box = Bbox.union([box, patch.get_window_extent(renderer)])
-        out.append(box)
-    return out
-
-
-def overlapping_pairs(boxes: Sequence[Bbox], tol: float = 0.0) -> list[tuple[int, int]]:
-    """Index pairs of boxes whose interiors overlap by more than ``tol`` pixels each way.
-
-    Examples
-    --------
-    >>> from matplotlib.transforms import Bbox
-    >>> overlapping_pairs([Bbox([[0, 0], [2, 2]]), Bbox([[1, 1], [3, 3]]), Bbox([[2, 0], [4, 1]])])
-    [(0, 1)]
-    """
-    out = []
-    for i in range(len(boxes)):
-        for j in range(i + 1, len(boxes)):
-            a, b = boxes[i], boxes[j]
-            dx = min(a.x1, b.x1) - max(a.x0, b.x0)
-            dy = min(a.y1, b.y1) - max(a.y0, b.y0)
-            if dx > tol and dy > tol:
-                out.append((i, j))
-    return out
