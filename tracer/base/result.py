@@ -14,6 +14,7 @@ import numpy as np
 
 from tracer.base.active import ActiveSet
 from tracer.base.hermite import HermiteCurve
+from tracer.base.rings import inside, shoelace_area
 from tracer.base.status import CurveKind, CurveStatus, PointKind
 
 __all__ = ["MapPoint", "MapCurve", "BoundaryPiece", "WorkspaceMap"]
@@ -77,21 +78,6 @@ class MapCurve:
     def length(self) -> float:
         """Arc length of the output polyline."""
         return float(np.sum(np.linalg.norm(np.diff(self.r, axis=0), axis=1)))
-
-
-def _shoelace(r: np.ndarray) -> float:
-    """Signed area of the closed polyline ``r`` (the last point joins the first)."""
-    return 0.5 * float(np.dot(r[:, 0], np.roll(r[:, 1], -1)) - np.dot(np.roll(r[:, 0], -1), r[:, 1]))
-
-
-def _contains(ring: np.ndarray, p: np.ndarray) -> bool:
-    """Ray casting: whether ``p`` is inside the closed polyline ``ring``."""
-    x, y = ring[:, 0], ring[:, 1]
-    x2, y2 = np.roll(x, -1), np.roll(y, -1)
-    cross = (y > p[1]) != (y2 > p[1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xs = x + (p[1] - y) * (x2 - x) / (y2 - y)
-    return bool(np.sum(cross & (xs > p[0])) % 2)
 
 
 @dataclass(frozen=True)
@@ -205,14 +191,14 @@ class WorkspaceMap:
                                              - p.indices(self.curves[p.curve].n_points)[0]))
             r = piece.polyline(self.curves[piece.curve].r)
             probes.append(r[r.shape[0] // 2])
-        inside = [[j for j in range(len(rings)) if j != i and _contains(rings[j], probes[i])] for i in range(len(rings))]
-        areas = [abs(_shoelace(r)) for r in rings]
+        within = [[j for j in range(len(rings)) if j != i and inside(probes[i], rings[j])] for i in range(len(rings))]
+        areas = [abs(shoelace_area(r)) for r in rings]
         out: list[tuple[str, int]] = []
         for i in range(len(rings)):
-            if len(inside[i]) % 2 == 0:
+            if len(within[i]) % 2 == 0:
                 out.append(("outer", i))
                 continue
-            outers = [j for j in inside[i] if len(inside[j]) % 2 == 0]
+            outers = [j for j in within[i] if len(within[j]) % 2 == 0]
             out.append(("hole", min(outers, key=lambda j: areas[j]) if outers else -1))
         return out
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from tracer.base.rings import inside, shoelace_area  # re-exported: one definition, below the layers that use it
+
 __all__ = [
     "inside", "polyline_distance", "segment_distance", "segment_distances", "segment_projections", "shoelace_area",
 ]
@@ -56,31 +58,6 @@ def segment_distance(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     denom = float(ab @ ab)
     tau = 0.0 if denom == 0 else min(1.0, max(0.0, float((point - a) @ ab) / denom))
     return float(np.linalg.norm(a + tau * ab - point))
-
-
-def shoelace_area(poly: np.ndarray) -> float:
-    """Signed area of the closed polygon ``poly`` (positive counter-clockwise; a repeated last vertex is harmless).
-
-    >>> shoelace_area(np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]))
-    2.0
-    """
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
-def inside(point: np.ndarray, ring: np.ndarray) -> bool:
-    """Even-odd test of ``point`` against the closed polygon ``ring`` (first vertex not repeated, or repeated).
-
-    >>> square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    >>> inside(np.array([0.5, 0.5]), square), inside(np.array([1.5, 0.5]), square)
-    (True, False)
-    """
-    x, y = float(point[0]), float(point[1])
-    a, b = ring, np.roll(ring, -1, axis=0)
-    cond = (a[:, 1] > y) != (b[:, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xs = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-    return bool(np.count_nonzero(cond & (xs > x)) % 2)
 
 
 def polyline_distance(point: np.ndarray, poly: np.ndarray, closed: bool = False) -> float:
