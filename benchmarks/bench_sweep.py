@@ -13,6 +13,12 @@ to be equal across 1 and 2 workers and the serial run.  The ideal ratio on a
 average and the cores' worth of CPU the workers got (their CPU seconds over
 the wall time) are printed beside each time.
 
+The machine's own ceiling is measured in the same run, without Dask: the
+same kind of work (planar maps) in one process alone, then in two processes
+at once.  On a virtual machine whose two cores share a physical one, or a
+host that other tenants load, two processes do less than twice the work of
+one; the Dask ratio is printed beside that ceiling and as a share of it.
+
 Run ``PYTHONPATH=. python benchmarks/bench_sweep.py`` (``--quick``: 12 designs, 12 planes).
 """
 
@@ -20,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import multiprocessing
 import os
 import sys
 import time
@@ -61,6 +68,31 @@ def _warm(client: distributed.Client, data: dict) -> None:
                                  for k, v in data["parameters"].items()})
     client.run(lambda: bool(__import__("tracer.studies.design")))
     tracer.sweep(one, client)
+
+
+def _kernel(maps: int) -> float:
+    """Wall seconds of ``maps`` planar maps at phi = 0 (the sweep's kind of work), in this process."""
+    from tracer.mechanisms import PlanarStewart
+    from tracer.tasks.task import FixedIntermediate
+
+    t0 = time.perf_counter()
+    for i in range(maps):
+        tracer.map_workspace(FixedIntermediate(PlanarStewart(), [0.01 * i]))
+    return time.perf_counter() - t0
+
+
+def ceiling(maps: int = 6) -> float:
+    """Throughput of two processes at once over one alone, on the same work (the machine's ceiling)."""
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(1) as pool:
+        pool.apply(_kernel, (1,))  # imports
+        alone = pool.apply(_kernel, (maps,))
+    with ctx.Pool(2) as pool:
+        pool.map(_kernel, [1, 1])
+        t0 = time.perf_counter()
+        pool.map(_kernel, [maps, maps], chunksize=1)
+        pair = time.perf_counter() - t0
+    return 2.0 * alone / pair
 
 
 def _cpu(client: distributed.Client | None) -> float:
@@ -114,8 +146,12 @@ def main() -> None:
         same = all(same_rows(a, b) for a, b in zip(rows, ref_rows)) and len(rows) == len(ref_rows)
         same_fan = fan.areas.tolist() == ref_fan.areas.tolist() and fan.volume == ref_fan.volume
         print(f"{workers} worker(s) equal to serial: rows {same}, fan {same_fan}")
-    print(f"ratio 1 worker / 2 workers: sweep {results[1][0] / results[2][0]:.2f}x, "
-          f"fan {results[1][2] / results[2][2]:.2f}x (ideal 2 on 2 free cores)")
+    top = ceiling()
+    sweep_ratio, fan_ratio = results[1][0] / results[2][0], results[1][2] / results[2][2]
+    print(f"ratio 1 worker / 2 workers: sweep {sweep_ratio:.2f}x, fan {fan_ratio:.2f}x (ideal 2 on 2 free cores)")
+    print(f"machine ceiling, 2 plain processes / 1 on the same kind of work (no Dask): {top:.2f}x; "
+          f"Dask reaches {sweep_ratio / top:.0%} of it on the sweep, {fan_ratio / top:.0%} on the fan "
+          f"(load {os.getloadavg()[0]:.1f})")
     # CPU seconds per design: the work itself; what the wall time adds is waiting for a core
     print(f"CPU seconds of the work, 1 / 2 workers: sweep {results[1][4]:.1f} / {results[2][4]:.1f}, "
           f"fan {results[1][5]:.1f} / {results[2][5]:.1f} (equal: nothing is done twice; "
