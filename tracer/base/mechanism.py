@@ -157,6 +157,15 @@ class Mechanism(ABC):
         """The mode functions' values alone (override when cheaper than :meth:`mode_functions`)."""
         return self.mode_functions(u, w)[0]
 
+    def mode_values_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """:meth:`mode_values` of many configurations: rows of ``u`` ``(n, nu)`` and ``w`` ``(n, nw)``; ``(n, nm)``.
+
+        A loop by default; override with array arithmetic where it is cheap (the
+        self-check evaluates thousands of sampled configurations at once).
+        """
+        nm = len(self.mode_function_names())
+        return np.array([self.mode_values(a, b) for a, b in zip(u, w)], float).reshape(len(u), nm)
+
     def describe(self) -> dict[str, object]:
         """Plain-data description stored with a map."""
         return {
@@ -186,6 +195,20 @@ class ParallelMechanism(Mechanism):
         """``(v, dv/du, dv/dw)`` in one call; override when sharing work is cheaper."""
         dv_du, dv_dw = self.inputs_jacobian(u, w)
         return self.inputs(u, w), dv_du, dv_dw
+
+    def inputs_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """:meth:`inputs` of many configurations: rows of ``u`` ``(n, nu)`` and ``w`` ``(n, nw)``; ``(n, nv)``.
+
+        A loop by default; override with array arithmetic (the self-check's draws).
+        """
+        return np.array([self.inputs(a, b) for a, b in zip(u, w)], float).reshape(len(u), self.n_inputs)
+
+    def constraints_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """The extra bounded functions' values (:meth:`constraints`) of many configurations; ``(n, nc)``."""
+        nc = len(self.constraint_names)
+        if not nc:
+            return np.zeros((len(u), 0))
+        return np.array([self.constraints(a, b)[0] for a, b in zip(u, w)], float).reshape(len(u), nc)
 
     #: Names of extra bounded functions (mechanical limits: joint heights, joint angles, ...).
     constraint_names: tuple[str, ...] = ()
@@ -301,6 +324,13 @@ class SerialMechanism(Mechanism):
         """``(u, du/dv, du/dw)`` in one call; override when sharing work is cheaper."""
         du_dv, du_dw = self.outputs_jacobian(v, w)
         return self.outputs(v, w), du_dv, du_dw
+
+    def outputs_many(self, v: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """:meth:`outputs` of many configurations: rows of ``v`` ``(n, nv)`` and ``w`` ``(n, nw)``; ``(n, nu)``.
+
+        A loop by default; override with array arithmetic (the self-check's draws).
+        """
+        return np.array([self.outputs(a, b) for a, b in zip(v, w)], float).reshape(len(v), self.n_outputs)
 
     def home(self) -> tuple[np.ndarray, np.ndarray]:
         """A configuration ``(v, w)``: mid-range inputs by default (eq. 2.12)."""

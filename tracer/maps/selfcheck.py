@@ -29,16 +29,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
-from scipy.optimize import least_squares
 from shapely.geometry import Point, Polygon
-from shapely.ops import unary_union
+from shapely.ops import polygonize, unary_union
 
+from tracer.base.mechanism import Case
 from tracer.base.result import WorkspaceMap
 from tracer.core.standard_form import StandardForm
 from tracer.geometry.cycles import cycle_polyline
-from tracer.geometry.regions import EMPTY, faces, polygonal
+from tracer.geometry.regions import EMPTY, polygonal
+from tracer.tasks.slices import PlaneSection
 
-__all__ = ["CheckReport", "map_region", "self_check"]
+__all__ = ["CheckReport", "checkable", "map_region", "self_check"]
 
 logger = logging.getLogger(__name__)
 
@@ -86,25 +87,111 @@ def map_region(wmap: WorkspaceMap):
     return region
 
 
-def _box(form: StandardForm, wmap: WorkspaceMap, rng_box: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A box in z: outputs over ``rng_box``, bounded coordinates over their limits, angles over a full turn."""
+class _Space:
+    """How the check draws configurations of a task and evaluates them in batches.
+
+    A parallel task's variables are its outputs (or, for a plane section of a
+    3-output task, the plane's points ``basis @ r + offset * normal``) followed
+    by the free intermediates ``w``; a serial task's are its inputs and free
+    intermediates.  ``plain`` is the task without mode functions (cheaper
+    Jacobians); the mode functions are tested by their values.
+    """
+
+    def __init__(self, form: StandardForm) -> None:
+        self.form = form
+        self.section = form if isinstance(form, PlaneSection) else None
+        self.task = form.base if self.section is not None else form
+        mech = form.mechanism
+        self.parallel = mech.case is Case.PARALLEL
+        self.nz = int(self.task.nz_main)
+        self.nw = form.N - self.nz
+        self.mode_indices = tuple(getattr(self.task, "mode_indices", ()))
+        self.n_lim = form.p - len(self.mode_indices)
+        self.plain = form.without_modes() if hasattr(form, "without_modes") else form
+
+    def embed(self, r: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Variables of parallel configurations with in-plane outputs ``r`` (n, 2) and free intermediates ``w``."""
+        r = np.atleast_2d(np.asarray(r, float))
+        if self.section is not None:
+            u = r @ self.section.basis.T + self.section.offset * self.section.normal
+        else:
+            u = r
+        w = np.broadcast_to(np.asarray(w, float).reshape(-1, self.nw) if self.nw else np.zeros((1, 0)),
+                            (u.shape[0], self.nw))
+        return np.hstack([u, w])
+
+    def values(self, zs: np.ndarray, modes: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """In-plane outputs ``(n, 2)`` and bounded functions ``(n, p)`` of many configurations."""
+        if hasattr(self.form, "values_many"):
+            return self.form.values_many(zs, modes)
+        evs = [self.form.evaluate(z) for z in np.atleast_2d(zs)]
+        return np.array([e.r for e in evs]), np.array([e.g for e in evs])
+
+    def feasible(self, zs: np.ndarray, slack: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """``(mask, r)``: which configurations keep every limit and mode function (within ``slack``), and their outputs."""
+        form, n_lim = self.form, self.n_lim
+        r, g = self.values(zs, modes=False)
+        lo, hi = form.lo[:n_lim] - slack, form.hi[:n_lim] + slack
+        with np.errstate(invalid="ignore"):
+            ok = np.all(np.isfinite(g[:, :n_lim]), axis=1) & np.all(g[:, :n_lim] >= lo, axis=1) & np.all(g[:, :n_lim] <= hi, axis=1)
+            if self.mode_indices and np.any(ok):  # the mode functions only where the limits hold
+                _, gm = self.values(zs[ok], modes=True)
+                okm = np.all(gm[:, n_lim:] >= form.lo[n_lim:] - slack, axis=1) & np.all(gm[:, n_lim:] <= form.hi[n_lim:] + slack, axis=1)
+                ok[np.flatnonzero(ok)[~okm]] = False
+        return ok, r
+
+    def violation_many(self, zs: np.ndarray) -> np.ndarray:
+        """The largest limit or mode violation of each configuration (0 where feasible)."""
+        _, g = self.values(zs, modes=True)
+        with np.errstate(invalid="ignore"):
+            v = np.max(np.maximum(self.form.lo - g, g - self.form.hi), axis=1, initial=0.0)
+        return np.where(np.isfinite(v), np.maximum(v, 0.0), np.inf)
+
+    def evaluate(self, z: np.ndarray, rows: list[int] | None = None):
+        """``form.evaluate`` (or the cheaper task without modes when ``rows`` holds no mode function)."""
+        if rows is not None and not any(i >= self.n_lim for i in rows):
+            return self.plain.evaluate(z)
+        return self.form.evaluate(z)
+
+
+def checkable(form: StandardForm) -> str:
+    """``""`` when the self-check can test the task, else why not."""
+    mech = getattr(form, "mechanism", None)
+    if mech is None:
+        return "the task has no mechanism to draw configurations of"
+    if form.k != 2:
+        return f"{form.k}-dimensional outputs"
+    base = form.base if isinstance(form, PlaneSection) else form
+    if not hasattr(base, "nz_main"):
+        return f"the task {type(base).__name__} does not say which variables are the outputs"
+    if isinstance(form, PlaneSection):
+        if mech.case is not Case.PARALLEL or base.nz_main != 3:
+            return "a plane section of a serial task (its configurations cannot be drawn in the plane)"
+    elif form.m:
+        return f"{form.m} equalities besides the limits"
+    return ""
+
+
+def _box(space: _Space, wmap: WorkspaceMap, rng_box: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A box in z: outputs over ``rng_box`` (parallel, without a section), inputs over their limits (serial),
+    bounded intermediates over their limits, angles over a full turn, others over their traced range widened."""
+    form = space.form
     zs = np.vstack([c.z for c in wmap.curves if c.n_points] + [p.z[None] for p in wmap.points])
     zlo, zhi = zs.min(axis=0), zs.max(axis=0)
     width = np.maximum(zhi - zlo, 1e-3 * (1.0 + np.abs(zs).max(axis=0)))
     lo, hi = zlo - width, zhi + width  # unknown coordinates: the traced range widened on both sides
-    mech = getattr(form, "mechanism", None)
-    if mech is None:
-        return lo, hi
-    nz = getattr(form, "nz_main", 0)
-    if mech.case.value == "i":  # parallel: z = (u, free w)
-        lo[:nz], hi[:nz] = rng_box[0], rng_box[1]
+    mech = form.mechanism
+    nz = space.nz
+    if space.parallel:
+        if space.section is None:
+            lo[:nz], hi[:nz] = rng_box[0], rng_box[1]
     else:  # serial: z = (v, free w)
         il = mech.input_limits
         fin = np.isfinite(il.lo) & np.isfinite(il.hi)
         lo[:nz] = np.where(fin, il.lo, lo[:nz])
         hi[:nz] = np.where(fin, il.hi, hi[:nz])
     wl = mech.intermediate_limits
-    for k, j in enumerate(getattr(form, "free_w", ())):
+    for k, j in enumerate(getattr(space.task, "free_w", ())):
         i = nz + k
         if math.isfinite(wl.lo[j]) and math.isfinite(wl.hi[j]):
             lo[i], hi[i] = wl.lo[j], wl.hi[j]
@@ -114,54 +201,115 @@ def _box(form: StandardForm, wmap: WorkspaceMap, rng_box: np.ndarray) -> tuple[n
     return lo, hi
 
 
-def _feasible_at(form: StandardForm, r: np.ndarray, starts: list[np.ndarray], tol: float,
-                 max_nfev: int = 60) -> np.ndarray | None:
-    """A configuration with outputs ``r`` within every limit (least squares from ``starts``), or None.
+def _draw(space: _Space, rng: np.random.Generator, n: int, box_r: np.ndarray, zlo: np.ndarray,
+          zhi: np.ndarray) -> np.ndarray:
+    """``n`` configurations uniform in the box (parallel: outputs over ``box_r``, intermediates over theirs)."""
+    if not space.parallel:
+        return zlo + (zhi - zlo) * rng.random((n, zlo.size))
+    r = box_r[0] + (box_r[1] - box_r[0]) * rng.random((n, 2))
+    w = zlo[space.nz:] + (zhi[space.nz:] - zlo[space.nz:]) * rng.random((n, space.nw))
+    return space.embed(r, w)
 
-    A parallel task holds the outputs at ``r`` and solves over the intermediates
-    only; a serial one solves over every variable with ``R(z) = r`` as residuals.
+
+def _batch_lm(fun, x0: np.ndarray, tol: float, iterations: int) -> tuple[np.ndarray, np.ndarray]:
+    """Levenberg-Marquardt on many problems at once: ``fun(x, rows) -> f`` for rows ``x`` of problems ``rows``.
+
+    Jacobians by forward differences of the batch (``d + 1`` calls per
+    iteration for ``d`` unknowns), one damping factor per problem.  A fixed
+    count of iterations (no clock): the check's cost does not depend on the
+    machine.  Returns ``(x, converged)`` with ``max|f| <= tol`` where converged.
     """
-    lo, hi = form.lo, form.hi
-    parallel = getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i"
-    k = form.k
+    x = np.array(x0, float)
+    n, d = x.shape
+    every = np.arange(n)
+    f = fun(x, every)
+    with np.errstate(invalid="ignore", over="ignore"):
+        cost = np.where(np.all(np.isfinite(f), axis=1), np.sum(f * f, axis=1), np.inf)
+        err = np.where(np.isfinite(cost), np.max(np.abs(f), axis=1, initial=0.0), np.inf)
+    lam = np.full(n, 1e-3)
+    for _ in range(iterations):
+        act = np.flatnonzero((err > tol) & np.isfinite(cost) & (lam <= 1e10))
+        if not act.size:
+            break
+        xa, fa = x[act], f[act]
+        jac = np.empty((act.size, f.shape[1], d))
+        for j in range(d):
+            h = 1e-7 * (1.0 + np.abs(xa[:, j]))
+            xp = xa.copy()
+            xp[:, j] += h
+            jac[:, :, j] = (fun(xp, act) - fa) / h[:, None]
+        with np.errstate(invalid="ignore", over="ignore"):
+            jtj = np.einsum("nmi,nmj->nij", jac, jac)
+            grad = np.einsum("nmi,nm->ni", jac, fa)
+            diag = np.einsum("nii->ni", jtj)
+            mat = jtj + (lam[act, None] * (diag + 1e-12))[:, :, None] * np.eye(d)[None]
+            ok = np.all(np.isfinite(mat.reshape(act.size, -1)), axis=1) & np.all(np.isfinite(grad), axis=1)
+        step = np.zeros_like(xa)
+        if np.any(ok):
+            try:
+                step[ok] = -np.linalg.solve(mat[ok], grad[ok][:, :, None])[:, :, 0]
+            except np.linalg.LinAlgError:
+                step[ok] = -np.array([np.linalg.lstsq(m, g_, rcond=None)[0] for m, g_ in zip(mat[ok], grad[ok])])
+        xn = xa + step
+        fn = fun(xn, act)
+        with np.errstate(invalid="ignore", over="ignore"):
+            cn = np.where(np.all(np.isfinite(fn), axis=1), np.sum(fn * fn, axis=1), np.inf)
+        better = ok & (cn < cost[act])
+        rows = act[better]
+        x[rows], f[rows], cost[rows] = xn[better], fn[better], cn[better]
+        err[rows] = np.max(np.abs(fn[better]), axis=1, initial=0.0)
+        lam[act] = np.where(better, np.maximum(lam[act] / 10.0, 1e-12), lam[act] * 10.0)
+    return x, err <= tol
 
-    def full(x: np.ndarray) -> np.ndarray:
-        return np.concatenate([r, x]) if parallel else x
 
-    def fun(x: np.ndarray) -> np.ndarray:
-        ev = form.evaluate(full(x))
-        viol = np.concatenate([np.maximum(lo - ev.g, 0.0), np.maximum(ev.g - hi, 0.0)])
-        return viol if parallel else np.concatenate([ev.r - r, viol])
-
-    def jac(x: np.ndarray) -> np.ndarray:
-        ev = form.evaluate(full(x))
-        dg = ev.dg[:, k:] if parallel else ev.dg
-        low = (lo - ev.g > 0.0)[:, None] * -dg
-        high = (ev.g - hi > 0.0)[:, None] * dg
-        rows = np.vstack([low, high])
-        return rows if parallel else np.vstack([ev.dr, rows])
-
-    for z0 in starts:
-        x0 = z0[k:] if parallel else z0
-        if parallel and x0.size == 0:
-            ev = form.evaluate(z0)
-            if form.violation(ev.g) <= tol:
-                return z0
-            return None
-        if float(np.max(np.abs(fun(x0)))) <= tol:
-            return full(x0)
-        try:
-            sol = least_squares(fun, x0, jac=jac, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=max_nfev)
-        except (ValueError, np.linalg.LinAlgError):
-            continue
-        if np.all(np.isfinite(sol.fun)) and float(np.max(np.abs(sol.fun))) <= tol:
-            return full(sol.x)
-    return None
+def _hinge(space: _Space, g: np.ndarray) -> np.ndarray:
+    """Violations ``[lo - g]+`` and ``[g - hi]+`` of every bounded function, rows of ``g``."""
+    form = space.form
+    with np.errstate(invalid="ignore"):
+        return np.hstack([np.maximum(form.lo - g, 0.0), np.maximum(g - form.hi, 0.0)])
 
 
-def _random_corners(form: StandardForm, zlo: np.ndarray, zhi: np.ndarray, rng: np.random.Generator,
-                    starts: int, max_systems: int = 64) -> list[np.ndarray]:
-    """Feasible corners (N limited functions at a bound) solved by least squares from random starts in the box."""
+def _feasible_many(space: _Space, rs: np.ndarray, starts: np.ndarray, tol: float,
+                   iterations: int = 25) -> np.ndarray:
+    """For each problem ``k`` (outputs ``rs[k]``, start configuration ``starts[k]``): a feasible configuration with
+    those outputs, or a row of NaN (Levenberg-Marquardt on the violations, all problems at once).
+
+    A parallel task holds the outputs and solves over the free intermediates;
+    a serial one solves over every variable with ``R(z) = r`` as residuals.
+    """
+    rs = np.atleast_2d(np.asarray(rs, float))
+    starts = np.atleast_2d(np.asarray(starts, float))
+    out = np.full(starts.shape, np.nan)
+    if not starts.shape[0]:
+        return out
+    nz = space.nz
+    if space.parallel:
+        zfix = space.embed(rs, np.zeros((1, space.nw)))[:, :nz]
+        if space.nw == 0:
+            ok = space.violation_many(zfix) <= tol
+            out[ok] = zfix[ok]
+            return out
+
+        def fun(x: np.ndarray, rows: np.ndarray) -> np.ndarray:
+            return _hinge(space, space.values(np.hstack([zfix[rows], x]), modes=True)[1])
+
+        x, conv = _batch_lm(fun, starts[:, nz:], tol, iterations)
+        out[conv] = np.hstack([zfix[conv], x[conv]])
+        return out
+
+    def fun_s(x: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        r, g = space.values(x, modes=True)
+        return np.hstack([r - rs[rows], _hinge(space, g)])
+
+    x, conv = _batch_lm(fun_s, starts, tol, iterations)
+    out[conv] = x[conv]
+    return out
+
+
+def _random_corners(space: _Space, starts_of, rng: np.random.Generator, starts: int,
+                    max_systems: int = 64, iterations: int = 25) -> list[np.ndarray]:
+    """Feasible corners (N limited functions at a bound) solved from random starts in the box, all at once."""
+    form = space.form
     n_act = form.N - form.m
     limited = [i for i in range(form.p) if np.isfinite(form.lo[i]) or np.isfinite(form.hi[i])]
     systems = []
@@ -172,39 +320,50 @@ def _random_corners(form: StandardForm, zlo: np.ndarray, zhi: np.ndarray, rng: n
                 systems.append((list(combo), tg))
     if len(systems) > max_systems:
         systems = [systems[i] for i in rng.choice(len(systems), max_systems, replace=False)]
-    out = []
-    for idx, tg in systems:
-        def fun(z: np.ndarray, idx=idx, tg=tg) -> np.ndarray:
-            ev = form.evaluate(z)
-            return np.concatenate([ev.g[idx] - tg, ev.h])
+    if not systems or not starts:
+        return []
+    idx = np.array([sy[0] for sy in systems for _ in range(starts)], dtype=int).reshape(-1, n_act)
+    tg = np.array([sy[1] for sy in systems for _ in range(starts)], float).reshape(-1, n_act)
+    z0 = starts_of(idx.shape[0])
+    nz = space.nz
+    if space.parallel and space.section is not None:
+        # the section's variables are its in-plane outputs and the intermediates (the plane holds by construction)
+        basis, off = space.section.basis, space.section.offset * space.section.normal
+        x0 = np.hstack([(z0[:, :nz] - off) @ basis, z0[:, nz:]])
 
-        def jac(z: np.ndarray, idx=idx) -> np.ndarray:
-            ev = form.evaluate(z)
-            return np.vstack([ev.dg[idx], ev.dh])
+        def to_z(x: np.ndarray) -> np.ndarray:
+            return space.embed(x[:, :2], x[:, 2:])
+    else:
+        x0 = z0
 
-        for _ in range(starts):
-            z0 = zlo + (zhi - zlo) * rng.random(zlo.size)
-            try:
-                sol = least_squares(fun, z0, jac=jac, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=40)
-            except (ValueError, np.linalg.LinAlgError):
-                continue
-            if not np.all(np.isfinite(sol.fun)) or float(np.max(np.abs(sol.fun))) > 1e-10:
-                continue
-            g = form.evaluate(sol.x).g
-            if form.violation(g) <= 1e-9:
-                out.append(sol.x)
-    return out
+        def to_z(x: np.ndarray) -> np.ndarray:
+            return x
+
+    def fun(x: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        g = space.values(to_z(x), modes=True)[1]
+        return np.take_along_axis(g, idx[rows], axis=1) - tg[rows]
+
+    x, conv = _batch_lm(fun, x0, 1e-10, iterations)
+    zs = to_z(x[conv])
+    if not zs.shape[0]:
+        return []
+    keep = space.violation_many(zs) <= 1e-9
+    return list(zs[keep])
 
 
 def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: int, tol: float,
                probes: list | None = None, max_draws: int | None = None, outside_points: int = 100,
-               corner_starts: int = 4) -> CheckReport:
+               corner_starts: int = 16, face_points: bool = True) -> CheckReport:
     """Check a closed planar map against its mechanism (see the module docstring).
+
+    Every budget is a count (draws, starts, iterations), never a time, so the
+    check gives the same answer on every machine.
 
     Parameters
     ----------
     form : StandardForm
-        The task the map was made of.
+        The task the map was made of (a mechanism task, or a plane section of a
+        parallel one: see :func:`checkable`).
     wmap : WorkspaceMap
         Its map (closed boundary).
     samples : int
@@ -216,120 +375,115 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     probes : list of ProbePoint, optional
         Probe optima to test in (c).
     max_draws : int, optional
-        Budget of draws for (a); ``10 * samples`` by default.
+        Budget of draws for (a); ``20 * samples`` by default.
     outside_points : int
         Parallel tasks: random outputs outside the region tested by a feasibility
         solve over the intermediates (counted in the samples).
+    corner_starts : int
+        Random starts per corner system in (d) (0: no corners).
+    face_points : bool
+        Test a point of every face (b).
     """
     t0 = time.perf_counter()
     rep = CheckReport(seed=seed)
+    why_not = checkable(form)
+    if why_not:
+        rep.status = f"not verified: the self-check cannot test this task ({why_not})"
+        return rep
     region = map_region(wmap)
     if region.is_empty:
         rep.status = "not verified: the map has no closed region"
         return rep
+    space = _Space(form)
     rng = np.random.default_rng(seed)
     x0, y0, x1, y1 = region.bounds
     size = max(x1 - x0, y1 - y0)
-    free = len(getattr(form, "free_w", ())) > 0
+    free = space.nw > 0
     margin = (0.5 if free else 2.0) * size  # without free intermediates a draw is cheap: a wider box
     box_r = np.array([[x0 - margin, y0 - margin], [x1 + margin, y1 + margin]])
-    mech = getattr(form, "mechanism", None)
-    own = mech.output_box() if mech is not None and hasattr(mech, "output_box") else None
+    mech = form.mechanism
+    own = mech.output_box() if hasattr(mech, "output_box") and space.section is None else None
     if own is not None and form.workspace == "accessible":
         box_r = np.array([np.minimum(box_r[0], own[0]), np.maximum(box_r[1], own[1])])
-
-    n_lim = form.p - len(form.mode_indices)
-
-    def values(z: np.ndarray, modes: bool) -> tuple[np.ndarray, np.ndarray]:
-        if hasattr(form, "values"):
-            return form.values(z, modes)
-        ev = form.evaluate(z)
-        return ev.r, ev.g
-
-    zlo, zhi = _box(form, wmap, box_r)
-    prep = shapely.prepared.prep(region) if hasattr(shapely, "prepared") else None
-    # (a) random feasible configurations
+    zlo, zhi = _box(space, wmap, box_r)
+    nz = space.nz
+    phases: dict[str, float] = {}
+    # (a) random feasible configurations, drawn and tested in batches
     zs_all = np.vstack([c.z for c in wmap.curves if c.n_points])
-    nz = getattr(form, "nz_main", zlo.size)
-    budget = max_draws if max_draws is not None else 10 * samples
+    budget = max_draws if max_draws is not None else 20 * samples
     far: list[tuple[float, np.ndarray]] = []
     while rep.samples < samples and rep.drawn < budget:
-        n = min(512, budget - rep.drawn)
-        zs = zlo + (zhi - zlo) * rng.random((n, zlo.size))
-        if nz < zlo.size:
+        n = min(4096, budget - rep.drawn)
+        zs = _draw(space, rng, n, box_r, zlo, zhi)
+        if free:
             # half the draws take their intermediates near a traced configuration's (plus noise), so that
             # the outputs, drawn over the whole box, meet feasible orientations more often
             half = n // 2
             pick = zs_all[rng.integers(0, zs_all.shape[0], half), nz:]
             zs[:half, nz:] = pick + 0.1 * (zhi[nz:] - zlo[nz:]) * rng.standard_normal(pick.shape)
         rep.drawn += n
-        for z in zs:
-            r, g = values(z, False)
-            if np.any(g[:n_lim] < form.lo[:n_lim]) or np.any(g[:n_lim] > form.hi[:n_lim]) or not np.all(np.isfinite(g)):
-                continue
-            if n_lim < form.p:  # the mode functions only where the limits hold
-                _, g = values(z, True)
-                if np.any(g[n_lim:] < form.lo[n_lim:]) or np.any(g[n_lim:] > form.hi[n_lim:]):
-                    continue
-            rep.samples += 1
-            pt = Point(float(r[0]), float(r[1]))
-            if (prep.contains(pt) if prep is not None else region.contains(pt)):
-                continue
-            d = float(region.distance(pt))
-            if d > tol:
-                far.append((d, z.copy()))
-            if rep.samples >= samples:
-                break
+        ok, r = space.feasible(zs)
+        idx = np.flatnonzero(ok)[: samples - rep.samples]
+        rep.samples += idx.size
+        if not idx.size:
+            continue
+        inside = shapely.contains_xy(region, r[idx, 0], r[idx, 1])
+        out_idx = idx[~inside]
+        if out_idx.size:
+            d = shapely.distance(region, shapely.points(r[out_idx]))
+            far.extend((float(di), zs[i].copy()) for di, i in zip(d, out_idx) if di > tol)
+    t_a = time.perf_counter()
+    phases["a"] = t_a - t0
     # (a') parallel tasks: random outputs outside the region, each with a feasibility solve over the
     # intermediates (catches thin or far-away parts of the set that uniform draws rarely hit)
-    if getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i" and nz < zlo.size:
+    if space.parallel and free and outside_points:
         near_box = np.array([[x0 - 0.25 * size, y0 - 0.25 * size], [x1 + 0.25 * size, y1 + 0.25 * size]])
-        tried = 0
-        n_grid = 32
-        while tried < outside_points:
-            box = near_box if tried % 2 else box_r  # half near the region, half over the whole box
-            r = box[0] + (box[1] - box[0]) * rng.random(2)
-            pt = Point(float(r[0]), float(r[1]))
-            d = float(region.distance(pt))
-            if d <= tol:
-                continue
-            tried += 1
-            rep.samples += 1
-            # screen the intermediates on a grid (random offset), solve from the least violating one
-            grid = zlo[nz:] + (zhi[nz:] - zlo[nz:]) * ((np.arange(n_grid)[:, None] + rng.random(zlo.size - nz)) / n_grid
-                                                      if zlo.size - nz == 1 else rng.random((n_grid, zlo.size - nz)))
-            best, best_v = None, math.inf
-            for wv in grid:
-                z0 = np.concatenate([r, wv])
-                _, g = values(z0, True)
-                v = float(np.max(np.concatenate([form.lo - g, g - form.hi, [0.0]])))
-                if v < best_v:
-                    best, best_v = z0, v
-            z_ok = best if best_v <= 0.0 else _feasible_at(form, r, [best], 0.0, max_nfev=40)
-            if z_ok is not None:
-                far.append((d, z_ok))
+        cand = []
+        for attempt in range(50):  # a bounded number of rounds (count-based)
+            m = 4 * outside_points
+            boxes = np.where((np.arange(m) % 2 == 1)[:, None, None], near_box[None], box_r[None])
+            rr = boxes[:, 0] + (boxes[:, 1] - boxes[:, 0]) * rng.random((m, 2))
+            d = shapely.distance(region, shapely.points(rr))
+            cand.extend((float(di), ri) for di, ri in zip(d, rr) if di > tol)
+            if len(cand) >= outside_points:
+                break
+        cand = cand[:outside_points]
+        rep.samples += len(cand)
+        if cand:
+            far.extend(_outside_feasible(space, cand, zlo, zhi, rng))
+    t_a2 = time.perf_counter()
+    phases["a'"] = t_a2 - t_a
     # (d) corners solved from random starts: a component the map missed has corners too
     if corner_starts:
-        for z_c in _random_corners(form, zlo, zhi, rng, corner_starts):
-            rr = values(z_c, False)[0]
+        def starts_of(n: int) -> np.ndarray:
+            return _draw(space, rng, n, box_r, zlo, zhi)
+
+        for z_c in _random_corners(space, starts_of, rng, corner_starts):
+            rr = space.values(z_c[None], modes=False)[0][0]
             d = float(region.distance(Point(float(rr[0]), float(rr[1]))))
             rep.corners += 1
             if d > tol:
                 rep.corners_outside += 1
                 far.append((d, z_c))
+    t_d = time.perf_counter()
+    phases["d"] = t_d - t_a2
     rep.outside = len(far)
     far.sort(key=lambda t: -t[0])
     rep.largest_distance = far[0][0] if far else 0.0
     rep.failing = [z for _, z in far]
     # (b) a point in every face inside the region
     lines = [c.r for c in wmap.curves if c.n_points >= 2]
-    zs_all = np.vstack([c.z for c in wmap.curves if c.n_points])
     rs_all = np.vstack([c.r for c in wmap.curves if c.n_points])
     depth = max(20.0 * tol, 1e-4 * size)
     grid = max(1e-3 * tol, 1e-12 * size)
-    noded = shapely.set_precision(unary_union([shapely.LineString(x) for x in lines]), grid)
-    for face in faces([np.asarray(g.coords) for g in getattr(noded, "geoms", [noded])] + [
-            np.asarray(r.coords) for poly in getattr(region, "geoms", [region]) for r in [poly.exterior, *poly.interiors]]):
+    face_r, face_starts = [], []
+    arrangement = []
+    if face_points:
+        # the curves simplified within ``tol`` (the face points lie 20 tol inside their faces): fewer segments
+        noded = shapely.set_precision(unary_union([shapely.LineString(x).simplify(tol) for x in lines]), grid)
+        # the faces of the curves' arrangement with the region's rings (one union of the noded lines)
+        arrangement = [f for f in polygonize(unary_union([noded, region.boundary])) if f.area > 0.0]
+    for face in arrangement:
         if face.area < (depth * 4) ** 2:
             continue
         core = face.buffer(-depth)
@@ -338,23 +492,26 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
         p = core.representative_point()
         if not region.contains(p):
             continue
-        rep.faces += 1
         r = np.array([p.x, p.y])
         near = np.argsort(np.linalg.norm(rs_all - r, axis=1))[:3]
-        starts = []
-        for k in near:
-            z0 = zs_all[k].copy()
-            if getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i":
-                z0[: form.k] = r
-            starts.append(z0)
-        for t in (np.arange(8) + rng.random()) / 8.0:  # intermediates over their box, outputs at the point
-            z0 = zlo + (zhi - zlo) * t
-            if nz < zlo.size and getattr(form, "mechanism", None) is not None and form.mechanism.case.value == "i":
-                z0[:nz] = r
-            starts.append(z0)
-        if _feasible_at(form, r, starts, 1e-9) is None:
-            rep.infeasible += 1
-            rep.infeasible_points.append(r)
+        starts = [zs_all[k].copy() for k in near]
+        for t in (np.arange(8) + rng.random()) / 8.0:  # intermediates over their box
+            starts.append(zlo + (zhi - zlo) * t)
+        if space.parallel:
+            starts = [space.embed(r, z0[nz:])[0] for z0 in starts]
+        face_r.append(r)
+        face_starts.append(starts)
+    rep.faces = len(face_r)
+    if face_r:
+        n_st = len(face_starts[0])
+        found = _feasible_many(space, np.repeat(np.array(face_r), n_st, axis=0), np.vstack(face_starts), 1e-9)
+        reached = np.all(np.isfinite(found), axis=1).reshape(len(face_r), n_st).any(axis=1)
+        for r, hit in zip(face_r, reached):
+            if not hit:
+                rep.infeasible += 1
+                rep.infeasible_points.append(r)
+    t_b = time.perf_counter()
+    phases["b"] = t_b - t_d
     # (c) probe optima
     for pr in probes or []:
         rep.probes += 1
@@ -375,7 +532,58 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     if rep.samples == 0 and samples > 0:
         problems.append(f"no feasible sample in {rep.drawn} draws")
     rep.status = ("not verified: " + "; ".join(problems)) if problems else ""
-    logger.info("self-check: %d samples (%d drawn), %d outside, %d/%d faces unreachable, %.3f s%s",
+    logger.info("self-check: %d samples (%d drawn), %d outside, %d/%d faces unreachable, %.3f s (%s)%s",
                 rep.samples, rep.drawn, rep.outside, rep.infeasible, rep.faces, rep.seconds,
-                f" -- {rep.status}" if rep.status else "")
+                ", ".join(f"{k} {v:.3f}" for k, v in phases.items()), f" -- {rep.status}" if rep.status else "")
     return rep
+
+
+def _outside_feasible(space: _Space, cand: list[tuple[float, np.ndarray]], zlo: np.ndarray, zhi: np.ndarray,
+                      rng: np.random.Generator) -> list[tuple[float, np.ndarray]]:
+    """Feasible configurations at outputs outside the region (``cand``: ``(distance, r)``), as ``(distance, z)``.
+
+    Each output's intermediates are screened on a grid (one free intermediate:
+    a regular grid with a random offset; more: random points) in one batch; a
+    feasibility solve starts from the least violating grid point.  With one
+    free intermediate the grid is fine enough to skip the solve where the
+    least violation exceeds what the functions' slopes between grid points
+    allow (twice the largest change between neighbours): no feasible
+    intermediate can be there.
+    """
+    nz, nw = space.nz, space.nw
+    wlo, whi = zlo[nz:], zhi[nz:]
+    n_grid = 128 if nw == 1 else 48
+    if nw == 1:
+        grid = wlo + (whi - wlo) * ((np.arange(n_grid)[:, None] + rng.random()) / n_grid)
+    else:
+        grid = wlo + (whi - wlo) * rng.random((n_grid, nw))
+    rs = np.array([r for _, r in cand])
+    zs = np.hstack([np.repeat(space.embed(rs, np.zeros((1, nw)))[:, :nz], n_grid, axis=0),
+                    np.tile(grid, (len(cand), 1))])
+    _, g = space.values(zs, modes=True)
+    form = space.form
+    with np.errstate(invalid="ignore"):
+        viol = np.max(np.maximum(form.lo - g, g - form.hi), axis=1, initial=0.0)
+    viol = np.where(np.isfinite(viol), np.maximum(viol, 0.0), np.inf).reshape(len(cand), n_grid)
+    gg = g.reshape(len(cand), n_grid, -1)
+    out, todo = [], []
+    for k, (d, r) in enumerate(cand):
+        j = int(np.argmin(viol[k]))
+        z_best = zs[k * n_grid + j]
+        if viol[k, j] <= 0.0:
+            out.append((d, z_best.copy()))
+            continue
+        if nw == 1:
+            with np.errstate(invalid="ignore"):
+                step = np.abs(np.diff(gg[k], axis=0))
+                step = step[np.all(np.isfinite(step), axis=1)]
+            slope = float(np.max(step)) if step.size else math.inf
+            if viol[k, j] > 2.0 * slope:
+                continue
+        todo.append((k, z_best))
+    if todo:
+        found = _feasible_many(space, rs[[k for k, _ in todo]], np.array([z for _, z in todo]), 0.0, iterations=20)
+        for (k, _), z in zip(todo, found):
+            if np.all(np.isfinite(z)):
+                out.append((cand[k][0], z))
+    return out

@@ -35,6 +35,7 @@ from tracer.core.trace import CurveTracer
 from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, PointKind
 from tracer.core.newton import newton
+from tracer.maps.selfcheck import checkable, self_check
 from tracer.maps.workspace import _to_map as workspace_to_map
 from tracer.base.checks import check_count, check_options, check_positive
 
@@ -81,6 +82,16 @@ class SpatialMap:
     #: the active set names the surface the piece lies on.
     contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = field(default_factory=list)
     stats: dict[str, Any] = field(default_factory=dict)
+    #: ``""`` when every slice closed and the self-check passed (or did not run), else what failed,
+    #: e.g. ``"not verified: 140 of 300 samples outside the z range [6.16, 12.9]"``.
+    check_status: str = ""
+    #: What the map could not check or changed on its own.
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def status(self) -> str:
+        """``""`` for a volume that closed and passed its self-check, else why not."""
+        return self.check_status
 
 
 def _extreme_z(form: StandardForm, starts: list[np.ndarray], sign: float) -> tuple[float, np.ndarray]:
@@ -187,11 +198,114 @@ def map_spatial(
         points=points, lines=lines, surfaces=surfaces, z_min=z_lo, z_max=z_hi, z_argmin=arg_lo, z_argmax=arg_hi,
     )
     t_topology = time.perf_counter()
+    slice_checks: list[dict[str, Any]] = []
     if volume:
-        out.volume, out.slices, out.contours = _volume(form, out, gauss_nodes, slice_tolerance, say, executor)
+        out.volume, out.slices, out.contours, slice_checks = _volume(form, out, gauss_nodes, slice_tolerance, say,
+                                                                     executor, options.check_samples, options.check_seed)
+    t_volume = time.perf_counter()
     out.stats = {"seconds": time.perf_counter() - t0, "topology_seconds": t_topology - t0,
                  "points_traced": int(sum(c.n_points for c in lines)), "slices": len(out.slices)}
+    if volume:
+        _check_volume(form, out, slice_checks, options)
+        out.stats["check_seconds"] = time.perf_counter() - t_volume
+    out.stats["seconds"] = time.perf_counter() - t0
     return out
+
+
+def _check_volume(form: StandardForm, smap: SpatialMap, slice_checks: list[dict[str, Any]], options: MapOptions) -> None:
+    """The volume's self-check: every slice closed and checked, and random feasible configurations within the z range.
+
+    Each slice was checked where it was mapped (:func:`_slice_task`): random
+    configurations in its plane must map into its region, and at one slice
+    per interval between the breakpoints also face points and corners (the
+    planar self-check).  Here random configurations of the whole task
+    (outputs over the mechanism's reach) must lie within ``[z_min, z_max]``:
+    a component above, below or between the traced ones is caught.
+    """
+    problems = []
+    failed = [c for c in slice_checks if c.get("failed")]
+    if failed:
+        problems.append(f"{len(failed)} of {len(slice_checks)} slices did not close (first at z = {failed[0]['z']:.6g}: "
+                        f"{failed[0]['failed']})")
+    bad = [c for c in slice_checks if c.get("status")]
+    if bad:
+        problems.append(f"{len(bad)} of {len(slice_checks)} slices failed their self-check (first at z = "
+                        f"{bad[0]['z']:.6g}: {bad[0]['status'].removeprefix('not verified: ')})")
+    unchecked = [c for c in slice_checks if c.get("unchecked")]
+    if unchecked:
+        smap.notes.append(f"{len(unchecked)} slices not self-checked: {unchecked[0]['unchecked']}")
+    samples, outside, largest = 0, 0, 0.0
+    if options.check_samples and hasattr(form, "values_many") and getattr(form, "mechanism", None) is not None:
+        samples, outside, largest = _z_range_samples(form, smap, options.check_samples, options.check_seed)
+        if outside:
+            problems.append(f"{outside} of {samples} samples outside the z range [{smap.z_min:.6g}, {smap.z_max:.6g}], "
+                            f"largest distance {largest:.3g}")
+        elif samples == 0:
+            problems.append("no feasible sample of the task was drawn")
+    elif options.check_samples:
+        smap.notes.append("the z range is not self-checked: the task cannot draw configurations")
+    smap.stats["check"] = {"samples": samples, "outside": outside, "largest_distance": largest, "seed": options.check_seed,
+                           "slices_checked": sum(1 for c in slice_checks if c.get("samples")),
+                           "slices_failed": len(failed), "slices_outside": len(bad),
+                           "slice_samples": int(sum(c.get("samples", 0) for c in slice_checks)),
+                           "slice_outside": int(sum(c.get("outside", 0) for c in slice_checks))}
+    smap.check_status = ("not verified: " + "; ".join(problems)) if problems else ""
+    if smap.check_status:
+        logger.warning("volume: %s", smap.check_status)
+
+
+def _z_range_samples(form: StandardForm, smap: SpatialMap, samples: int, seed: int) -> tuple[int, int, float]:
+    """``(samples, outside, largest distance)``: feasible random configurations and those beyond the z range."""
+    rng = np.random.default_rng(seed + 7919)
+    mech = form.mechanism
+    pts = [p.r for p in smap.points] + [c.r for c in smap.lines if c.n_points]
+    rs = np.vstack([np.atleast_2d(x) for x in pts]) if pts else np.zeros((0, 3))
+    height = max(smap.z_max - smap.z_min, 1e-9)
+    if rs.shape[0]:
+        lo3, hi3 = rs.min(axis=0), rs.max(axis=0)
+    else:
+        lo3, hi3 = np.array([-1.0, -1.0, smap.z_min]), np.array([1.0, 1.0, smap.z_max])
+    span = max(float(np.max(hi3[:2] - lo3[:2])), height)
+    lo3, hi3 = lo3 - span, hi3 + span
+    lo3[2], hi3[2] = min(lo3[2], smap.z_min - 2.0 * height), max(hi3[2], smap.z_max + 2.0 * height)
+    own = mech.output_box() if hasattr(mech, "output_box") else None
+    if own is not None and np.asarray(own).shape == (2, 3):
+        lo3, hi3 = np.asarray(own[0], float), np.asarray(own[1], float)  # every feasible pose lies in the reach
+    nz = getattr(form, "nz_main", 3)
+    zs_known = np.vstack([p.z for p in smap.points] + [c.z for c in smap.lines if c.n_points]) if pts else None
+    wlo = whi = np.zeros(0)
+    if form.N > nz:
+        wl = mech.intermediate_limits
+        free = list(getattr(form, "free_w", ()))
+        wlo = np.array([wl.lo[j] if np.isfinite(wl.lo[j]) else -np.pi for j in free], float)
+        whi = np.array([wl.hi[j] if np.isfinite(wl.hi[j]) else np.pi for j in free], float)
+        if zs_known is not None:  # unbounded angles: a full turn about the traced ones
+            mid = 0.5 * (zs_known[:, nz:].min(axis=0) + zs_known[:, nz:].max(axis=0))
+            unb = ~(np.isfinite([wl.lo[j] for j in free]) & np.isfinite([wl.hi[j] for j in free]))
+            wlo = np.where(unb, mid - np.pi, wlo)
+            whi = np.where(unb, mid + np.pi, whi)
+    tol = 1e-6 * max(1.0, span)
+    n_ok, n_out, largest = 0, 0, 0.0
+    drawn, budget = 0, 20 * samples
+    n_lim = form.p - len(getattr(form, "mode_indices", ()))
+    while n_ok < samples and drawn < budget:
+        n = min(4096, budget - drawn)
+        drawn += n
+        u = lo3 + (hi3 - lo3) * rng.random((n, 3))
+        zs = np.hstack([u, wlo + (whi - wlo) * rng.random((n, wlo.size))]) if form.N > nz else u
+        _, g = form.values_many(zs, modes=True)
+        with np.errstate(invalid="ignore"):
+            ok = np.all((g >= form.lo) & (g <= form.hi), axis=1)
+        idx = np.flatnonzero(ok)[: samples - n_ok]
+        n_ok += idx.size
+        zval = zs[idx, 2]
+        d = np.maximum(smap.z_min - zval, zval - smap.z_max)
+        far = d > tol
+        n_out += int(np.sum(far))
+        if np.any(far):
+            largest = max(largest, float(np.max(d[far])))
+    del n_lim
+    return n_ok, n_out, largest
 
 
 def _corners_near(form: StandardForm, z0: np.ndarray, options: MapOptions) -> list[tuple[ActiveSet, np.ndarray]]:
@@ -309,21 +423,66 @@ def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptio
     return workspace_to_map(section, ex, np.zeros(2), section.mode(corners[0])), failed
 
 
-def _slice_task(form: StandardForm, lines: list[MapCurve], z: float,
-                opts: MapOptions) -> tuple[float, list[tuple[ActiveSet, np.ndarray]] | None]:
-    """Map the slice at height ``z``: ``(area, boundary pieces)``, ``(0, None)`` if it failed."""
+def _slice_task(form: StandardForm, lines: list[MapCurve], z: float, opts: MapOptions, check: int = 0,
+                seed: int = 0) -> tuple[float, list[tuple[ActiveSet, np.ndarray]] | None, dict[str, Any]]:
+    """Map the slice at height ``z``: ``(area, boundary pieces, check)``, ``(0, None, check)`` if it failed.
+
+    ``check`` (a sample count; 0: none) runs the planar self-check on the
+    slice: random configurations in its plane must map into its region; a
+    negative count also tests face points and corners.  A slice with no
+    corner is tested for emptiness by the same samples.
+    """
     section = horizontal_slice(form, z)
+    info: dict[str, Any] = {"z": float(z)}
     wmap = _slice_map(section, _crossings(section, lines, z), opts)
-    if wmap is None or wmap.boundary_status:
-        logger.warning("slice z = %.6g: %s", z, "no corner" if wmap is None else wmap.boundary_status)
-        return 0.0, None
+    n_check = abs(int(check))
+    if wmap is not None and wmap.boundary_status:
+        logger.warning("slice z = %.6g: %s", z, wmap.boundary_status)
+        info["failed"] = wmap.boundary_status
+        return 0.0, None, info
+    why_not = checkable(section) if n_check else ""
+    if why_not:
+        info["unchecked"] = why_not
+    elif n_check:
+        tol = 10.0 * float(opts.trace.chord_tolerance) + 1e-9
+        if wmap is None:
+            info.update(_empty_slice_check(section, lines, n_check, seed))
+            if info.get("outside"):
+                info["failed"] = f"no corner, but {info['outside']} feasible samples in the plane"
+        else:
+            full = check < 0
+            # the light check: a fixed budget of draws in the plane; the full one also corners and face points
+            rep = self_check(section, wmap, samples=n_check, seed=seed, tol=tol, outside_points=100 if full else 0,
+                             corner_starts=4 if full else 0, face_points=full, max_draws=None if full else 1000)
+            # a small slice may take no sample of the light budget: only what was found outside counts
+            found = rep.outside or rep.infeasible or rep.probes_outside
+            info.update(samples=rep.samples, outside=rep.outside, status=rep.status if found else "", full=full)
+    if wmap is None:
+        logger.info("slice z = %.6g: no corner", z)
+        return 0.0, None, info
     pieces = [(wmap.curves[b.curve].active, b.polyline(wmap.curves[b.curve].r))
               for cycle in [wmap.boundary, *wmap.extra_cycles] for b in cycle]
-    return wmap.area(), pieces
+    return wmap.area(), pieces, info
+
+
+def _empty_slice_check(section: StandardForm, lines: list[MapCurve], samples: int, seed: int) -> dict[str, Any]:
+    """Random configurations in a slice with no corner: ``{"samples": drawn, "outside": feasible ones}``."""
+    mech = section.mechanism
+    own = mech.output_box() if hasattr(mech, "output_box") else None
+    if own is None or np.asarray(own).shape != (2, 3) or section.N != 3:
+        return {}
+    rng = np.random.default_rng(seed)
+    n = 20 * samples
+    xy = own[0][:2] + (own[1][:2] - own[0][:2]) * rng.random((n, 2))
+    zs = np.hstack([xy, np.full((n, 1), section.offset)])
+    _, g = section.values_many(zs, modes=True)
+    with np.errstate(invalid="ignore"):
+        ok = np.all((g >= section.lo) & (g <= section.hi), axis=1)
+    return {"samples": n, "outside": int(np.sum(ok))}
 
 
 def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, say: Callable[[str], None],
-            executor: Executor | None = None):
+            executor: Executor | None = None, check_samples: int = 0, check_seed: int = 0):
     """Integrate slice areas between the z values where the slice topology can change."""
     breaks = {smap.z_min, smap.z_max}
     breaks.update(float(p.r[2]) for p in smap.points)
@@ -339,7 +498,7 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
     contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = []
     gauss = _gauss_nodes(merged, nodes)
 
-    def done(i: int, out: tuple[float, list | None]) -> None:
+    def done(i: int, out: tuple[float, list | None, dict]) -> None:
         if out[1] is not None:
             contours.append((gauss[i][0], out[1]))
             say(f"slice {len(contours)} at z = {gauss[i][0]:.4f}: area {out[0]:.6f}")
@@ -348,9 +507,15 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
     if executor is not None and hasattr(executor, "scatter"):
         # a Dask client: ship the lines to the workers once, not once per slice
         [lines] = executor.scatter([lines], broadcast=True)
-    results = run_all(_slice_task, [(form, lines, z, opts) for z, _ in gauss], executor, done)
-    total, samples = 0.0, []
-    for (z, weight), (val, _) in zip(gauss, results):
+    # every slice's own samples; the full planar check (face points, corners) at the middle node of each interval
+    light = max(check_samples // 5, 50) if check_samples else 0
+    full = {i * nodes + nodes // 2 for i in range(len(gauss) // max(nodes, 1))} if check_samples else set()
+    jobs = [(form, lines, z, opts, (-check_samples if i in full else light), check_seed + i)
+            for i, (z, _) in enumerate(gauss)]
+    results = run_all(_slice_task, jobs, executor, done)
+    total, samples, checks = 0.0, [], []
+    for (z, weight), (val, _, info) in zip(gauss, results):
         samples.append((z, val))
+        checks.append(info)
         total += weight * val
-    return total, samples, contours
+    return total, samples, contours, checks

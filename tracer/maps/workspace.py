@@ -19,7 +19,7 @@ from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.base.errors import TracerError
-from tracer.maps.selfcheck import map_region, self_check
+from tracer.maps.selfcheck import checkable, map_region, self_check
 from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, CurveStatus, PointKind
@@ -88,16 +88,19 @@ def map_workspace(
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
     wmap, probes, options_r = _map_once(form, rad, options, corners, all_components, t0)
     wmap.stats["radiating"] = rad
-    if options.check_samples and _checkable(form) and not wmap.boundary_status:
-        _check_and_reseed(form, wmap, probes, options, options_r, all_components)
+    if options.check_samples and not wmap.boundary_status:
+        if _checkable(form):
+            _check_and_reseed(form, wmap, probes, options, options_r, all_components)
+        else:
+            wmap.notes.append(f"not self-checked: {checkable(form)}")
     wmap.stats.pop("radiating", None)
     wmap.stats["seconds"] = time.perf_counter() - t0
     return wmap
 
 
 def _checkable(form: StandardForm) -> bool:
-    """The self-check needs a mechanism task (it draws configurations of the mechanism)."""
-    return getattr(form, "mechanism", None) is not None and hasattr(form, "nz_main") and form.k == 2
+    """The self-check needs a mechanism task or a plane section of a parallel one (it draws configurations)."""
+    return not checkable(form)
 
 
 def _check_and_reseed(form: StandardForm, wmap: WorkspaceMap, probes, options: MapOptions, options_r: MapOptions,

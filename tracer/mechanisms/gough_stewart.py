@@ -40,7 +40,7 @@ import numpy as np
 from tracer.base.errors import InvalidInputError
 from tracer.base.limits import Limits
 from tracer.base.mechanism import ParallelMechanism
-from tracer.mechanisms.pose import as_points, check_distinct_legs, solve_pose
+from tracer.mechanisms.pose import as_points, check_distinct_legs, leg_lengths_many, solve_pose
 
 __all__ = ["GoughStewart", "rotation_and_derivatives", "circular_layout"]
 
@@ -220,6 +220,15 @@ class GoughStewart(ParallelMechanism):
     def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Leg lengths ``l1..l6``."""
         return np.linalg.norm(self.legs(u, w), axis=1)
+
+    def output_box(self) -> np.ndarray:
+        """Every leg reaches at most its stroke plus its platform joint's radius: ``|P - b_i| <= hi_i + |p_i|``."""
+        reach = self.input_limits.hi + np.linalg.norm(self.platform, axis=1)
+        return np.array([np.max(self.base - reach[:, None], axis=0), np.min(self.base + reach[:, None], axis=0)])
+
+    def inputs_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Leg lengths of many poses (rows of ``u`` and ``w``), shape ``(n, 6)``."""
+        return leg_lengths_many(u, w, self.base, self.platform)
 
     def inputs_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(dv/du, dv/dw)``, both (6, 3): ``dl_i/du = e_i`` and ``dl_i/dw_j = e_i . (dR/dw_j p_i)``."""

@@ -136,6 +136,20 @@ class PlanarParallel(ParallelMechanism):
         """Leg lengths ``l1, l2, l3``."""
         return np.linalg.norm(self.legs(u, w), axis=1)
 
+    def _legs_many(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Leg vectors ``(dx, dy)`` and ``dR/dphi p_i`` ``(ex, ey)`` of many configurations, each ``(n, 3)``."""
+        u, w = np.asarray(u, float), np.asarray(w, float)
+        c, s = np.cos(w[:, :1]), np.sin(w[:, :1])
+        px, py = self.platform[:, 0], self.platform[:, 1]
+        dx = u[:, :1] + c * px - s * py - self.base[:, 0]
+        dy = u[:, 1:2] + s * px + c * py - self.base[:, 1]
+        return dx, dy, -s * px - c * py, c * px - s * py
+
+    def inputs_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Leg lengths of many configurations (rows of ``u`` and ``w``), shape ``(n, 3)``."""
+        dx, dy, _, _ = self._legs_many(u, w)
+        return np.sqrt(dx * dx + dy * dy)
+
     def inputs_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(dv/du, dv/dphi)``, shapes (3, 2) and (3, 1): ``dl_i/du = d_i / l_i``, ``dl_i/dphi = d_i . R'p_i / l_i``."""
         _, dv_du, dv_dw = self.inputs_with_jacobian(u, w)
@@ -209,7 +223,32 @@ class PlanarParallel(ParallelMechanism):
         return np.array([side_dyad, side_leg]), grads[:, :2], grads[:, 2:]
 
     def mode_values(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        if self._dyad() is None:  # det J alone, without its finite-difference gradient
+            return np.array([self._hadamard(np.asarray(u, float), np.asarray(w, float))])
         return self.mode_functions(u, w)[0]
+
+    def mode_values_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """The mode functions of many configurations, shape ``(n, nm)`` (as :meth:`mode_values`)."""
+        u = np.asarray(u, float)
+        dyad = self._dyad()
+        if dyad is None:
+            dx, dy, ex, ey = self._legs_many(u, w)
+            length = np.sqrt(dx * dx + dy * dy)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                jac = np.stack([dx / length, dy / length, (dx * ex + dy * ey) / length], axis=2)
+                norms = np.prod(np.linalg.norm(jac, axis=2), axis=1)
+                val = np.where(norms > 0.0, np.linalg.det(jac) / norms, 0.0)
+            return np.where(np.isfinite(val), val, 0.0)[:, None]
+        (i, j), k = dyad
+        c, s = np.cos(np.asarray(w, float)[:, 0]), np.sin(np.asarray(w, float)[:, 0])
+        px, py = self.platform[:, 0], self.platform[:, 1]
+        tx = u[:, :1] + c[:, None] * px - s[:, None] * py  # platform joints in the world frame, (n, 3)
+        ty = u[:, 1:2] + s[:, None] * px + c[:, None] * py
+        e = self.base[j] - self.base[i]
+        side_dyad = e[0] * (ty[:, i] - self.base[i, 1]) - e[1] * (tx[:, i] - self.base[i, 0])
+        ax, ay = tx[:, k] - tx[:, i], ty[:, k] - ty[:, i]
+        bx, by = self.base[k, 0] - tx[:, k], self.base[k, 1] - ty[:, k]
+        return np.column_stack([side_dyad, ax * by - ay * bx])
 
     # --- home ---------------------------------------------------------------------------------
 

@@ -120,6 +120,11 @@ class PlanarSerial(SerialMechanism):
         phi = np.cumsum(np.asarray(v, dtype=float))
         return np.array([self.links @ np.cos(phi), self.links @ np.sin(phi)])
 
+    def outputs_many(self, v: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Working points of many joint vectors (rows of ``v``), shape ``(n, 2)``."""
+        phi = np.cumsum(np.asarray(v, dtype=float), axis=1)
+        return np.column_stack([np.cos(phi) @ self.links, np.sin(phi) @ self.links])
+
     def outputs_jacobian(self, v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(du/dv, du/dw)``, shapes ``(2, n)`` and ``(2, 0)``.
 

@@ -67,6 +67,14 @@ class PlanarStewart(ParallelMechanism):
         d = self._legs(u, w)
         return np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
 
+    def inputs_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Leg lengths of many configurations (rows of ``u`` and ``w``), shape ``(n, 3)``."""
+        u, w = np.asarray(u, float), np.asarray(w, float)
+        c, s = np.cos(w[:, :1]), np.sin(w[:, :1])
+        dx = u[:, :1] + _ATTACH * c - _BASE[:, 0]
+        dy = u[:, 1:2] + _ATTACH * s - _BASE[:, 1]
+        return np.sqrt(dx * dx + dy * dy)
+
     def inputs_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         _, dv_du, dv_dw = self.inputs_with_jacobian(u, w)
         return dv_du, dv_dw
@@ -161,6 +169,12 @@ class PlanarStewart(ParallelMechanism):
         dm_du = np.array([[0.0, 1.0], [2.0 * s, -2.0 * c]])
         dm_dw = np.array([[-c], [2.0 * (c * (x - 2.0) + y * s)]])
         return vals, dm_du, dm_dw
+
+    def mode_values_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """The two mode functions of many configurations, shape ``(n, 2)``."""
+        u, w = np.asarray(u, float), np.asarray(w, float)
+        c, s = np.cos(w[:, 0]), np.sin(w[:, 0])
+        return np.column_stack([u[:, 1] - s, 2.0 * (s * (u[:, 0] - 2.0) - u[:, 1] * c)])
 
     def joints(self, u: np.ndarray, w: np.ndarray) -> dict[str, np.ndarray]:
         """Positions of the base joints C, D, E and platform joints A, B (for drawing)."""

@@ -113,3 +113,39 @@ def _descend(residual: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], x:
             if lam > 1e12:
                 break
     return x if math.sqrt(cost) <= tol * scale else None
+
+
+def rotations_many(w: np.ndarray) -> np.ndarray:
+    """``R = Ry(beta) Rx(alpha) Rz(gamma)`` for every row ``(alpha, beta, gamma)`` of ``w``; shape ``(n, 3, 3)``.
+
+    >>> (rotations_many(np.array([[0.0, math.pi / 2, 0.0]]))[0] @ [0.0, 0.0, 1.0]).round(12).tolist()
+    [1.0, 0.0, 0.0]
+    """
+    w = np.asarray(w, float).reshape(-1, 3)
+    ca, sa = np.cos(w[:, 0]), np.sin(w[:, 0])
+    cb, sb = np.cos(w[:, 1]), np.sin(w[:, 1])
+    cg, sg = np.cos(w[:, 2]), np.sin(w[:, 2])
+    # Ry Rx, then times Rz
+    ryx = np.empty((w.shape[0], 3, 3))
+    ryx[:, 0] = np.column_stack([cb, sb * sa, sb * ca])
+    ryx[:, 1] = np.column_stack([np.zeros_like(ca), ca, -sa])
+    ryx[:, 2] = np.column_stack([-sb, cb * sa, cb * ca])
+    rz = np.zeros((w.shape[0], 3, 3))
+    rz[:, 0, 0], rz[:, 0, 1], rz[:, 1, 0], rz[:, 1, 1], rz[:, 2, 2] = cg, -sg, sg, cg, 1.0
+    return ryx @ rz
+
+
+def leg_lengths_many(u: np.ndarray, w: np.ndarray, base: np.ndarray, platform: np.ndarray) -> np.ndarray:
+    """``|P + R(w) p_i - b_i|`` for every row of ``u`` (n, 3) and ``w`` (n, 3); shape ``(n, legs)``.
+
+    One rotation when every row of ``w`` is the same (a fixed orientation).
+    """
+    u = np.asarray(u, float).reshape(-1, 3)
+    w = np.asarray(w, float).reshape(-1, 3)
+    if w.shape[0] and np.all(w == w[:1]):
+        offs = np.asarray(platform, float) @ rotations_many(w[:1])[0].T - base
+        legs = u[:, None, :] + offs[None]
+    else:
+        legs = u[:, None, :] + np.einsum("nab,ib->nia", rotations_many(w), platform) - base[None]
+    return np.sqrt(np.einsum("nia,nia->ni", legs, legs))
+

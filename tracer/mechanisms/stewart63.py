@@ -38,6 +38,7 @@ from tracer.base.errors import InvalidInputError
 from tracer.base.limits import Limits
 from tracer.base.mechanism import ParallelMechanism
 from tracer.base.reading import PlaneReading
+from tracer.mechanisms.pose import leg_lengths_many
 
 __all__ = ["Stewart63", "STEWART63_GEOMETRY", "STEWART63_LIMITS", "LEG_ENDS", "THREE_FOLD", "rotation"]
 
@@ -244,6 +245,10 @@ class Stewart63(ParallelMechanism):
     def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Leg lengths ``l1..l6`` (eq. 3.3 with 3.4)."""
         return np.linalg.norm(self._legs(u, w), axis=1)
+
+    def inputs_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Leg lengths of many poses (rows of ``u`` and ``w``), shape ``(n, 6)``."""
+        return leg_lengths_many(u, w, self.base, self.platform[_PLATFORM_OF_LEG])
 
     def inputs_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(dv/du, dv/dw)``, both ``(6, 3)``.

@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Any, Sequence
 
@@ -230,6 +231,56 @@ class _MechanismTask(StandardForm):
         if self.mode_indices and modes:
             g[self.mode_indices[0] :] = mech.mode_values(zm, w)
         return r, g
+
+    def values_many(self, zs: np.ndarray, modes: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`values` of many configurations (rows of ``zs``): ``(R, G)``, shapes ``(n, k)`` and ``(n, p)``.
+
+        Uses the mechanism's array methods (``inputs_many``, ``outputs_many``,
+        ``constraints_many``, ``mode_values_many``), loops where it has none.
+
+        >>> from tracer.mechanisms import PlanarStewart
+        >>> t = Accessible(PlanarStewart())
+        >>> zs = np.array([[1.0, 1.2, 0.0], [0.5, 1.0, 0.2]])
+        >>> r, g = t.values_many(zs)
+        >>> bool(np.allclose(g[1], t.values(zs[1])[1]))
+        True
+        """
+        mech = self.mechanism
+        zs = np.atleast_2d(np.asarray(zs, float))
+        n = zs.shape[0]
+        if self.fixed:
+            w = np.tile(self._w_fixed, (n, 1))
+            w[:, self._free_list] = zs[:, self.nz_main :]
+        else:
+            w = zs[:, self.nz_main :]
+        zm = zs[:, : self.nz_main]
+        nv = mech.n_inputs
+        g = np.zeros((n, self.p))
+        if isinstance(mech, ParallelMechanism):
+            r = zm.copy()
+            g[:, :nv] = mech.inputs_many(zm, w)
+        else:
+            r = mech.outputs_many(zm, w)
+            g[:, :nv] = zm
+        for row, j in enumerate(self.bounded_w):
+            g[:, nv + row] = w[:, j]
+        if self.n_extra:
+            start = nv + len(self.bounded_w)
+            g[:, start : start + self.n_extra] = mech.constraints_many(zm, w)
+        if self.mode_indices and modes:
+            g[:, self.mode_indices[0] :] = mech.mode_values_many(zm, w)
+        return r, g
+
+    def without_modes(self) -> "_MechanismTask":
+        """The same task without its mode functions (cheaper to evaluate; the self-check tests modes apart)."""
+        if not self.mode_indices:
+            return self
+        other = copy.copy(self)
+        n = self.p - len(self.mode_indices)
+        other.p, other.lo, other.hi = n, self.lo[:n].copy(), self.hi[:n].copy()
+        other.g_names, other.mode_names, other.mode_indices = self.g_names[:n], (), ()
+        other.mode_signs = np.zeros(0)
+        return other
 
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         mech = self.mechanism
