@@ -8,8 +8,7 @@ an assembly mode: at a fixed pose the outputs fix the configuration).
 The z support is found by a scan over every sphere's extent and bisection of
 each change of emptiness; the volume integrates the exact slice areas
 (:func:`oracles.annuli.shell_slice_area`, Richardson-extrapolated polygons)
-by Gauss-Legendre between the breakpoints where a sphere's pole enters a
-slice.  A Monte-Carlo estimate with its standard error checks the quadrature
+by adaptive Gauss-Kronrod quadrature, with the spheres' poles as break points.  A Monte-Carlo estimate with its standard error checks the quadrature
 independently.  Uses numpy and shapely only; never the tracer.
 """
 
@@ -34,8 +33,8 @@ def _nonempty(c: np.ndarray, lo: Sequence[float], hi: Sequence[float], z: float,
     return bool(np.all(b >= 0.0)) and not annuli_region(cxy, a, b, quad_segs).is_empty
 
 
-def shell_intervals(centres: np.ndarray, lo: Sequence[float], hi: Sequence[float], scan: int = 400,
-                    quad_segs: int = 512, iterations: int = 40) -> list[tuple[float, float]]:
+def shell_intervals(centres: np.ndarray, lo: Sequence[float], hi: Sequence[float], scan: int = 160,
+                    quad_segs: int = 256, iterations: int = 36) -> list[tuple[float, float]]:
     """The z intervals where the intersection of shells has points (scan, then bisection of each end)."""
     c = np.asarray(centres, float)
     hi_a = np.asarray(hi, float)
@@ -65,23 +64,29 @@ def shell_intervals(centres: np.ndarray, lo: Sequence[float], hi: Sequence[float
     return [(ends[i], ends[i + 1]) for i in range(0, len(ends) - 1, 2)]
 
 
-def shell_volume_all(centres: np.ndarray, lo: Sequence[float], hi: Sequence[float], pieces: int = 12,
-                     nodes: int = 8, quad_segs: int = 256) -> tuple[float, list[tuple[float, float]]]:
-    """``(volume, z intervals)`` of the intersection of shells, every part of it."""
+def shell_volume_all(centres: np.ndarray, lo: Sequence[float], hi: Sequence[float], quad_segs: int = 256,
+                     epsrel: float = 1e-8, above: float = -np.inf) -> tuple[float, list[tuple[float, float]]]:
+    """``(volume, z intervals)`` of the intersection of shells: every part of it, or the part above ``above``.
+
+    Each interval's slice areas are integrated by adaptive Gauss-Kronrod
+    (``scipy.integrate.quad``) with the spheres' poles as break points: the
+    area's kinks where two circles of a slice become tangent are found by the
+    adaptive subdivision.
+    """
+    from scipy.integrate import quad
+
     c = np.asarray(centres, float)
-    x, wts = np.polynomial.legendre.leggauss(nodes)
     total = 0.0
     intervals = shell_intervals(c, lo, hi)
     for z0, z1 in intervals:
-        breaks = set(np.linspace(z0, z1, pieces + 1).tolist())
-        for cz, a, b in zip(c[:, 2], lo, hi):
-            for zz in (cz - a, cz + a, cz - b, cz + b):
-                if z0 < zz < z1:
-                    breaks.add(float(zz))
-        edges = sorted(breaks)
-        for a_, b_ in zip(edges[:-1], edges[1:]):
-            mid, half = 0.5 * (a_ + b_), 0.5 * (b_ - a_)
-            total += half * sum(wi * shell_slice_area(c, lo, hi, mid + half * xi, quad_segs) for xi, wi in zip(x, wts))
+        z0 = max(z0, above)
+        if z1 <= z0:
+            continue
+        poles = sorted({float(zz) for cz, a, b in zip(c[:, 2], lo, hi) for zz in (cz - a, cz + a, cz - b, cz + b)
+                        if z0 < zz < z1})
+        val, _ = quad(lambda z: shell_slice_area(c, lo, hi, z, quad_segs), z0, z1, points=poles or None,
+                      epsrel=epsrel, epsabs=0.0, limit=200)
+        total += val
     return total, intervals
 
 

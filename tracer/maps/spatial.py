@@ -234,9 +234,12 @@ def _check_volume(form: StandardForm, smap: SpatialMap, slice_checks: list[dict[
     unchecked = [c for c in slice_checks if c.get("unchecked")]
     if unchecked:
         smap.notes.append(f"{len(unchecked)} slices not self-checked: {unchecked[0]['unchecked']}")
-    samples, outside, largest = 0, 0, 0.0
+    samples, outside, largest, mirror = 0, 0, 0.0, 0
     if options.check_samples and hasattr(form, "values_many") and getattr(form, "mechanism", None) is not None:
-        samples, outside, largest = _z_range_samples(form, smap, options.check_samples, options.check_seed)
+        samples, outside, largest, mirror = _z_range_samples(form, smap, options.check_samples, options.check_seed)
+        if mirror:
+            smap.notes.append(f"the mirror image beyond the base plane is not mapped ({mirror} of {samples} samples "
+                              "there): the volume is the home side's, as the thesis's")
         if outside:
             problems.append(f"{outside} of {samples} samples outside the z range [{smap.z_min:.6g}, {smap.z_max:.6g}], "
                             f"largest distance {largest:.3g}")
@@ -245,6 +248,7 @@ def _check_volume(form: StandardForm, smap: SpatialMap, slice_checks: list[dict[
     elif options.check_samples:
         smap.notes.append("the z range is not self-checked: the task cannot draw configurations")
     smap.stats["check"] = {"samples": samples, "outside": outside, "largest_distance": largest, "seed": options.check_seed,
+                           "mirror": mirror if options.check_samples else 0,
                            "slices_checked": sum(1 for c in slice_checks if c.get("samples")),
                            "slices_failed": len(failed), "slices_outside": len(bad),
                            "slice_samples": int(sum(c.get("samples", 0) for c in slice_checks)),
@@ -254,8 +258,10 @@ def _check_volume(form: StandardForm, smap: SpatialMap, slice_checks: list[dict[
         logger.warning("volume: %s", smap.check_status)
 
 
-def _z_range_samples(form: StandardForm, smap: SpatialMap, samples: int, seed: int) -> tuple[int, int, float]:
-    """``(samples, outside, largest distance)``: feasible random configurations and those beyond the z range."""
+def _z_range_samples(form: StandardForm, smap: SpatialMap, samples: int, seed: int) -> tuple[int, int, float, int]:
+    """``(samples, outside, largest distance, mirror)``: feasible random configurations, those beyond the z range
+    on the map's side of the base plane, and those on the other side (the mirror image, which a map of the home
+    side does not include: the thesis's volumes are the platform above the base)."""
     rng = np.random.default_rng(seed + 7919)
     mech = form.mechanism
     pts = [p.r for p in smap.points] + [c.r for c in smap.lines if c.n_points]
@@ -285,8 +291,16 @@ def _z_range_samples(form: StandardForm, smap: SpatialMap, samples: int, seed: i
             wlo = np.where(unb, mid - np.pi, wlo)
             whi = np.where(unb, mid + np.pi, whi)
     tol = 1e-6 * max(1.0, span)
-    n_ok, n_out, largest = 0, 0, 0.0
+    n_ok, n_out, largest, n_mirror = 0, 0, 0.0, 0
     drawn, budget = 0, 20 * samples
+    joints = np.asarray(getattr(mech, "base", np.zeros((0, 3))), float)
+    base_z = home_z = None
+    if joints.ndim == 2 and joints.shape[1] == 3 and joints.shape[0]:
+        home_z = 0.5 * (smap.z_min + smap.z_max)
+        if home_z > float(joints[:, 2].max()):
+            base_z = float(joints[:, 2].max())
+        elif home_z < float(joints[:, 2].min()):
+            base_z = float(joints[:, 2].min())
     n_lim = form.p - len(getattr(form, "mode_indices", ()))
     while n_ok < samples and drawn < budget:
         n = min(4096, budget - drawn)
@@ -301,11 +315,15 @@ def _z_range_samples(form: StandardForm, smap: SpatialMap, samples: int, seed: i
         zval = zs[idx, 2]
         d = np.maximum(smap.z_min - zval, zval - smap.z_max)
         far = d > tol
+        if base_z is not None:
+            other = (zval - base_z) * (home_z - base_z) < 0.0
+            n_mirror += int(np.sum(far & other))
+            far &= ~other
         n_out += int(np.sum(far))
         if np.any(far):
             largest = max(largest, float(np.max(d[far])))
     del n_lim
-    return n_ok, n_out, largest
+    return n_ok, n_out, largest, n_mirror
 
 
 def _corners_near(form: StandardForm, z0: np.ndarray, options: MapOptions) -> list[tuple[ActiveSet, np.ndarray]]:

@@ -1,0 +1,115 @@
+"""The self-check of 3-D maps and plane sections (issue 12, item 4), against references that do not use the tracer.
+
+A fixed-orientation Gough-Stewart workspace is an intersection of spherical
+shells (:mod:`oracles.shells`: exact slices integrated adaptively, and a
+Monte-Carlo estimate).  A volume must be right within 1e-4 relative or carry
+a non-empty status; never a wrong figure with an empty status.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import tracer
+from tracer.base.options import MapOptions
+from tracer.maps.selfcheck import checkable, self_check
+from tracer.maps.spatial import map_spatial
+from tracer.mechanisms.gough_stewart import GoughStewart, rotation_and_derivatives
+from tracer.mechanisms.planar_parallel import PlanarParallel
+from tracer.tasks.slices import horizontal_slice
+from tracer.tasks.task import Accessible, FixedIntermediate
+from oracles.shells import shell_centres, shell_volume_all, shell_volume_mc
+
+REL = 1e-4
+
+
+def irregular_6_6(seed: int) -> dict:
+    """An irregular 6-6: joints at random angles and radii, joint heights and strokes differing per leg."""
+    rng = np.random.default_rng(seed)
+    ab, ap = np.sort(rng.uniform(0, 360, 6)), np.sort(rng.uniform(0, 360, 6))
+    rb, rp = rng.uniform(8, 12, 6), rng.uniform(3, 6, 6)
+    base = np.column_stack([rb * np.cos(np.radians(ab)), rb * np.sin(np.radians(ab)), rng.uniform(-1, 1, 6)])
+    plat = np.column_stack([rp * np.cos(np.radians(ap)), rp * np.sin(np.radians(ap)), rng.uniform(-0.5, 0.5, 6)])
+    lo = rng.uniform(9, 11, 6)
+    return dict(base=base, platform=plat, lo=lo, hi=lo + rng.uniform(4, 7, 6))
+
+
+@pytest.fixture(scope="module")
+def hexapod_case():
+    g = irregular_6_6(5)
+    w = [0.0, 0.0, 0.0]
+    sm = map_spatial(FixedIntermediate(GoughStewart(**g), w))
+    c = shell_centres(g["base"], g["platform"], rotation_and_derivatives(w)[0])
+    return g, sm, c
+
+
+def test_irregular_6_6_fixed_orientation_right_or_refused(hexapod_case):
+    g, sm, c = hexapod_case
+    above = float(np.max(g["base"][:, 2]))  # the home side: the platform above every base joint
+    ref, intervals = shell_volume_all(c, g["lo"], g["hi"], quad_segs=128, epsrel=1e-7, above=above)
+    full, _ = shell_volume_all(c, g["lo"], g["hi"], quad_segs=64, epsrel=1e-4)
+    mc, se = shell_volume_mc(c, g["lo"], g["hi"], n=200_000, seed=1)
+    assert full == pytest.approx(mc, abs=5 * se + 1e-3 * full)  # the two references agree
+    if sm.status:
+        assert sm.status.startswith("not verified:")
+    else:
+        assert sm.volume == pytest.approx(ref, rel=REL), f"wrong volume with an empty status: {sm.stats}"
+    # the shells also meet below the base (a mirror component): the map says it leaves it out
+    assert len(intervals) == 2 and intervals[0][1] < above
+    assert sm.stats["check"]["mirror"] > 0 and any("mirror" in n for n in sm.notes)
+
+
+def test_a_component_beyond_the_z_range_is_refused(hexapod_case, monkeypatch):
+    # a map whose z range is cut short (as if the tracer had missed the top of the set): the samples find it
+    g, sm, c = hexapod_case
+    import tracer.maps.spatial as spatial
+
+    cut = spatial.SpatialMap(**{k: getattr(sm, k) for k in ("mechanism", "workspace", "task", "input_names",
+                                                             "label_indices", "lo", "hi", "radiating_point", "mode",
+                                                             "label_suffix")})
+    cut.points, cut.lines = sm.points, sm.lines
+    cut.z_min, cut.z_max = sm.z_min, sm.z_min + 0.5 * (sm.z_max - sm.z_min)
+    spatial._check_volume(FixedIntermediate(GoughStewart(**g), [0.0, 0.0, 0.0]), cut, [], MapOptions())
+    assert cut.status.startswith("not verified:") and "outside the z range" in cut.status
+
+
+def test_irregular_6_6_upper_part_is_right(hexapod_case):
+    # the traced (upper) component alone is right: the volume over the upper z interval of the reference
+    g, sm, c = hexapod_case
+    _, intervals = shell_volume_all(c, g["lo"], g["hi"], quad_segs=64, epsrel=1e-3)
+    upper = max(intervals)
+    assert (sm.z_min, sm.z_max) == pytest.approx(upper, abs=1e-4)
+    assert sm.stats["check"]["slices_failed"] == 0 and sm.stats["check"]["slices_outside"] == 0
+
+
+def test_slices_of_a_3d_task_are_checkable():
+    g = irregular_6_6(5)
+    task = FixedIntermediate(GoughStewart(**g), [0.0, 0.0, 0.0])
+    assert checkable(horizontal_slice(task, 9.0)) == ""
+    assert "3-dimensional" in checkable(task)
+
+
+def test_a_slice_is_checked_and_passes():
+    # the slice z = 9 of the hexapod, mapped as a planar workspace: the self-check runs on it and passes
+    g = irregular_6_6(5)
+    section = horizontal_slice(FixedIntermediate(GoughStewart(**g), [0.0, 0.0, 0.0]), 9.0)
+    wmap = tracer.map_workspace(section)
+    assert wmap.status == "" and wmap.stats["check"]["samples"] > 0 and wmap.stats["check"]["faces"] > 0
+
+
+TRI = dict(base=[[0, 0], [10, 0], [5, 12]], platform=[[-1, 0], [1, 0], [0, 1.5]], lo=[6, 6, 4], hi=[10, 10, 8])
+
+
+@pytest.mark.parametrize("task", ["fixed", "free"])
+def test_3rpr_check_counts_are_machine_independent(task):
+    # the check's budgets are counts, not times: two runs give the same report
+    m = PlanarParallel(**TRI)
+    form = FixedIntermediate(m, [0.0]) if task == "fixed" else Accessible(m)
+    wmap = tracer.map_workspace(form, options=MapOptions(check_samples=0))
+    tol = 10.0 * wmap.stats["chord_tolerance"] + 1e-9  # as map_workspace checks
+    a = self_check(form, wmap, samples=300, seed=3, tol=tol)
+    b = self_check(form, wmap, samples=300, seed=3, tol=tol)
+    keys = ("samples", "drawn", "outside", "faces", "infeasible", "corners", "corners_outside")
+    assert [a.as_dict()[k] for k in keys] == [b.as_dict()[k] for k in keys]
+    assert a.status == "" and a.corners > 0 and a.faces > 0
