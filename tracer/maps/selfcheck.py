@@ -37,6 +37,7 @@ from tracer.base.result import WorkspaceMap
 from tracer.core.standard_form import StandardForm
 from tracer.geometry.cycles import cycle_polyline
 from tracer.geometry.regions import EMPTY, polygonal
+from tracer.tasks.dedup import Deduplicated
 from tracer.tasks.slices import PlaneSection
 
 __all__ = ["CheckReport", "checkable", "map_region", "self_check"]
@@ -93,21 +94,25 @@ class _Space:
     A parallel task's variables are its outputs (or, for a plane section of a
     3-output task, the plane's points ``basis @ r + offset * normal``) followed
     by the free intermediates ``w``; a serial task's are its inputs and free
-    intermediates.  ``plain`` is the task without mode functions (cheaper
-    Jacobians); the mode functions are tested by their values.
+    intermediates.  A deduplicated task is drawn as its base (the same set)
+    with the kept functions' columns.
     """
 
     def __init__(self, form: StandardForm) -> None:
         self.form = form
-        self.section = form if isinstance(form, PlaneSection) else None
-        self.task = form.base if self.section is not None else form
+        inner = form.base if isinstance(form, Deduplicated) else form
+        #: a deduplicated task's kept functions among its base's (the same set, fewer bounded functions)
+        self.keep = form.keep if isinstance(form, Deduplicated) else None
+        self.inner = inner
+        self.section = inner if isinstance(inner, PlaneSection) else None
+        self.task = inner.base if self.section is not None else inner
         mech = form.mechanism
         self.parallel = mech.case is Case.PARALLEL
         self.nz = int(self.task.nz_main)
         self.nw = form.N - self.nz
-        self.mode_indices = tuple(getattr(self.task, "mode_indices", ()))
+        modes = set(getattr(self.task, "mode_indices", ()))
+        self.mode_indices = tuple(k for k, i in enumerate(self.keep) if i in modes) if self.keep is not None else tuple(sorted(modes))
         self.n_lim = form.p - len(self.mode_indices)
-        self.plain = form.without_modes() if hasattr(form, "without_modes") else form
 
     def embed(self, r: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Variables of parallel configurations with in-plane outputs ``r`` (n, 2) and free intermediates ``w``."""
@@ -122,8 +127,9 @@ class _Space:
 
     def values(self, zs: np.ndarray, modes: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """In-plane outputs ``(n, 2)`` and bounded functions ``(n, p)`` of many configurations."""
-        if hasattr(self.form, "values_many"):
-            return self.form.values_many(zs, modes)
+        if hasattr(self.inner, "values_many"):
+            r, g = self.inner.values_many(zs, modes)
+            return r, (g if self.keep is None else g[:, self.keep])
         evs = [self.form.evaluate(z) for z in np.atleast_2d(zs)]
         return np.array([e.r for e in evs]), np.array([e.g for e in evs])
 
@@ -147,12 +153,6 @@ class _Space:
             v = np.max(np.maximum(self.form.lo - g, g - self.form.hi), axis=1, initial=0.0)
         return np.where(np.isfinite(v), np.maximum(v, 0.0), np.inf)
 
-    def evaluate(self, z: np.ndarray, rows: list[int] | None = None):
-        """``form.evaluate`` (or the cheaper task without modes when ``rows`` holds no mode function)."""
-        if rows is not None and not any(i >= self.n_lim for i in rows):
-            return self.plain.evaluate(z)
-        return self.form.evaluate(z)
-
 
 def checkable(form: StandardForm) -> str:
     """``""`` when the self-check can test the task, else why not."""
@@ -161,6 +161,8 @@ def checkable(form: StandardForm) -> str:
         return "the task has no mechanism to draw configurations of"
     if form.k != 2:
         return f"{form.k}-dimensional outputs"
+    if isinstance(form, Deduplicated):  # the same set with coinciding limits merged
+        form = form.base
     base = form.base if isinstance(form, PlaneSection) else form
     if not hasattr(base, "nz_main"):
         return f"the task {type(base).__name__} does not say which variables are the outputs"

@@ -38,7 +38,7 @@ from tracer.base.errors import InvalidInputError
 from tracer.base.limits import Limits
 from tracer.base.mechanism import ParallelMechanism
 from tracer.base.reading import PlaneReading
-from tracer.mechanisms.pose import leg_lengths_many
+from tracer.mechanisms.pose import leg_lengths_many, rotations_many
 
 __all__ = ["Stewart63", "STEWART63_GEOMETRY", "STEWART63_LIMITS", "LEG_ENDS", "THREE_FOLD", "rotation"]
 
@@ -322,6 +322,16 @@ class Stewart63(ParallelMechanism):
         """Platform joints at or above the base plane (``mechanical=True``)."""
         n = len(self.constraint_names)
         return np.zeros(n), np.full(n, np.inf)
+
+    def constraints_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """:meth:`constraints`' values of many poses (rows of ``u`` and ``w``), shape ``(n, nc)``."""
+        u, w = np.asarray(u, float).reshape(-1, 3), np.asarray(w, float).reshape(-1, 3)
+        cols = []
+        if self.mechanical:  # T_k's height: u_z + (R p_k)_z
+            cols.append(u[:, 2:3] + np.einsum("na,ka->nk", rotations_many(w)[:, 2, :], self.platform))
+        if self.branch is not None:
+            cols.append((u[:, 2] - self.branch * np.sin(w[:, 1]))[:, None])
+        return np.hstack(cols) if cols else np.zeros((u.shape[0], 0))
 
     def constraints(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Heights of the platform joints T1..T3 when ``mechanical``, then the branch selector; none otherwise."""

@@ -67,15 +67,6 @@ class PlaneSection(StandardForm):
         r, g = self.base.values_many(zs, modes)
         return r @ self.basis, g
 
-    def without_modes(self) -> "PlaneSection":
-        """The same section of the base task without its mode functions."""
-        base = self.base.without_modes() if hasattr(self.base, "without_modes") else self.base
-        if base is self.base:
-            return self
-        out = PlaneSection(base, self.normal, self.offset, self.basis, self.output_names, "", self._describe)
-        out.label_suffix = self.label_suffix
-        return out
-
     def weighted_hessian(self, z: np.ndarray, r_weights: np.ndarray, g_weights: np.ndarray,
                          h_weights: np.ndarray) -> np.ndarray | None:
         """The base task's, with the in-plane outputs and the plane equation folded into its output weights."""

@@ -8,7 +8,6 @@
 
 from __future__ import annotations
 
-import copy
 import math
 from typing import Any, Sequence
 
@@ -270,17 +269,6 @@ class _MechanismTask(StandardForm):
         if self.mode_indices and modes:
             g[:, self.mode_indices[0] :] = mech.mode_values_many(zm, w)
         return r, g
-
-    def without_modes(self) -> "_MechanismTask":
-        """The same task without its mode functions (cheaper to evaluate; the self-check tests modes apart)."""
-        if not self.mode_indices:
-            return self
-        other = copy.copy(self)
-        n = self.p - len(self.mode_indices)
-        other.p, other.lo, other.hi = n, self.lo[:n].copy(), self.hi[:n].copy()
-        other.g_names, other.mode_names, other.mode_indices = self.g_names[:n], (), ()
-        other.mode_signs = np.zeros(0)
-        return other
 
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         mech = self.mechanism
