@@ -113,3 +113,38 @@ def test_3rpr_check_counts_are_machine_independent(task):
     keys = ("samples", "drawn", "outside", "faces", "infeasible", "corners", "corners_outside")
     assert [a.as_dict()[k] for k in keys] == [b.as_dict()[k] for k in keys]
     assert a.status == "" and a.corners > 0 and a.faces > 0
+
+
+def _dextrous_mc(m: PlanarParallel, a: float, b: float, box, n: int = 40_000, grid: int = 201, seed: int = 2):
+    """Monte-Carlo area of {P : every phi in [a, b] keeps every leg within its limits} (numpy only)."""
+    rng = np.random.default_rng(seed)
+    lo_box, hi_box = np.asarray(box[0], float), np.asarray(box[1], float)
+    p = lo_box + (hi_box - lo_box) * rng.random((n, 2))
+    base, plat = np.asarray(TRI3["base"], float), np.asarray(TRI3["platform"], float)
+    ok = np.ones(n, bool)
+    for phi in np.linspace(a, b, grid):
+        c, s = np.cos(phi), np.sin(phi)
+        rp = plat @ np.array([[c, -s], [s, c]]).T
+        d = np.linalg.norm(p[:, None, :] + rp[None] - base[None], axis=2)
+        ok &= np.all((d >= np.asarray(TRI3["lo"])) & (d <= np.asarray(TRI3["hi"])), axis=1)
+    frac = float(np.mean(ok))
+    area_box = float(np.prod(hi_box - lo_box))
+    return area_box * frac, area_box * float(np.sqrt(frac * (1 - frac) / n))
+
+
+TRI3 = dict(base=[[0, 0], [10, 0], [3, 8]], platform=[[0, 0], [4, 0], [1, 3]], lo=[4, 4, 4], hi=[9, 9, 9])
+
+
+def test_dextrous_set_keeps_every_component_and_is_checked():
+    # the 3-RPR at fixed orientation has three components; its dextrous set over phi in [-0.1, 0.1] has three too
+    from tracer.maps.dextrous import map_dextrous
+
+    m = PlanarParallel(**TRI3)
+    res = map_dextrous(m, (-0.1, 0.1))
+    assert res.status == "" and res.stats["check"]["samples"] > 0
+    assert "3 parts" in res.note
+    x0, y0, x1, y1 = res.exact.bounds
+    mc, se = _dextrous_mc(m, -0.1, 0.1, [[x0 - 1, y0 - 1], [x1 + 1, y1 + 1]])
+    assert res.area_exact == pytest.approx(mc, abs=5 * se)
+    wmap = res.to_workspace_map()
+    assert wmap.check_status == ""

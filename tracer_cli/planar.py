@@ -74,4 +74,7 @@ def run_dextrous(args: argparse.Namespace, mech: Mechanism, options: MapOptions)
             print(f"note: {res.note}")
         for path in written:
             print(f"wrote {path}")
+    if res.status:  # a set that is not verified says so, even with -q
+        print(f"tracer: {res.status}", file=sys.stderr)
+        return 3
     return 0

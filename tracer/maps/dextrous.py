@@ -31,9 +31,10 @@ from tracer.base.mechanism import ParallelMechanism
 from tracer.base.options import MapOptions
 from tracer.maps.range_check import DEFAULT_SAMPLES, reaches_range
 from tracer.geometry.regions import (EMPTY, Source, boundary_hausdorff, directed_distance, faces, insert_point,
-                      largest_polygon, ring_ccw, ring_polygon)
+                      largest_polygon, ring_ccw)
 from tracer.base.result import WorkspaceMap
 from tracer.tasks.task import FixedIntermediate
+from tracer.maps.selfcheck import map_region
 from tracer.maps.workspace import map_workspace
 from tracer.base.units import format_intermediate
 from tracer.base.checks import check_count, check_options
@@ -87,20 +88,22 @@ def _entries(pairs: Mapping[int, int], nv: int) -> str:
 
 
 def _fixed_sources(wmap: WorkspaceMap, which: str, w0: float) -> list[Source]:
-    """The boundary pieces of a fixed map as sources sharing their ends exactly."""
-    ring = wmap.boundary_polyline()
-    sources, start = [], 0
+    """The boundary pieces of a fixed map (every cycle: each component and hole) as sources sharing their ends exactly."""
+    sources = []
     nv = len(wmap.label_indices)
-    for piece in wmap.boundary:
-        c = wmap.curves[piece.curve]
-        n = piece.polyline(c.r).shape[0]
-        end = start + n - 1
-        pairs = {i: c.active.side_of(g) for i, g in enumerate(wmap.label_indices) if c.active.side_of(g) is not None}
-        i, side = next(iter(pairs.items())) if len(pairs) == 1 else (-1, -1)
-        u = ring[start : end + 1].copy()
-        sources.append(Source(f"{which}:{c.index}", "fixed-orientation", i, side, u, np.full(len(u), w0),
-                              _entries(pairs, nv) + wmap.label_suffix, which, c.index))
-        start = end
+    for cycle in wmap.cycles():
+        parts = [piece.polyline(wmap.curves[piece.curve].r) for piece in cycle]
+        ring = np.vstack([q[:-1] for q in parts] + [parts[0][:1]])
+        start = 0
+        for piece, part in zip(cycle, parts):
+            c = wmap.curves[piece.curve]
+            end = start + part.shape[0] - 1
+            pairs = {i: c.active.side_of(g) for i, g in enumerate(wmap.label_indices) if c.active.side_of(g) is not None}
+            i, side = next(iter(pairs.items())) if len(pairs) == 1 else (-1, -1)
+            u = ring[start : end + 1].copy()
+            sources.append(Source(f"{which}:{c.index}", "fixed-orientation", i, side, u, np.full(len(u), w0),
+                                  _entries(pairs, nv) + wmap.label_suffix, which, c.index))
+            start = end
     return sources
 
 
@@ -209,12 +212,12 @@ def map_dextrous(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
     envs: list[Envelope] = []
     if exact and b > a:
         envs = _envelopes(mechanism, index, w_base, a, b, maps, sources, options.resolved(size), tol)
-    ring_a, ring_b = (np.vstack([s.u[:-1] for s in group] + [group[0].u[:1]]) for group in (src_a, src_b))
-    inter = ring_polygon(ring_a).intersection(ring_polygon(ring_b))
+    # every component of both ends (outer cycles minus holes)
+    inter = map_region(maps["min"]).intersection(map_region(maps["max"]))
     res.intersection = inter
     res.area_intersection = float(inter.area)
     step = 1e-3 * size
-    res.check_2_31 = directed_distance(inter, ring_polygon(maps["mid"].boundary_polyline()) if "mid" in maps else EMPTY, step)
+    res.check_2_31 = directed_distance(inter, map_region(maps["mid"]) if "mid" in maps else EMPTY, step)
     for k, e in enumerate(envs):
         label = f"envelope of {mechanism.input_names[e.input_index]} {'max' if e.side else 'min'}"
         sources.append(Source(f"env:{k}", "envelope", e.input_index, e.side, e.u, e.w, label))
@@ -240,8 +243,60 @@ def map_dextrous(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
             res.note = f"the set has {n_parts} parts and {len(poly.interiors)} holes; pieces describe the largest part's outer boundary"
     else:
         res.note = "no position reaches the whole range: the dextrous set is empty"
-    res.stats.update({"seconds": time.perf_counter() - t0, "envelopes": len(envs), "sources": len(sources)})
+    t_check = time.perf_counter()
+    if options.check_samples:
+        _check_dextrous(res, maps, region if exact else None, w_base, a, b, tol, options.check_samples,
+                        options.check_seed, samples)
+    res.stats.update({"seconds": time.perf_counter() - t0, "envelopes": len(envs), "sources": len(sources),
+                      "check_seconds": time.perf_counter() - t_check})
     return res
+
+
+def _check_dextrous(res: DextrousResult, maps: dict[str, WorkspaceMap], region, w_base: np.ndarray, a: float,
+                    b: float, tol: float, n_samples: int, seed: int, range_samples: int, grid: int = 65) -> None:
+    """The dextrous set's self-check: its fixed maps verified, random outputs tested for membership.
+
+    Random outputs over the box of ``A[min] ∩ A[max]`` (widened) are tested on
+    a grid of the ranged intermediate in one batch: a point of the set (deeper
+    than ``tol``) that some grid value takes outside the limits means the set
+    is too large; a point outside the set that every grid value keeps within
+    the limits is tested exactly (:func:`~tracer.maps.range_check.reaches_range`)
+    and, when it reaches the whole range, means a part of the set is missing.
+    """
+    problems = [f"A[{key}] {maps[key].check_status.removeprefix('not verified: ')}" for key in ("min", "max", "mid")
+                if key in maps and maps[key].check_status]
+    mech, index = res.mechanism, res.index
+    check = {"samples": 0, "outside": 0, "inside_not_reaching": 0, "seed": seed}
+    if region is None:
+        res.note = (res.note + "; " if res.note else "") + "the eq. 2.30 intersection alone is not self-checked"
+    elif not res.intersection.is_empty:
+        rng = np.random.default_rng(seed)
+        # the box of every component of the fixed maps (the set lies in A[min] ∩ A[max], all of their parts)
+        x0, y0, x1, y1 = unary_union([map_region(maps[k]) for k in ("min", "max")] + [res.intersection]).bounds
+        pad = 0.25 * max(x1 - x0, y1 - y0)
+        us = np.array([x0 - pad, y0 - pad]) + np.array([x1 - x0 + 2 * pad, y1 - y0 + 2 * pad]) * rng.random((n_samples, 2))
+        ws = np.linspace(a, b, grid) if b > a else np.array([a])
+        w_rows = np.tile(np.asarray(w_base, float), (ws.size, 1))
+        w_rows[:, index] = ws
+        vals = mech.inputs_many(np.repeat(us, ws.size, axis=0), np.tile(w_rows, (n_samples, 1)))
+        lim = mech.input_limits
+        with np.errstate(invalid="ignore"):
+            viol = np.max(np.maximum(lim.lo - vals, vals - lim.hi), axis=1).reshape(n_samples, ws.size).max(axis=1)
+        viol = np.where(np.isfinite(viol), viol, np.inf)
+        d_out = shapely.distance(region, shapely.points(us)) if not region.is_empty else np.full(n_samples, np.inf)
+        inside = shapely.contains_xy(region, us[:, 0], us[:, 1])
+        deep = inside & (shapely.distance(region.boundary, shapely.points(us)) > tol) if not region.is_empty else inside
+        check["samples"] = int(n_samples)
+        bad_in = int(np.sum(deep & (viol > 1e-9)))
+        cand = np.flatnonzero(~inside & (d_out > tol) & (viol <= 0.0))
+        bad_out = sum(1 for k in cand if reaches_range(mech, us[k], w_base, index, a, b, range_samples))
+        check.update(outside=int(bad_out), inside_not_reaching=bad_in)
+        if bad_out:
+            problems.append(f"{bad_out} of {n_samples} sampled positions reach the whole range outside the set")
+        if bad_in:
+            problems.append(f"{bad_in} of {n_samples} sampled positions inside the set do not reach the whole range")
+    res.stats["check"] = check
+    res.check_status = ("not verified: " + "; ".join(problems)) if problems else ""
 
 
 def _fmt(mechanism: ParallelMechanism, index: int, value: float) -> str:

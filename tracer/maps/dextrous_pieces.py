@@ -223,7 +223,7 @@ def to_workspace_map(res: "DextrousResult") -> WorkspaceMap:
         label_indices=tuple(range(nv)), g_names=tuple(mech.input_names), lo=lim.lo.copy(), hi=lim.hi.copy(),
         radiating_point=rp, mode=first.mode if first is not None else "default", points=points, curves=curves,
         boundary=[BoundaryPiece(k, False, 0, len(p.u) - 1) for k, p in enumerate(pieces)],
-        boundary_status="", label_suffix=res.label_suffix, stats=stats,
+        boundary_status="", label_suffix=res.label_suffix, stats=stats, check_status=res.check_status,
     )
 
 
@@ -259,6 +259,13 @@ class DextrousResult:
     #: Why the set is empty, or other remarks for the reader.
     note: str = ""
     stats: dict[str, Any] = field(default_factory=dict)
+    #: ``""`` when the self-check passed (or did not run), else what it found (:func:`map_dextrous`).
+    check_status: str = ""
+
+    @property
+    def status(self) -> str:
+        """``""`` for a verified dextrous set, else why it is not."""
+        return self.check_status
 
     @property
     def label_suffix(self) -> str:
