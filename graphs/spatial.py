@@ -307,6 +307,10 @@ def build_spatial_graph(smap: SpatialMap, *, contours: bool = True, name_suffix:
     G.graph["surfaces"] = surfaces
     G.graph["contours"] = _contours(smap) if contours else []
     G.graph["stats"] = plain(dict(smap.stats))
+    # the self-check (issue 12): what was checked, and "" or why the volume is not verified
+    G.graph["status"] = str(getattr(smap, "status", ""))
+    G.graph["check"] = plain(dict(smap.stats.get("check", {})))
+    G.graph["notes"] = [str(n) for n in getattr(smap, "notes", [])]
     return G
 
 
@@ -345,6 +349,8 @@ def spatial_summary(G: nx.MultiGraph, elapsed: float | None = None) -> str:
         f"{vol_text}, z {g.get('z_min', float('nan')):.6f} .. {g.get('z_max', float('nan')):.6f}, "
         f"{G.number_of_nodes()} points, {G.number_of_edges()} lines, {len(surfaces)} surfaces"
     ]
+    if g.get("status"):
+        out.append(f"  {g['status']}")
     out.append("points:")
     for _, d in G.nodes(data=True):
         out.append(f"  {d.get('name', ''):>3} {d['label']:<30} {d['kind']:<12} r = {_fmt(d['r'])}")

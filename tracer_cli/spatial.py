@@ -102,8 +102,13 @@ def run_spatial(args: argparse.Namespace, form, options: MapOptions) -> int:
         if tty:
             sys.stderr.write("\n")
         print(spatial_summary(G, elapsed=elapsed))
+        for note in smap.notes:
+            print(f"note: {note}")
         for path in written:
             print(f"wrote {path}")
+    if smap.status:  # a volume that is not verified says so, even with -q
+        print(f"tracer: {smap.status}", file=sys.stderr)
+        return 3
     return 0
 
 

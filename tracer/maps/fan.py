@@ -394,6 +394,8 @@ def _map_plane(section: SectionFactory, theta: float, options: MapOptions | None
         return wmap, wmap.boundary_status
     if not wmap.boundary:
         return wmap, "no boundary cycle"
+    if wmap.check_status:  # the plane's self-check failed: its area is not to be trusted
+        return wmap, wmap.check_status
     _drop_inner_cycles(wmap)
     return wmap, cycles_problem(boundary_cycles(wmap))
 
