@@ -12,9 +12,14 @@ region against the mechanism directly, without the traced curves:
     region must be reachable: a feasibility solve over the configuration with
     the outputs held there;
 (c) every probe optimum must lie in the region;
-(d) corners (as many limits active as there are variables) solved by least
-    squares from random starts in the box must lie in the region (a missed
-    component has corners too, however small it is).
+(d) corners (as many limits active as there are variables) solved from
+    random starts in the box must lie in the region (a missed component has
+    corners too, however small it is).
+
+Configurations are evaluated in batches (the task's ``values_many``) and the
+solves of (a'), (b) and (d) run as one batched Levenberg-Marquardt each; every
+budget is a count, never a time.  Plane sections of parallel tasks (slices,
+vertical planes, also deduplicated) are drawn in their plane (:func:`checkable`).
 
 The result is a :class:`CheckReport`; its ``status`` is ``""`` when all hold.
 """

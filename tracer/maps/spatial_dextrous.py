@@ -48,6 +48,16 @@ class SpatialDextrous:
     stats: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def status(self) -> str:
+        """The 3-D map's status (``""`` or why it is not verified); what it could not check is in ``notes``."""
+        return self.result.status
+
+    @property
+    def notes(self) -> list[str]:
+        """The 3-D map's notes, e.g. that the intersection's slices are not self-checked."""
+        return self.result.notes
+
+    @property
     def exact_difference(self) -> float:
         """Largest Hausdorff distance between the exact slices and the intersection's (0 = the same)."""
         return max((h for *_, h in self.exact_slices), default=0.0)
