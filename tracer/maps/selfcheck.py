@@ -64,6 +64,8 @@ class CheckReport:
     probes: int = 0
     probes_outside: int = 0
     corners: int = 0  #: feasible corners found from random starts (d)
+    #: feasible configurations beyond the base plane of a spatial mechanism (its mirror image, not mapped)
+    mirror: int = 0
     corners_outside: int = 0
     seconds: float = 0.0
     status: str = ""
@@ -76,7 +78,7 @@ class CheckReport:
         return {"samples": self.samples, "drawn": self.drawn, "seed": self.seed, "outside": self.outside,
                 "largest_distance": self.largest_distance, "faces": self.faces, "infeasible": self.infeasible,
                 "probes": self.probes, "probes_outside": self.probes_outside, "corners": self.corners,
-                "corners_outside": self.corners_outside, "seconds": self.seconds,
+                "corners_outside": self.corners_outside, "mirror": self.mirror, "seconds": self.seconds,
                 "status": self.status}
 
 
@@ -118,6 +120,32 @@ class _Space:
         modes = set(getattr(self.task, "mode_indices", ()))
         self.mode_indices = tuple(k for k, i in enumerate(self.keep) if i in modes) if self.keep is not None else tuple(sorted(modes))
         self.n_lim = form.p - len(self.mode_indices)
+        #: ``(height, sign)`` of the base plane of a spatial mechanism whose map lies on one side of it, or None
+        self.half: tuple[float, float] | None = None
+
+    def set_home_side(self, zs: np.ndarray) -> None:
+        """A section of a 3-output parallel task: keep to the base plane's side the traced configurations are on.
+
+        A fixed-orientation hexapod's shells meet below the base as well as above
+        it; that mirror image is not part of the map (the thesis maps the platform
+        above the base), so the check counts it apart instead of failing on it.
+        """
+        joints = np.asarray(getattr(self.form.mechanism, "base", np.zeros((0, 0))), float)
+        if self.section is None or not self.parallel or joints.ndim != 2 or joints.shape[1:] != (3,) or not zs.size:
+            return
+        height = float(np.mean(zs[:, 2]))
+        top, bottom = float(joints[:, 2].max()), float(joints[:, 2].min())
+        if height > top:
+            self.half = (top, 1.0)
+        elif height < bottom:
+            self.half = (bottom, -1.0)
+
+    def home_side(self, zs: np.ndarray) -> np.ndarray:
+        """Which configurations lie on the map's side of the base plane (all when there is no such plane)."""
+        zs = np.atleast_2d(zs)
+        if self.half is None:
+            return np.ones(zs.shape[0], bool)
+        return (zs[:, 2] - self.half[0]) * self.half[1] >= 0.0
 
     def embed(self, r: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Variables of parallel configurations with in-plane outputs ``r`` (n, 2) and free intermediates ``w``."""
@@ -414,6 +442,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
         box_r = np.array([np.minimum(box_r[0], own[0]), np.maximum(box_r[1], own[1])])
     zlo, zhi = _box(space, wmap, box_r)
     nz = space.nz
+    space.set_home_side(np.vstack([c.z for c in wmap.curves if c.n_points]))
     phases: dict[str, float] = {}
     # (a) random feasible configurations, drawn and tested in batches
     zs_all = np.vstack([c.z for c in wmap.curves if c.n_points])
@@ -430,6 +459,10 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             zs[:half, nz:] = pick + 0.1 * (zhi[nz:] - zlo[nz:]) * rng.standard_normal(pick.shape)
         rep.drawn += n
         ok, r = space.feasible(zs)
+        if space.half is not None:
+            side = space.home_side(zs)
+            rep.mirror += int(np.sum(ok & ~side))
+            ok &= side
         idx = np.flatnonzero(ok)[: samples - rep.samples]
         rep.samples += idx.size
         if not idx.size:
@@ -451,7 +484,8 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             boxes = np.where((np.arange(m) % 2 == 1)[:, None, None], near_box[None], box_r[None])
             rr = boxes[:, 0] + (boxes[:, 1] - boxes[:, 0]) * rng.random((m, 2))
             d = shapely.distance(region, shapely.points(rr))
-            cand.extend((float(di), ri) for di, ri in zip(d, rr) if di > tol)
+            side = space.home_side(space.embed(rr, np.zeros((1, space.nw))))
+            cand.extend((float(di), ri) for di, ri, sd in zip(d, rr, side) if di > tol and sd)
             if len(cand) >= outside_points:
                 break
         cand = cand[:outside_points]
@@ -466,6 +500,9 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             return _draw(space, rng, n, box_r, zlo, zhi)
 
         for z_c in _random_corners(space, starts_of, rng, corner_starts):
+            if not space.home_side(z_c)[0]:
+                rep.mirror += 1
+                continue
             rr = space.values(z_c[None], modes=False)[0][0]
             d = float(region.distance(Point(float(rr[0]), float(rr[1]))))
             rep.corners += 1

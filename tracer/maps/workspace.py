@@ -146,6 +146,9 @@ def _check_and_reseed(form: StandardForm, wmap: WorkspaceMap, probes, options: M
         _merge(wmap, sub)
         rep = self_check(form, wmap, **kw)
     wmap.check_status = rep.status
+    if rep.mirror:
+        wmap.notes.append(f"the mirror image beyond the base plane is not mapped ({rep.mirror} feasible samples "
+                          "there): the map is the home side's, as the thesis's")
     wmap.stats["check"] = rep.as_dict() | {"reseeds": reseeds}
     wmap.stats["check_seconds"] = time.perf_counter() - t0
 
