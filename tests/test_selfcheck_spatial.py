@@ -148,3 +148,55 @@ def test_dextrous_set_keeps_every_component_and_is_checked():
     assert res.area_exact == pytest.approx(mc, abs=5 * se)
     wmap = res.to_workspace_map()
     assert wmap.check_status == ""
+
+
+def _plane_annuli_area(centres: np.ndarray, lo, hi, theta: float, z_floor: float) -> float:
+    """The vertical plane at ``theta`` of an intersection of shells, above ``z_floor``: annuli in (rho, z)."""
+    from shapely.geometry import box
+
+    from oracles.annuli import annuli_region
+
+    e_rho = np.array([np.cos(theta), np.sin(theta), 0.0])
+    n = np.array([-np.sin(theta), np.cos(theta), 0.0])
+    d2 = (centres @ n) ** 2
+    cxy = np.column_stack([centres @ e_rho, centres[:, 2]])
+    a = np.sqrt(np.maximum(np.asarray(lo, float) ** 2 - d2, 0.0))
+    b = np.sqrt(np.maximum(np.asarray(hi, float) ** 2 - d2, 0.0))
+    areas = []
+    for segs in (256, 512):  # Richardson, as oracles.annuli.annuli_area
+        reg = annuli_region(cxy, a, b, segs).intersection(box(-100.0, z_floor, 100.0, 100.0))
+        areas.append(reg.area)
+    return (4.0 * areas[1] - areas[0]) / 3.0
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.3])
+def test_6_3_fixed_vertical_plane_is_checked_and_keeps_the_home_side(theta):
+    # a vertical plane of the 6-3 at the level orientation: checked, the mirror below the base is a note,
+    # and the area is the thesis's (the plane's home side), against annuli in the plane
+    from tracer.mechanisms import Stewart63
+    from tracer.mechanisms.stewart63 import _PLATFORM_OF_LEG
+    from tracer.tasks.slices import vertical_plane
+
+    mech = Stewart63()
+    wmap = tracer.map_workspace(vertical_plane(FixedIntermediate(mech, [0.0, 0.0, 0.0]), theta))
+    c = shell_centres(mech.base, mech.platform[_PLATFORM_OF_LEG], np.eye(3))
+    lo, hi = mech.input_limits.lo, mech.input_limits.hi
+    assert wmap.status == "" and wmap.stats["check"]["samples"] > 0
+    assert wmap.stats["check"]["mirror"] > 0 and any("mirror" in n for n in wmap.notes)
+    assert wmap.area() == pytest.approx(_plane_annuli_area(c, lo, hi, theta, float(mech.base[:, 2].max())), rel=REL)
+
+
+def test_6_3_thesis_plane_at_25_degrees_without_probes_is_right_or_refused():
+    # issue 12: this plane missed part of the set (54.44 against 59.4) with an empty status
+    import math
+
+    from tracer.mechanisms import Stewart63
+    from tracer.tasks.readings import reading_plane
+    from oracles.stewart63_sections import thesis_area
+
+    wmap = tracer.map_workspace(reading_plane(Stewart63(), "thesis", math.radians(25.0)))
+    ref = thesis_area(math.radians(25.0))
+    if not wmap.status:
+        assert wmap.area() == pytest.approx(ref.area, abs=5 * ref.area_se + REL * ref.area)
+    else:
+        assert wmap.status.startswith("not verified:")
