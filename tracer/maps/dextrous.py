@@ -31,10 +31,9 @@ from tracer.base.mechanism import ParallelMechanism
 from tracer.base.options import MapOptions
 from tracer.maps.range_check import DEFAULT_SAMPLES, reaches_range
 from tracer.geometry.regions import (EMPTY, Source, boundary_hausdorff, directed_distance, faces, insert_point,
-                      largest_polygon, ring_ccw)
+                      largest_polygon, polygonal, ring_ccw, ring_polygon)
 from tracer.base.result import WorkspaceMap
 from tracer.tasks.task import FixedIntermediate
-from tracer.maps.selfcheck import map_region
 from tracer.maps.workspace import map_workspace
 from tracer.base.units import format_intermediate
 from tracer.base.checks import check_count, check_options
@@ -87,24 +86,56 @@ def _entries(pairs: Mapping[int, int], nv: int) -> str:
     return "[" + " ".join("1" if pairs.get(i) == 1 else "0" if pairs.get(i) == 0 else "-" for i in range(nv)) + "]"
 
 
-def _fixed_sources(wmap: WorkspaceMap, which: str, w0: float) -> list[Source]:
-    """The boundary pieces of a fixed map (every cycle: each component and hole) as sources sharing their ends exactly."""
-    sources = []
+def _fixed_sources(wmap: WorkspaceMap, which: str, w0: float) -> list[list[Source]]:
+    """The boundary pieces of a fixed map as sources sharing their ends exactly, one list per cycle
+    (every component and hole)."""
+    groups = []
     nv = len(wmap.label_indices)
-    for cycle in wmap.cycles():
+    for cycle, ring in zip(wmap.cycles(), _cycle_rings(wmap)):
         parts = [piece.polyline(wmap.curves[piece.curve].r) for piece in cycle]
-        ring = np.vstack([q[:-1] for q in parts] + [parts[0][:1]])
-        start = 0
+        start, group = 0, []
         for piece, part in zip(cycle, parts):
             c = wmap.curves[piece.curve]
             end = start + part.shape[0] - 1
             pairs = {i: c.active.side_of(g) for i, g in enumerate(wmap.label_indices) if c.active.side_of(g) is not None}
             i, side = next(iter(pairs.items())) if len(pairs) == 1 else (-1, -1)
             u = ring[start : end + 1].copy()
-            sources.append(Source(f"{which}:{c.index}", "fixed-orientation", i, side, u, np.full(len(u), w0),
-                                  _entries(pairs, nv) + wmap.label_suffix, which, c.index))
+            group.append(Source(f"{which}:{c.index}", "fixed-orientation", i, side, u, np.full(len(u), w0),
+                                _entries(pairs, nv) + wmap.label_suffix, which, c.index))
             start = end
-    return sources
+        groups.append(group)
+    return groups
+
+
+def _groups_region(groups: list[list[Source]]):
+    """The region of a fixed map's source cycles (after snapping): every component, holes removed (even-odd)."""
+    rings = [np.vstack([s.u[:-1] for s in group] + [group[0].u[:1]]) for group in groups if group]
+    if len(rings) == 1:
+        return ring_polygon(rings[0])
+    region = EMPTY
+    for ring in rings:
+        region = polygonal(region.symmetric_difference(ring_polygon(ring)))
+    return region
+
+
+def _cycle_rings(wmap: WorkspaceMap) -> list[np.ndarray]:
+    """Each cycle's closed ring of output points (the pieces' polylines, shared ends once)."""
+    rings = []
+    for cycle in wmap.cycles():
+        parts = [piece.polyline(wmap.curves[piece.curve].r) for piece in cycle]
+        rings.append(np.vstack([q[:-1] for q in parts] + [parts[0][:1]]))
+    return rings
+
+
+def _cycles_region(wmap: WorkspaceMap):
+    """The region of a fixed map from its rings: every component, holes removed (the even-odd rule)."""
+    rings = _cycle_rings(wmap)
+    if len(rings) == 1:
+        return ring_polygon(rings[0])
+    region = EMPTY
+    for ring in rings:
+        region = polygonal(region.symmetric_difference(ring_polygon(ring)))
+    return region
 
 
 def _snap(sources: list[Source], p: np.ndarray, w_p: float, tol: float) -> None:
@@ -207,17 +238,17 @@ def map_dextrous(mechanism: ParallelMechanism, w_range: tuple[float, float], ind
         res.note = f"{' and '.join(empty)} empty: no position reaches the whole range"
         res.stats["seconds"] = time.perf_counter() - t0
         return res
-    src_a, src_b = _fixed_sources(maps["min"], "min", a), _fixed_sources(maps["max"], "max", b)
-    sources = src_a + src_b
+    groups_a, groups_b = _fixed_sources(maps["min"], "min", a), _fixed_sources(maps["max"], "max", b)
+    sources = [s_ for group in groups_a + groups_b for s_ in group]
     envs: list[Envelope] = []
     if exact and b > a:
         envs = _envelopes(mechanism, index, w_base, a, b, maps, sources, options.resolved(size), tol)
-    # every component of both ends (outer cycles minus holes)
-    inter = map_region(maps["min"]).intersection(map_region(maps["max"]))
+    # every component of both ends (outer cycles minus holes), from the sources (with the envelopes' ends)
+    inter = _groups_region(groups_a).intersection(_groups_region(groups_b))
     res.intersection = inter
     res.area_intersection = float(inter.area)
     step = 1e-3 * size
-    res.check_2_31 = directed_distance(inter, map_region(maps["mid"]) if "mid" in maps else EMPTY, step)
+    res.check_2_31 = directed_distance(inter, _cycles_region(maps["mid"]) if "mid" in maps else EMPTY, step)
     for k, e in enumerate(envs):
         label = f"envelope of {mechanism.input_names[e.input_index]} {'max' if e.side else 'min'}"
         sources.append(Source(f"env:{k}", "envelope", e.input_index, e.side, e.u, e.w, label))
@@ -272,7 +303,7 @@ def _check_dextrous(res: DextrousResult, maps: dict[str, WorkspaceMap], region, 
     elif not res.intersection.is_empty:
         rng = np.random.default_rng(seed)
         # the box of every component of the fixed maps (the set lies in A[min] ∩ A[max], all of their parts)
-        x0, y0, x1, y1 = unary_union([map_region(maps[k]) for k in ("min", "max")] + [res.intersection]).bounds
+        x0, y0, x1, y1 = unary_union([_cycles_region(maps[k]) for k in ("min", "max")] + [res.intersection]).bounds
         pad = 0.25 * max(x1 - x0, y1 - y0)
         us = np.array([x0 - pad, y0 - pad]) + np.array([x1 - x0 + 2 * pad, y1 - y0 + 2 * pad]) * rng.random((n_samples, 2))
         ws = np.linspace(a, b, grid) if b > a else np.array([a])
