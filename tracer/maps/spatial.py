@@ -207,7 +207,8 @@ def map_spatial(
                  "points_traced": int(sum(c.n_points for c in lines)), "slices": len(out.slices)}
     if volume:
         _check_volume(form, out, slice_checks, options)
-        out.stats["check_seconds"] = time.perf_counter() - t_volume
+        # the z range's samples and every slice's own check (run where the slice was mapped)
+        out.stats["check_seconds"] = time.perf_counter() - t_volume + sum(c.get("seconds", 0.0) for c in slice_checks)
     out.stats["seconds"] = time.perf_counter() - t0
     return out
 
@@ -458,6 +459,7 @@ def _slice_task(form: StandardForm, lines: list[MapCurve], z: float, opts: MapOp
         logger.warning("slice z = %.6g: %s", z, wmap.boundary_status)
         info["failed"] = wmap.boundary_status
         return 0.0, None, info
+    t_check = time.perf_counter()
     why_not = checkable(section) if n_check else ""
     if why_not:
         info["unchecked"] = why_not
@@ -475,6 +477,7 @@ def _slice_task(form: StandardForm, lines: list[MapCurve], z: float, opts: MapOp
             # a small slice may take no sample of the light budget: only what was found outside counts
             found = rep.outside or rep.infeasible or rep.probes_outside
             info.update(samples=rep.samples, outside=rep.outside, status=rep.status if found else "", full=full)
+    info["seconds"] = time.perf_counter() - t_check
     if wmap is None:
         logger.info("slice z = %.6g: no corner", z)
         return 0.0, None, info
