@@ -24,6 +24,7 @@ called.  Otherwise a backend solves it:
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,12 +54,37 @@ def min_norm_step(jac: np.ndarray, res: np.ndarray) -> np.ndarray:
             f0, f1 = -float(res[0]), -float(res[1])
             y0, y1 = (d * f0 - b * f1) / det, (a * f1 - b * f0) / det
             return y0 * j0 + y1 * j1
+    if rows == 3 and cols == 3:
+        out = _solve_3x3(jac, res)
+        if out is not None:
+            return out
+    if rows == 1:
+        j0 = jac[0]
+        a = float(j0 @ j0)
+        if a > 0.0:
+            return (-float(res[0]) / a) * j0
     try:
         if rows == cols:
             return np.linalg.solve(jac, -res)
         return jac.T @ np.linalg.solve(jac @ jac.T, -res)
     except np.linalg.LinAlgError:
         return np.linalg.lstsq(jac, -res, rcond=None)[0]
+
+
+def _solve_3x3(jac: np.ndarray, res: np.ndarray) -> np.ndarray | None:
+    """``jac dz = -res`` by cofactors, or None when ``jac`` is poorly conditioned (then LU decides)."""
+    (a, b, c), (d, e, f), (g, h, i) = jac.tolist()
+    r0, r1, r2 = res.tolist()
+    c0, c1, c2 = e * i - f * h, f * g - d * i, d * h - e * g  # cofactors of the first row
+    det = a * c0 + b * c1 + c * c2
+    scale = math.sqrt((a * a + b * b + c * c) * (d * d + e * e + f * f) * (g * g + h * h + i * i))
+    if not abs(det) > 1e-6 * scale:  # also catches NaN
+        return None
+    # the inverse is the transposed cofactor matrix over det
+    x0 = -(c0 * r0 + (c * h - b * i) * r1 + (b * f - c * e) * r2) / det
+    x1 = -(c1 * r0 + (a * i - c * g) * r1 + (c * d - a * f) * r2) / det
+    x2 = -(c2 * r0 + (b * g - a * h) * r1 + (a * e - b * d) * r2) / det
+    return np.array((x0, x1, x2))
 
 
 @dataclass
@@ -108,9 +134,7 @@ class QPCorrector:
         if self.mi == 0:
             self.fast_calls += 1
             return QPStep(dz0, True)
-        lin = dg_inactive @ dz0
-        slack = 1e-14 + 1e-12 * np.abs(lin)
-        if np.all(lin >= low - slack) and np.all(lin <= high + slack):
+        if _within(dg_inactive @ dz0, low, high):
             self.fast_calls += 1
             return QPStep(dz0, True)
         self.qp_calls += 1
@@ -125,6 +149,15 @@ class QPCorrector:
     def _solve_qp(self, jac: np.ndarray, res: np.ndarray, dg_inactive: np.ndarray, low: np.ndarray,
                   high: np.ndarray) -> QPStep:
         raise NotImplementedError
+
+
+def _within(lin: np.ndarray, low: np.ndarray, high: np.ndarray) -> bool:
+    """Whether ``low <= lin <= high`` up to a relative slack of 1e-12 (plain floats; NaN fails)."""
+    for x, lo, hi in zip(lin.tolist(), low.tolist(), high.tolist()):
+        slack = 1e-14 + 1e-12 * abs(x)
+        if not (x >= lo - slack and x <= hi + slack):
+            return False
+    return True
 
 
 def _violation(dz: np.ndarray, jac: np.ndarray, res: np.ndarray, dg: np.ndarray, low: np.ndarray,

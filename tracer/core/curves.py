@@ -8,6 +8,7 @@ output normal and the boundary-sign test at every point (section 2).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +23,7 @@ __all__ = [
     "Multipliers",
     "curve_system",
     "fold_multipliers",
+    "index_selector",
     "multipliers",
     "null_vector",
 ]
@@ -109,7 +111,21 @@ def _minor_columns(cols: int) -> np.ndarray:
     return _MINOR_COLUMNS[cols]
 
 
-def multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
+def index_selector(positions: np.ndarray) -> slice | np.ndarray:
+    """``positions`` as a slice when they are contiguous and increasing, else as they are.
+
+    >>> index_selector(np.array([2, 3, 4])), index_selector(np.array([0, 2]))
+    (slice(2, 5, None), array([0, 2]))
+    """
+    pos = [int(i) for i in positions]
+    if pos and pos == list(range(pos[0], pos[0] + len(pos))):
+        return slice(pos[0], pos[0] + len(pos))
+    if not pos:
+        return slice(0, 0)
+    return np.asarray(positions, dtype=int)
+
+
+def multipliers(ev: Evaluation, active: ActiveSet, selector: slice | np.ndarray | None = None) -> Multipliers:
     """Solve ``dR^T n - dg_S^T lambda - dh^T nu = 0`` for the normal and multipliers.
 
     The null vector is scaled to ``|n| = 1``; its sign is arbitrary (callers
@@ -117,14 +133,16 @@ def multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
     the null vector has a non-zero normal part.
     """
     idx = list(active.indices)
+    sel = idx if selector is None else selector
     k = ev.r.size
-    mat = np.hstack([ev.dr.T, -ev.dg[idx].T, -ev.dh.T])
+    # rows dR, -dg_S, -dh stacked, transposed: the (N, k + s + m) matrix
+    mat = (np.concatenate((ev.dr, -ev.dg[sel], -ev.dh)) if ev.h.size else np.concatenate((ev.dr, -ev.dg[sel]))).T
     if mat.shape[0] != mat.shape[1] - 1:
         # not a single null direction: unique multipliers need N = k + s + m - 1
         return Multipliers(np.zeros(k), np.zeros(len(idx)), np.zeros(ev.h.size), False, 0.0)
     vec, cond = null_vector(mat)
     n = vec[:k]
-    nn = float(np.linalg.norm(n))
+    nn = math.sqrt(float(n @ n))
     if nn < 1e-10:
         return Multipliers(np.zeros(k), np.zeros(len(idx)), np.zeros(ev.h.size), False, cond)
     vec = vec / nn
@@ -151,6 +169,9 @@ class CurveSystem:
         self.targets = active.targets(form.lo, form.hi)
         act = set(active.indices)
         self.inactive = np.array([i for i in range(form.p) if i not in act], dtype=int)
+        #: The same positions as a slice when they are contiguous (indexing by a slice is a view, and cheap).
+        self.idx_sel = index_selector(self.idx)
+        self.inactive_sel = index_selector(self.inactive)
         self.n_vars = form.N
 
     @property
@@ -203,13 +224,13 @@ class EdgeSystem(CurveSystem):
 
     def residual(self, ev: Evaluation, x: np.ndarray | None = None) -> np.ndarray:
         if not ev.h.size:
-            return ev.g[self.idx] - self.targets
-        return np.concatenate([ev.g[self.idx] - self.targets, ev.h])
+            return ev.g[self.idx_sel] - self.targets
+        return np.concatenate((ev.g[self.idx_sel] - self.targets, ev.h))
 
     def jacobian(self, ev: Evaluation) -> np.ndarray:
         if not ev.h.size:
-            return ev.dg[self.idx]
-        return np.vstack([ev.dg[self.idx], ev.dh])
+            return ev.dg[self.idx_sel]
+        return np.concatenate((ev.dg[self.idx_sel], ev.dh))
 
     def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self.residual(ev), self.jacobian(ev)
@@ -218,7 +239,7 @@ class EdgeSystem(CurveSystem):
         if self.form.k != 2:
             # a line of a k >= 3 dimensional set has a cone of normals: not tracked
             return Multipliers(np.zeros(self.form.k), np.zeros(len(self.active)), np.zeros(self.form.m), True, 1.0)
-        return multipliers(ev, self.active)
+        return multipliers(ev, self.active, self.idx_sel)
 
 
 class FoldSystem(CurveSystem):

@@ -9,11 +9,13 @@ a limit); :func:`project` is the minimum-norm projection onto a curve.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
+from tracer.base.smallvec import max_abs, norm
 from tracer.core.corrector import min_norm_step
 from tracer.core.curves import CurveSystem
 from tracer.core.standard_form import Evaluation, StandardForm
@@ -86,21 +88,21 @@ def newton(
     x = np.array(x0, dtype=float)
     ev = form.evaluate(z_of(x))
     res, jac = equations(ev, x)
-    err = float(np.max(np.abs(res), initial=0.0))
+    err = max_abs(res)
     for it in range(1, max_iter + 1):
         if err <= tol:
             return NewtonResult(x, ev, True, err, it - 1)
         dx = min_norm_step(jac, res)
-        if not np.all(np.isfinite(dx)):
+        size = norm(dx)
+        if not math.isfinite(size):
             break
         if max_step is not None:
-            size = float(np.linalg.norm(dx))
             if size > max_step:
                 dx *= max_step / size
         x = x + dx
         ev = form.evaluate(z_of(x))
         res, jac = equations(ev, x)
-        err = float(np.max(np.abs(res), initial=0.0))
+        err = max_abs(res)
     return NewtonResult(x, ev, err <= tol, err, max_iter)
 
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from tracer.base.active import ActiveSet
 from tracer.base.hermite import HermiteCurve
+from tracer.base.smallvec import max_abs, norm
 from tracer.core.corrector import make_corrector
 from tracer.core.curves import CurveSystem, Multipliers, curve_system, null_vector
 from tracer.core.events import locate_bound, locate_sign_change
@@ -32,9 +33,7 @@ __all__ = ["CurveTracer", "TraceResult", "TraceEvent", "Corrected"]
 
 logger = logging.getLogger(__name__)
 
-def _norm(v: np.ndarray) -> float:
-    """Euclidean norm of a small vector (cheaper than ``np.linalg.norm``)."""
-    return math.sqrt(float(v @ v))
+_norm = norm
 
 
 #: A step capped at a linearized limit crossing goes this fraction beyond it.
@@ -175,7 +174,7 @@ class CurveTracer:
         locator finds the crossing exactly.
         """
         opts, system, form = self.options, self.system, self.form
-        inactive = system.inactive
+        inactive = system.inactive_sel
         x = x_pred
         moved = 0.0
         iters = opts.max_newton + 1 if frozen is None else 2 * opts.max_newton + 1
@@ -188,7 +187,7 @@ class CurveTracer:
                 res, jac = system.equations(ev, x)
             else:
                 res, jac = system.residual(ev, x), frozen
-            if float(np.max(np.abs(res), initial=0.0)) <= opts.newton_tolerance:
+            if max_abs(res) <= opts.newton_tolerance:
                 return Corrected(x, ev, True, jac=jac if frozen is None else None)
             g_i = ev.g[inactive]
             step = self.qp.solve(jac, res, system.pad(ev.dg[inactive]), lo_i - g_i, hi_i - g_i)
@@ -221,7 +220,7 @@ class CurveTracer:
 
     def _reached(self, g_old: np.ndarray, g_new: np.ndarray) -> list[tuple[int, int]]:
         """Inactive functions that reached (or passed) a bound on this step (upper bounds first)."""
-        inactive = self.system.inactive
+        inactive = self.system.inactive_sel
         old, new = g_old[inactive].tolist(), g_new[inactive].tolist()
         ups, downs = [], []
         for i, a, b, lo, hi in zip(self._inactive_list, old, new, self._lo_list, self._hi_list):
@@ -239,9 +238,9 @@ class CurveTracer:
         order; a limit already within the event tolerance of its bound is
         not counted (the event test would not report it).
         """
-        inactive = self.system.inactive
-        if inactive.size == 0:
+        if self.system.inactive.size == 0:
             return math.inf, np.zeros(0, bool)
+        inactive = self.system.inactive_sel
         g = state.ev.g[inactive].tolist()
         rate = (state.ev.dg[inactive] @ self.system.z_of(state.t)).tolist()
         dist = []
@@ -291,7 +290,7 @@ class CurveTracer:
             if err > self._step_tol or turn > 0.35:
                 h *= 0.5
                 continue
-            factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * self._step_tol / err))))
+            factor = 2.0 if err <= 0 else min(2.0, max(0.25, math.sqrt(0.5 * self._step_tol / err)))
             mult = self._mult(corr.ev, corr.x, state.mult.normal if state.mult.ok else None)
             length = _norm(corr.x - state.x)
             bend = (t - state.t) / length if length > 0 else None
@@ -326,8 +325,13 @@ class CurveTracer:
             event = self._event(state, new, line)
             if event is not None:
                 return self._result(line, event)
-            far = max(far, _norm(new.x - x0))
-            if n_step >= 2 and far > 4.0 * opts.initial_step and segment_distance(x0, state.x, new.x) < 0.25 * max(new.h, opts.initial_step):
+            from_start = _norm(new.x - x0)
+            far = max(far, from_start)
+            close = 0.25 * max(new.h, opts.initial_step)
+            # the segment's distance to x0 is at least |new - x0| - |new - old|: skip the exact test when that is far
+            if (n_step >= 2 and far > 4.0 * opts.initial_step
+                    and from_start - _norm(new.x - state.x) < 1.01 * close + 1e-12
+                    and segment_distance(x0, state.x, new.x) < close):
                 line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)
                 return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))
             line.add(new.ev, new.mult, new.t_out, new.x, new.t)

@@ -90,6 +90,7 @@ class _MechanismTask(StandardForm):
             self._dr_parallel[:, : self.nz_main] = np.eye(self.k)
         self._dr_parallel.setflags(write=False)
         self._free_list = list(self.free_w)
+        self._parallel = isinstance(mechanism, ParallelMechanism)
         #: every intermediate free: dv/dw needs no column selection
         self._all_free = self._free_list == list(range(nw))
         #: (row in g, column in z) of each bounded intermediate
@@ -108,7 +109,8 @@ class _MechanismTask(StandardForm):
         if not self.fixed:
             return z[self.nz_main :].copy()
         w = self._w_fixed.copy()
-        w[self._free_list] = z[self.nz_main :]
+        if self.free_w:
+            w[self._free_list] = z[self.nz_main :]
         return w
 
     def evaluate(self, z: np.ndarray) -> Evaluation:
@@ -117,19 +119,22 @@ class _MechanismTask(StandardForm):
         nzm = self.nz_main
         zm = z[:nzm]
         nv = mech.n_inputs
-        plain = not self.bounded_w and not self.n_extra and not self.mode_indices and self._all_free
-        if isinstance(mech, ParallelMechanism):
+        plain = not self.bounded_w and not self.n_extra and not self.mode_indices
+        if self._parallel:
             r = zm.copy()
             dr = self._dr_parallel
             v, dv_du, dv_dw = mech.inputs_with_jacobian(zm, w)
-            if plain:  # the common case: g = v, dg = [dv/du dv/dw]
+            if plain and self._all_free:  # the common case: g = v, dg = [dv/du dv/dw]
                 dg = np.concatenate([dv_du, dv_dw], axis=1) if dv_dw.size else np.array(dv_du, float)
                 return Evaluation(z, r, dr, np.asarray(v, float), dg, _NO_H, self._no_dh)
+            if plain and not self.free_w:  # every intermediate fixed (a fixed orientation): g = v, dg = dv/du
+                return Evaluation(z, r, dr, np.array(v, float), np.array(dv_du, float), _NO_H, self._no_dh)
             g = np.empty(self.p)
-            dg = np.zeros((self.p, self.N))
+            dg = np.empty((self.p, self.N)) if not self.bounded_w else np.zeros((self.p, self.N))
             g[:nv] = v
             dg[:nv, :nzm] = dv_du
-            dg[:nv, nzm:] = dv_dw if self._all_free else dv_dw[:, self._free_list]
+            if self.free_w:
+                dg[:nv, nzm:] = dv_dw if self._all_free else dv_dw[:, self._free_list]
         else:
             assert isinstance(mech, SerialMechanism)
             r, du_dv, du_dw = mech.outputs_with_jacobian(zm, w)
@@ -139,7 +144,7 @@ class _MechanismTask(StandardForm):
                 dr = np.empty((self.k, self.N))
                 dr[:, :nzm] = du_dv
                 dr[:, nzm:] = du_dw[:, self._free_list]
-            if plain:
+            if plain and self._all_free:
                 return Evaluation(z, np.asarray(r, float), dr, zm.copy(), self._eye_v, _NO_H, self._no_dh)
             g = np.empty(self.p)
             dg = np.zeros((self.p, self.N))
