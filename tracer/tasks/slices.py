@@ -53,13 +53,33 @@ class PlaneSection(StandardForm):
         self.label_suffix = base.label_suffix + suffix
         self.output_names = output_names
         self._describe = describe
+        self._basis_t = np.ascontiguousarray(self.basis.T)
+        # a plane normal to an output axis, with in-plane axes along the others (a horizontal slice):
+        # the outputs and the plane equation are rows of R (the products below are exact there)
+        axes = np.eye(3)
+        self._axis: tuple[list[int], int] | None = None
+        kept = [int(np.argmax(np.abs(col))) for col in self.basis.T]
+        normal_axis = int(np.argmax(np.abs(self.normal)))
+        if (all(np.array_equal(col, axes[i]) for col, i in zip(self.basis.T, kept))
+                and np.array_equal(self.normal, axes[normal_axis]) and kept == sorted(kept)
+                and normal_axis not in kept):
+            self._axis = (kept, normal_axis)
 
     def evaluate(self, z: np.ndarray) -> Evaluation:
         ev = self.base.evaluate(z)
-        r = self.basis.T @ ev.r
-        dr = self.basis.T @ ev.dr
-        h = np.concatenate([ev.h, [float(self.normal @ ev.r) - self.offset]])
-        dh = np.vstack([ev.dh, self.normal @ ev.dr])
+        if self._axis is not None:
+            (i, j), n = self._axis
+            r = ev.r[i : j + 1 : j - i] if j > i else ev.r[[i, j]]
+            dr = ev.dr[i : j + 1 : j - i] if j > i else ev.dr[[i, j]]
+            plane, d_plane = float(ev.r[n]) - self.offset, ev.dr[n : n + 1]
+        else:
+            r = self._basis_t @ ev.r
+            dr = self._basis_t @ ev.dr
+            plane, d_plane = float(self.normal @ ev.r) - self.offset, (self.normal @ ev.dr)[None, :]
+        if not ev.h.size:
+            return Evaluation(z, r, dr, ev.g, ev.dg, np.array((plane,)), d_plane)
+        h = np.concatenate((ev.h, (plane,)))
+        dh = np.concatenate((ev.dh, d_plane))
         return Evaluation(z, r, dr, ev.g, ev.dg, h, dh)
 
     def weighted_hessian(self, z: np.ndarray, r_weights: np.ndarray, g_weights: np.ndarray,

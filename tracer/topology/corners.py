@@ -15,6 +15,8 @@ import logging
 import numpy as np
 
 from tracer.base.active import ActiveSet
+from tracer.core.corrector import min_norm_step
+from tracer.core.curves import index_selector
 from tracer.core.newton import newton
 from tracer.core.standard_form import Evaluation, StandardForm
 
@@ -22,29 +24,51 @@ __all__ = ["solve_corner_by_continuation", "all_corners"]
 
 logger = logging.getLogger(__name__)
 
+#: Longest Euler prediction of a continuation step (half Newton's step cap).
+_MAX_PREDICTION = 0.25
+
 
 def solve_corner_by_continuation(
     form: StandardForm, active: ActiveSet, z_start: np.ndarray, steps: int = 8, tol: float = 1e-13
 ) -> np.ndarray | None:
-    """Move the targets of ``active`` from their values at ``z_start`` to the bounds."""
+    """Move the targets of ``active`` from their values at ``z_start`` to the bounds.
+
+    Each continuation step starts Newton from the Euler prediction
+    ``z + dt dz/dt`` (``dz/dt`` the minimum-norm solution of
+    ``J dz/dt = final - start`` at the last solved point); a step whose
+    Newton fails is halved.
+    """
     idx = list(active.indices)
+    sel = index_selector(np.array(idx, dtype=int))
     final = active.targets(form.lo, form.hi)
-    start = form.evaluate(z_start).g[idx]
+    ev = form.evaluate(z_start)
+    start = ev.g[sel]
+    delta = final - start
+    has_h = bool(ev.h.size)
+    rhs = np.concatenate((delta, np.zeros(ev.h.size))) if has_h else delta
     z = np.array(z_start, dtype=float)
     ts = list(np.linspace(0.0, 1.0, steps + 1)[1:])
     t_done = 0.0
     cuts = 0
+    jac_done = np.concatenate((ev.dg[sel], ev.dh)) if has_h else ev.dg[sel]
     while ts:
         t = ts[0]
-        target = start + t * (final - start)
+        target = start + t * delta
 
         def at_targets(ev: Evaluation, _z: np.ndarray, target: np.ndarray = target) -> tuple[np.ndarray, np.ndarray]:
-            return np.concatenate([ev.g[idx] - target, ev.h]), np.vstack([ev.dg[idx], ev.dh])
+            if not has_h:
+                return ev.g[sel] - target, ev.dg[sel]
+            return np.concatenate((ev.g[sel] - target, ev.h)), np.concatenate((ev.dg[sel], ev.dh))
 
-        out = newton(form, at_targets, z, tol=tol if t == 1.0 else 1e-8, max_iter=12, max_step=0.5)
+        move = (t - t_done) * min_norm_step(jac_done, -rhs)
+        size = float(np.sqrt(move @ move))
+        # a long prediction (near a singular configuration) is not trusted: Newton starts from z there
+        z_pred = z + move if size <= _MAX_PREDICTION else z
+        out = newton(form, at_targets, z_pred, tol=tol if t == 1.0 else 1e-8, max_iter=12, max_step=0.5)
         if out.converged:
             z = out.z
             t_done = t
+            jac_done = at_targets(out.ev, z)[1]
             ts.pop(0)
             continue
         cuts += 1
