@@ -135,6 +135,8 @@ def multipliers(ev: Evaluation, active: ActiveSet, selector: slice | np.ndarray 
     idx = list(active.indices)
     sel = idx if selector is None else selector
     k = ev.r.size
+    if ev.z.size == 3 and k + len(idx) + ev.h.size == 4:
+        return _multipliers_3x4(ev, sel, k, len(idx))
     # rows dR, -dg_S, -dh stacked, transposed: the (N, k + s + m) matrix
     mat = (np.concatenate((ev.dr, -ev.dg[sel], -ev.dh)) if ev.h.size else np.concatenate((ev.dr, -ev.dg[sel]))).T
     if mat.shape[0] != mat.shape[1] - 1:
@@ -148,6 +150,28 @@ def multipliers(ev: Evaluation, active: ActiveSet, selector: slice | np.ndarray 
     vec = vec / nn
     s = len(idx)
     return Multipliers(vec[:k], vec[k : k + s], vec[k + s :], True, cond)
+
+
+def _multipliers_3x4(ev: Evaluation, sel: slice | np.ndarray | list, k: int, s: int) -> Multipliers:
+    """:func:`multipliers` for ``N = 3`` (the planar curves) in plain floats."""
+    cols = ev.dr.tolist() + [[-x for x in row] for row in ev.dg[sel].tolist()]
+    if ev.h.size:
+        cols += [[-x for x in row] for row in ev.dh.tolist()]
+    r0, r1, r2 = zip(*cols)
+    c = (_det3(r0, r1, r2, (1, 2, 3)), -_det3(r0, r1, r2, (0, 2, 3)),
+         _det3(r0, r1, r2, (0, 1, 3)), -_det3(r0, r1, r2, (0, 1, 2)))
+    size = math.sqrt(c[0] ** 2 + c[1] ** 2 + c[2] ** 2 + c[3] ** 2)
+    scale = math.sqrt(sum(x * x for x in r0) * sum(x * x for x in r1) * sum(x * x for x in r2))
+    m = 4 - k - s
+    if size == 0.0 or scale == 0.0:
+        return Multipliers(np.zeros(k), np.zeros(s), np.zeros(m), False, 0.0)
+    cond = size / scale
+    vec = [x / size for x in c]
+    nn = math.sqrt(sum(x * x for x in vec[:k]))
+    if nn < 1e-10:
+        return Multipliers(np.zeros(k), np.zeros(s), np.zeros(m), False, cond)
+    out = np.array([x / nn for x in vec])
+    return Multipliers(out[:k], out[k : k + s], out[k + s :], True, cond)
 
 
 class CurveSystem:

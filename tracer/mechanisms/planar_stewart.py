@@ -75,19 +75,21 @@ class PlanarStewart(ParallelMechanism):
         # plain floats: three legs are cheaper in Python arithmetic than in small numpy arrays
         x, y, phi = float(u[0]), float(u[1]), float(w[0])
         c, s = math.cos(phi), math.sin(phi)
+        # one flat array [lengths (3), unit vectors (3 x 2), d/dphi (3)], returned as views
         lengths, unit, dphi = [], [], []
         for (bx, by), a in _LEGS:
             dx, dy = x + a * c - bx, y + a * s - by
             length = math.sqrt(dx * dx + dy * dy)
             lengths.append(length)
             if length == 0.0:  # a zero-length leg (continuation through it): no direction
-                unit.append((math.nan, math.nan))
-                dphi.append((math.nan,))
+                unit += (math.nan, math.nan)
+                dphi.append(math.nan)
                 continue
-            unit.append((dx / length, dy / length))
+            unit += (dx / length, dy / length)
             # d/dphi of the leg vector is attach * (-sin, cos)
-            dphi.append(((a * (dy * c - dx * s)) / length,))
-        return np.array(lengths), np.array(unit), np.array(dphi)
+            dphi.append((a * (dy * c - dx * s)) / length)
+        flat = np.array(lengths + unit + dphi)
+        return flat[:3], flat[3:9].reshape(3, 2), flat[9:].reshape(3, 1)
 
     def inputs_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """``sum_i weights_i d^2 l_i / d(x, y, phi)^2`` (3, 3).
@@ -157,10 +159,9 @@ class PlanarStewart(ParallelMechanism):
         """
         c, s = math.cos(w[0]), math.sin(w[0])
         x, y = float(u[0]), float(u[1])
-        vals = np.array([y - s, 2.0 * (s * (x - 2.0) - y * c)])
-        dm_du = np.array([[0.0, 1.0], [2.0 * s, -2.0 * c]])
-        dm_dw = np.array([[-c], [2.0 * (c * (x - 2.0) + y * s)]])
-        return vals, dm_du, dm_dw
+        flat = np.array((y - s, 2.0 * (s * (x - 2.0) - y * c), 0.0, 1.0, 2.0 * s, -2.0 * c,
+                         -c, 2.0 * (c * (x - 2.0) + y * s)))
+        return flat[:2], flat[2:6].reshape(2, 2), flat[6:].reshape(2, 1)
 
     def joints(self, u: np.ndarray, w: np.ndarray) -> dict[str, np.ndarray]:
         """Positions of the base joints C, D, E and platform joints A, B (for drawing)."""

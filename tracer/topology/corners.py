@@ -26,6 +26,9 @@ logger = logging.getLogger(__name__)
 
 #: Longest Euler prediction of a continuation step (half Newton's step cap).
 _MAX_PREDICTION = 0.25
+#: Newton iterations of an intermediate continuation step (from a prediction it needs two or three;
+#: one that needs more is halved instead, which also gives up sooner where no corner exists).
+_MAX_ITER_ON_THE_WAY = 6
 
 
 def solve_corner_by_continuation(
@@ -64,7 +67,8 @@ def solve_corner_by_continuation(
         size = float(np.sqrt(move @ move))
         # a long prediction (near a singular configuration) is not trusted: Newton starts from z there
         z_pred = z + move if size <= _MAX_PREDICTION else z
-        out = newton(form, at_targets, z_pred, tol=tol if t == 1.0 else 1e-8, max_iter=12, max_step=0.5)
+        out = newton(form, at_targets, z_pred, tol=tol if t == 1.0 else 1e-8, max_iter=12 if t == 1.0 else _MAX_ITER_ON_THE_WAY,
+                     max_step=0.5)
         if out.converged:
             z = out.z
             t_done = t
