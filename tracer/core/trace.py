@@ -99,6 +99,8 @@ class _State:
     jac: np.ndarray  # Jacobian of the curve system at x
     #: Change of the X tangent per unit step on the step that led here (second-order predictor).
     bend: np.ndarray | None = None
+    #: The inactive functions' values as floats (read by the limit tests; filled on first use).
+    g_in: list[float] | None = None
 
 
 class _Polyline:
@@ -218,10 +220,14 @@ class CurveTracer:
             mult = Multipliers(-mult.normal, -mult.lam, -mult.nu, True, mult.conditioning)
         return mult
 
-    def _reached(self, g_old: np.ndarray, g_new: np.ndarray) -> list[tuple[int, int]]:
+    def _g_in(self, state: _State) -> list[float]:
+        if state.g_in is None:
+            state.g_in = state.ev.g[self.system.inactive_sel].tolist()
+        return state.g_in
+
+    def _reached(self, old_state: _State, new_state: _State) -> list[tuple[int, int]]:
         """Inactive functions that reached (or passed) a bound on this step (upper bounds first)."""
-        inactive = self.system.inactive_sel
-        old, new = g_old[inactive].tolist(), g_new[inactive].tolist()
+        old, new = self._g_in(old_state), self._g_in(new_state)
         ups, downs = [], []
         for i, a, b, lo, hi in zip(self._inactive_list, old, new, self._lo_list, self._hi_list):
             tol = 1e-10 * (1.0 + abs(b))
@@ -231,18 +237,17 @@ class CurveTracer:
                 downs.append((i, 0))
         return ups + downs
 
-    def _crossing(self, state: _State) -> tuple[float, np.ndarray]:
-        """Step length at which the linearized inactive limits are first reached, and which they are.
+    def _crossing(self, state: _State) -> tuple[float, list[float]]:
+        """Step length at which the linearized inactive limits are first reached, and each limit's.
 
         Along ``x + h t`` the inactive ``g_i`` change by ``h dg_i t`` to first
         order; a limit already within the event tolerance of its bound is
         not counted (the event test would not report it).
         """
         if self.system.inactive.size == 0:
-            return math.inf, np.zeros(0, bool)
-        inactive = self.system.inactive_sel
-        g = state.ev.g[inactive].tolist()
-        rate = (state.ev.dg[inactive] @ self.system.z_of(state.t)).tolist()
+            return math.inf, []
+        g = self._g_in(state)
+        rate = (state.ev.dg[self.system.inactive_sel] @ self.system.z_of(state.t)).tolist()
         dist = []
         for gi, ri, lo, hi in zip(g, rate, self._lo_list, self._hi_list):
             tol = 1e-10 * (1.0 + abs(gi))
@@ -252,8 +257,7 @@ class CurveTracer:
                 dist.append((lo - gi) / ri)
             else:
                 dist.append(math.inf)
-        first = min(dist)
-        return first, np.array([d <= first * (1.0 + 1e-9) for d in dist])
+        return min(dist), dist
 
     # -- layer 2: one adaptive step -------------------------------------------------
     def step(self, state: _State) -> tuple[_State | None, str]:
@@ -269,16 +273,17 @@ class CurveTracer:
         """
         opts = self.options
         h = state.h
-        h_cross, crossing = self._crossing(state)
+        h_cross, dist = self._crossing(state)
         frozen = state.jac if self.system.expensive_jacobian else None
         while h >= opts.min_step:
             released = None
             if h >= h_cross:
                 h = max(h_cross * (1.0 + _OVERSHOOT), 4.0 * opts.min_step)
-                released = crossing
-            x_pred = state.x + h * state.t
+                released = np.array([d <= h_cross * (1.0 + 1e-9) for d in dist])
             if state.bend is not None:
-                x_pred = x_pred + (0.5 * h * h) * state.bend
+                x_pred = state.x + h * (state.t + (0.5 * h) * state.bend)
+            else:
+                x_pred = state.x + h * state.t
             corr = self.correct(x_pred, h, frozen, released)
             if not corr.ok or corr.ev is None:
                 h *= 0.5
@@ -341,7 +346,7 @@ class CurveTracer:
     def _event(self, state: _State, new: _State, line: _Polyline) -> TraceEvent | None:
         """E1, E4 or E2 on the step from ``state`` to ``new`` (None if none)."""
         form, system = self.form, self.system
-        hit = self._reached(state.ev.g, new.ev.g)
+        hit = self._reached(state, new)
         if hit:
             loc = locate_bound(form, system, state.x, new.x, hit, tol=self.options.event_tolerance)
             if loc is None:
@@ -356,8 +361,8 @@ class CurveTracer:
             return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="normal and multipliers undefined (constraint Jacobian rank lost)")
         if state.mult.ok:
             crossed = [
-                i for i in range(len(self.active))
-                if state.mult.lam[i] * new.mult.lam[i] < 0.0 and abs(state.mult.lam[i]) > 1e-9
+                i for i, (a, b) in enumerate(zip(state.mult.lam.tolist(), new.mult.lam.tolist()))
+                if a * b < 0.0 and abs(a) > 1e-9
             ]
             if crossed:
                 loc = locate_sign_change(form, system, state.x, new.x, crossed, state.mult.normal)
