@@ -45,7 +45,17 @@ def min_norm_step(jac: np.ndarray, res: np.ndarray) -> np.ndarray:
     rows, cols = jac.shape
     if rows == 0:
         return np.zeros(cols)
-    if rows == 2:
+    if rows == 2 and cols == 3:
+        # J^T (J J^T)^{-1} (-F) with the 2x2 inverse written out, in plain floats
+        (p0, p1, p2), (q0, q1, q2) = jac.tolist()
+        a, b, d = p0 * p0 + p1 * p1 + p2 * p2, p0 * q0 + p1 * q1 + p2 * q2, q0 * q0 + q1 * q1 + q2 * q2
+        det = a * d - b * b
+        if det > 1e-300 * max(a * d, 1.0):
+            f0, f1 = res.tolist()
+            f0, f1 = -f0, -f1
+            y0, y1 = (d * f0 - b * f1) / det, (a * f1 - b * f0) / det
+            return np.array((y0 * p0 + y1 * q0, y0 * p1 + y1 * q1, y0 * p2 + y1 * q2))
+    elif rows == 2:
         # J^T (J J^T)^{-1} (-F) with the 2x2 inverse written out
         j0, j1 = jac[0], jac[1]
         a, b, d = float(j0 @ j0), float(j0 @ j1), float(j1 @ j1)

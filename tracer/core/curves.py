@@ -153,24 +153,39 @@ def multipliers(ev: Evaluation, active: ActiveSet, selector: slice | np.ndarray 
 
 
 def _multipliers_3x4(ev: Evaluation, sel: slice | np.ndarray | list, k: int, s: int) -> Multipliers:
-    """:func:`multipliers` for ``N = 3`` (the planar curves) in plain floats."""
-    cols = ev.dr.tolist() + [[-x for x in row] for row in ev.dg[sel].tolist()]
+    """:func:`multipliers` for ``N = 3`` (the planar curves) in plain floats.
+
+    The columns of the (3, 4) matrix ``[dR^T, -dg_S^T, -dh^T]`` are the rows
+    ``a, b, c, d`` below; the null vector is the signed 3x3 minors.
+    """
+    cols = ev.dr.tolist() + ev.dg[sel].tolist()
     if ev.h.size:
-        cols += [[-x for x in row] for row in ev.dh.tolist()]
-    r0, r1, r2 = zip(*cols)
-    c = (_det3(r0, r1, r2, (1, 2, 3)), -_det3(r0, r1, r2, (0, 2, 3)),
-         _det3(r0, r1, r2, (0, 1, 3)), -_det3(r0, r1, r2, (0, 1, 2)))
-    size = math.sqrt(c[0] ** 2 + c[1] ** 2 + c[2] ** 2 + c[3] ** 2)
-    scale = math.sqrt(sum(x * x for x in r0) * sum(x * x for x in r1) * sum(x * x for x in r2))
+        cols += ev.dh.tolist()
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2), (d0, d1, d2) = cols
+    # negate the limit (and equality) columns
+    if k == 2:
+        c0, c1, c2, d0, d1, d2 = -c0, -c1, -c2, -d0, -d1, -d2
+    else:  # k == 1 (not used by the planar maps): every column after the first
+        b0, b1, b2, c0, c1, c2, d0, d1, d2 = -b0, -b1, -b2, -c0, -c1, -c2, -d0, -d1, -d2
+    # 2x2 minors of the component pairs (rows 1, 2), then the 3x3 minors deleting each column
+    bc, bd, cd = b1 * c2 - b2 * c1, b1 * d2 - b2 * d1, c1 * d2 - c2 * d1
+    ac, ad, ab = a1 * c2 - a2 * c1, a1 * d2 - a2 * d1, a1 * b2 - a2 * b1
+    v0 = b0 * cd - c0 * bd + d0 * bc
+    v1 = -(a0 * cd - c0 * ad + d0 * ac)
+    v2 = a0 * bd - b0 * ad + d0 * ab
+    v3 = -(a0 * bc - b0 * ac + c0 * ab)
+    size = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2 + v3 * v3)
+    scale = math.sqrt((a0 * a0 + b0 * b0 + c0 * c0 + d0 * d0) * (a1 * a1 + b1 * b1 + c1 * c1 + d1 * d1)
+                      * (a2 * a2 + b2 * b2 + c2 * c2 + d2 * d2))
     m = 4 - k - s
     if size == 0.0 or scale == 0.0:
         return Multipliers(np.zeros(k), np.zeros(s), np.zeros(m), False, 0.0)
     cond = size / scale
-    vec = [x / size for x in c]
-    nn = math.sqrt(sum(x * x for x in vec[:k]))
+    v0, v1, v2, v3 = v0 / size, v1 / size, v2 / size, v3 / size
+    nn = math.sqrt(v0 * v0 + v1 * v1) if k == 2 else abs(v0)
     if nn < 1e-10:
         return Multipliers(np.zeros(k), np.zeros(s), np.zeros(m), False, cond)
-    out = np.array([x / nn for x in vec])
+    out = np.array((v0 / nn, v1 / nn, v2 / nn, v3 / nn))
     return Multipliers(out[:k], out[k : k + s], out[k + s :], True, cond)
 
 
