@@ -210,6 +210,11 @@ class CurveTracer:
         if t_prev is not None and float(t @ t_prev) < 0.0:
             t = -t
         v_out = ev.dr @ self.system.z_of(t)
+        if v_out.size == 2:  # planar outputs: the unit tangent in floats
+            v0, v1 = v_out.tolist()
+            speed = math.sqrt(v0 * v0 + v1 * v1)
+            t_out = np.array((v0 / speed, v1 / speed)) if speed > 0 else v_out
+            return t, t_out, cond, speed, jac
         speed = _norm(v_out)
         t_out = v_out / speed if speed > 0 else v_out
         return t, t_out, cond, speed, jac
