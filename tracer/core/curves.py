@@ -8,6 +8,7 @@ output normal and the boundary-sign test at every point (section 2).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +23,7 @@ __all__ = [
     "Multipliers",
     "curve_system",
     "fold_multipliers",
+    "index_selector",
     "multipliers",
     "null_vector",
 ]
@@ -109,7 +111,21 @@ def _minor_columns(cols: int) -> np.ndarray:
     return _MINOR_COLUMNS[cols]
 
 
-def multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
+def index_selector(positions: np.ndarray) -> slice | np.ndarray:
+    """``positions`` as a slice when they are contiguous and increasing, else as they are.
+
+    >>> index_selector(np.array([2, 3, 4])), index_selector(np.array([0, 2]))
+    (slice(2, 5, None), array([0, 2]))
+    """
+    pos = [int(i) for i in positions]
+    if pos and pos == list(range(pos[0], pos[0] + len(pos))):
+        return slice(pos[0], pos[0] + len(pos))
+    if not pos:
+        return slice(0, 0)
+    return np.asarray(positions, dtype=int)
+
+
+def multipliers(ev: Evaluation, active: ActiveSet, selector: slice | np.ndarray | None = None) -> Multipliers:
     """Solve ``dR^T n - dg_S^T lambda - dh^T nu = 0`` for the normal and multipliers.
 
     The null vector is scaled to ``|n| = 1``; its sign is arbitrary (callers
@@ -117,19 +133,60 @@ def multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:
     the null vector has a non-zero normal part.
     """
     idx = list(active.indices)
+    sel = idx if selector is None else selector
     k = ev.r.size
-    mat = np.hstack([ev.dr.T, -ev.dg[idx].T, -ev.dh.T])
+    if ev.z.size == 3 and k + len(idx) + ev.h.size == 4:
+        return _multipliers_3x4(ev, sel, k, len(idx))
+    # rows dR, -dg_S, -dh stacked, transposed: the (N, k + s + m) matrix
+    mat = (np.concatenate((ev.dr, -ev.dg[sel], -ev.dh)) if ev.h.size else np.concatenate((ev.dr, -ev.dg[sel]))).T
     if mat.shape[0] != mat.shape[1] - 1:
         # not a single null direction: unique multipliers need N = k + s + m - 1
         return Multipliers(np.zeros(k), np.zeros(len(idx)), np.zeros(ev.h.size), False, 0.0)
     vec, cond = null_vector(mat)
     n = vec[:k]
-    nn = float(np.linalg.norm(n))
+    nn = math.sqrt(float(n @ n))
     if nn < 1e-10:
         return Multipliers(np.zeros(k), np.zeros(len(idx)), np.zeros(ev.h.size), False, cond)
     vec = vec / nn
     s = len(idx)
     return Multipliers(vec[:k], vec[k : k + s], vec[k + s :], True, cond)
+
+
+def _multipliers_3x4(ev: Evaluation, sel: slice | np.ndarray | list, k: int, s: int) -> Multipliers:
+    """:func:`multipliers` for ``N = 3`` (the planar curves) in plain floats.
+
+    The columns of the (3, 4) matrix ``[dR^T, -dg_S^T, -dh^T]`` are the rows
+    ``a, b, c, d`` below; the null vector is the signed 3x3 minors.
+    """
+    cols = ev.dr.tolist() + ev.dg[sel].tolist()
+    if ev.h.size:
+        cols += ev.dh.tolist()
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2), (d0, d1, d2) = cols
+    # negate the limit (and equality) columns
+    if k == 2:
+        c0, c1, c2, d0, d1, d2 = -c0, -c1, -c2, -d0, -d1, -d2
+    else:  # k == 1 (not used by the planar maps): every column after the first
+        b0, b1, b2, c0, c1, c2, d0, d1, d2 = -b0, -b1, -b2, -c0, -c1, -c2, -d0, -d1, -d2
+    # 2x2 minors of the component pairs (rows 1, 2), then the 3x3 minors deleting each column
+    bc, bd, cd = b1 * c2 - b2 * c1, b1 * d2 - b2 * d1, c1 * d2 - c2 * d1
+    ac, ad, ab = a1 * c2 - a2 * c1, a1 * d2 - a2 * d1, a1 * b2 - a2 * b1
+    v0 = b0 * cd - c0 * bd + d0 * bc
+    v1 = -(a0 * cd - c0 * ad + d0 * ac)
+    v2 = a0 * bd - b0 * ad + d0 * ab
+    v3 = -(a0 * bc - b0 * ac + c0 * ab)
+    size = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2 + v3 * v3)
+    scale = math.sqrt((a0 * a0 + b0 * b0 + c0 * c0 + d0 * d0) * (a1 * a1 + b1 * b1 + c1 * c1 + d1 * d1)
+                      * (a2 * a2 + b2 * b2 + c2 * c2 + d2 * d2))
+    m = 4 - k - s
+    if size == 0.0 or scale == 0.0:
+        return Multipliers(np.zeros(k), np.zeros(s), np.zeros(m), False, 0.0)
+    cond = size / scale
+    v0, v1, v2, v3 = v0 / size, v1 / size, v2 / size, v3 / size
+    nn = math.sqrt(v0 * v0 + v1 * v1) if k == 2 else abs(v0)
+    if nn < 1e-10:
+        return Multipliers(np.zeros(k), np.zeros(s), np.zeros(m), False, cond)
+    out = np.array((v0 / nn, v1 / nn, v2 / nn, v3 / nn))
+    return Multipliers(out[:k], out[k : k + s], out[k + s :], True, cond)
 
 
 class CurveSystem:
@@ -151,6 +208,9 @@ class CurveSystem:
         self.targets = active.targets(form.lo, form.hi)
         act = set(active.indices)
         self.inactive = np.array([i for i in range(form.p) if i not in act], dtype=int)
+        #: The same positions as a slice when they are contiguous (indexing by a slice is a view, and cheap).
+        self.idx_sel = index_selector(self.idx)
+        self.inactive_sel = index_selector(self.inactive)
         self.n_vars = form.N
 
     @property
@@ -203,13 +263,13 @@ class EdgeSystem(CurveSystem):
 
     def residual(self, ev: Evaluation, x: np.ndarray | None = None) -> np.ndarray:
         if not ev.h.size:
-            return ev.g[self.idx] - self.targets
-        return np.concatenate([ev.g[self.idx] - self.targets, ev.h])
+            return ev.g[self.idx_sel] - self.targets
+        return np.concatenate((ev.g[self.idx_sel] - self.targets, ev.h))
 
     def jacobian(self, ev: Evaluation) -> np.ndarray:
         if not ev.h.size:
-            return ev.dg[self.idx]
-        return np.vstack([ev.dg[self.idx], ev.dh])
+            return ev.dg[self.idx_sel]
+        return np.concatenate((ev.dg[self.idx_sel], ev.dh))
 
     def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self.residual(ev), self.jacobian(ev)
@@ -218,7 +278,7 @@ class EdgeSystem(CurveSystem):
         if self.form.k != 2:
             # a line of a k >= 3 dimensional set has a cone of normals: not tracked
             return Multipliers(np.zeros(self.form.k), np.zeros(len(self.active)), np.zeros(self.form.m), True, 1.0)
-        return multipliers(ev, self.active)
+        return multipliers(ev, self.active, self.idx_sel)
 
 
 class FoldSystem(CurveSystem):

@@ -19,6 +19,7 @@ import numpy as np
 
 from tracer.base.active import ActiveSet
 from tracer.base.hermite import HermiteCurve
+from tracer.base.smallvec import max_abs, norm
 from tracer.core.corrector import make_corrector
 from tracer.core.curves import CurveSystem, Multipliers, curve_system, null_vector
 from tracer.core.events import locate_bound, locate_sign_change
@@ -32,9 +33,7 @@ __all__ = ["CurveTracer", "TraceResult", "TraceEvent", "Corrected"]
 
 logger = logging.getLogger(__name__)
 
-def _norm(v: np.ndarray) -> float:
-    """Euclidean norm of a small vector (cheaper than ``np.linalg.norm``)."""
-    return math.sqrt(float(v @ v))
+_norm = norm
 
 
 #: A step capped at a linearized limit crossing goes this fraction beyond it.
@@ -100,6 +99,8 @@ class _State:
     jac: np.ndarray  # Jacobian of the curve system at x
     #: Change of the X tangent per unit step on the step that led here (second-order predictor).
     bend: np.ndarray | None = None
+    #: The inactive functions' values as floats (read by the limit tests; filled on first use).
+    g_in: list[float] | None = None
 
 
 class _Polyline:
@@ -175,7 +176,7 @@ class CurveTracer:
         locator finds the crossing exactly.
         """
         opts, system, form = self.options, self.system, self.form
-        inactive = system.inactive
+        inactive = system.inactive_sel
         x = x_pred
         moved = 0.0
         iters = opts.max_newton + 1 if frozen is None else 2 * opts.max_newton + 1
@@ -188,7 +189,7 @@ class CurveTracer:
                 res, jac = system.equations(ev, x)
             else:
                 res, jac = system.residual(ev, x), frozen
-            if float(np.max(np.abs(res), initial=0.0)) <= opts.newton_tolerance:
+            if max_abs(res) <= opts.newton_tolerance:
                 return Corrected(x, ev, True, jac=jac if frozen is None else None)
             g_i = ev.g[inactive]
             step = self.qp.solve(jac, res, system.pad(ev.dg[inactive]), lo_i - g_i, hi_i - g_i)
@@ -209,6 +210,11 @@ class CurveTracer:
         if t_prev is not None and float(t @ t_prev) < 0.0:
             t = -t
         v_out = ev.dr @ self.system.z_of(t)
+        if v_out.size == 2:  # planar outputs: the unit tangent in floats
+            v0, v1 = v_out.tolist()
+            speed = math.sqrt(v0 * v0 + v1 * v1)
+            t_out = np.array((v0 / speed, v1 / speed)) if speed > 0 else v_out
+            return t, t_out, cond, speed, jac
         speed = _norm(v_out)
         t_out = v_out / speed if speed > 0 else v_out
         return t, t_out, cond, speed, jac
@@ -219,10 +225,14 @@ class CurveTracer:
             mult = Multipliers(-mult.normal, -mult.lam, -mult.nu, True, mult.conditioning)
         return mult
 
-    def _reached(self, g_old: np.ndarray, g_new: np.ndarray) -> list[tuple[int, int]]:
+    def _g_in(self, state: _State) -> list[float]:
+        if state.g_in is None:
+            state.g_in = state.ev.g[self.system.inactive_sel].tolist()
+        return state.g_in
+
+    def _reached(self, old_state: _State, new_state: _State) -> list[tuple[int, int]]:
         """Inactive functions that reached (or passed) a bound on this step (upper bounds first)."""
-        inactive = self.system.inactive
-        old, new = g_old[inactive].tolist(), g_new[inactive].tolist()
+        old, new = self._g_in(old_state), self._g_in(new_state)
         ups, downs = [], []
         for i, a, b, lo, hi in zip(self._inactive_list, old, new, self._lo_list, self._hi_list):
             tol = 1e-10 * (1.0 + abs(b))
@@ -232,18 +242,17 @@ class CurveTracer:
                 downs.append((i, 0))
         return ups + downs
 
-    def _crossing(self, state: _State) -> tuple[float, np.ndarray]:
-        """Step length at which the linearized inactive limits are first reached, and which they are.
+    def _crossing(self, state: _State) -> tuple[float, list[float]]:
+        """Step length at which the linearized inactive limits are first reached, and each limit's.
 
         Along ``x + h t`` the inactive ``g_i`` change by ``h dg_i t`` to first
         order; a limit already within the event tolerance of its bound is
         not counted (the event test would not report it).
         """
-        inactive = self.system.inactive
-        if inactive.size == 0:
-            return math.inf, np.zeros(0, bool)
-        g = state.ev.g[inactive].tolist()
-        rate = (state.ev.dg[inactive] @ self.system.z_of(state.t)).tolist()
+        if self.system.inactive.size == 0:
+            return math.inf, []
+        g = self._g_in(state)
+        rate = (state.ev.dg[self.system.inactive_sel] @ self.system.z_of(state.t)).tolist()
         dist = []
         for gi, ri, lo, hi in zip(g, rate, self._lo_list, self._hi_list):
             tol = 1e-10 * (1.0 + abs(gi))
@@ -253,8 +262,7 @@ class CurveTracer:
                 dist.append((lo - gi) / ri)
             else:
                 dist.append(math.inf)
-        first = min(dist)
-        return first, np.array([d <= first * (1.0 + 1e-9) for d in dist])
+        return min(dist), dist
 
     # -- layer 2: one adaptive step -------------------------------------------------
     def step(self, state: _State) -> tuple[_State | None, str]:
@@ -270,16 +278,17 @@ class CurveTracer:
         """
         opts = self.options
         h = state.h
-        h_cross, crossing = self._crossing(state)
+        h_cross, dist = self._crossing(state)
         frozen = state.jac if self.system.expensive_jacobian else None
         while h >= opts.min_step:
             released = None
             if h >= h_cross:
                 h = max(h_cross * (1.0 + _OVERSHOOT), 4.0 * opts.min_step)
-                released = crossing
-            x_pred = state.x + h * state.t
+                released = np.array([d <= h_cross * (1.0 + 1e-9) for d in dist])
             if state.bend is not None:
-                x_pred = x_pred + (0.5 * h * h) * state.bend
+                x_pred = state.x + h * (state.t + (0.5 * h) * state.bend)
+            else:
+                x_pred = state.x + h * state.t
             corr = self.correct(x_pred, h, frozen, released)
             if not corr.ok or corr.ev is None:
                 h *= 0.5
@@ -291,7 +300,7 @@ class CurveTracer:
             if err > self._step_tol or turn > 0.35:
                 h *= 0.5
                 continue
-            factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * self._step_tol / err))))
+            factor = 2.0 if err <= 0 else min(2.0, max(0.25, math.sqrt(0.5 * self._step_tol / err)))
             mult = self._mult(corr.ev, corr.x, state.mult.normal if state.mult.ok else None)
             length = _norm(corr.x - state.x)
             bend = (t - state.t) / length if length > 0 else None
@@ -326,8 +335,13 @@ class CurveTracer:
             event = self._event(state, new, line)
             if event is not None:
                 return self._result(line, event)
-            far = max(far, _norm(new.x - x0))
-            if n_step >= 2 and far > 4.0 * opts.initial_step and segment_distance(x0, state.x, new.x) < 0.25 * max(new.h, opts.initial_step):
+            from_start = _norm(new.x - x0)
+            far = max(far, from_start)
+            close = 0.25 * max(new.h, opts.initial_step)
+            # the segment's distance to x0 is at least |new - x0| - |new - old|: skip the exact test when that is far
+            if (n_step >= 2 and far > 4.0 * opts.initial_step
+                    and from_start - _norm(new.x - state.x) < 1.01 * close + 1e-12
+                    and segment_distance(x0, state.x, new.x) < close):
                 line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)
                 return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))
             line.add(new.ev, new.mult, new.t_out, new.x, new.t)
@@ -337,7 +351,7 @@ class CurveTracer:
     def _event(self, state: _State, new: _State, line: _Polyline) -> TraceEvent | None:
         """E1, E4 or E2 on the step from ``state`` to ``new`` (None if none)."""
         form, system = self.form, self.system
-        hit = self._reached(state.ev.g, new.ev.g)
+        hit = self._reached(state, new)
         if hit:
             loc = locate_bound(form, system, state.x, new.x, hit, tol=self.options.event_tolerance)
             if loc is None:
@@ -352,8 +366,8 @@ class CurveTracer:
             return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="normal and multipliers undefined (constraint Jacobian rank lost)")
         if state.mult.ok:
             crossed = [
-                i for i in range(len(self.active))
-                if state.mult.lam[i] * new.mult.lam[i] < 0.0 and abs(state.mult.lam[i]) > 1e-9
+                i for i, (a, b) in enumerate(zip(state.mult.lam.tolist(), new.mult.lam.tolist()))
+                if a * b < 0.0 and abs(a) > 1e-9
             ]
             if crossed:
                 loc = locate_sign_change(form, system, state.x, new.x, crossed, state.mult.normal)
