@@ -14,6 +14,7 @@ with no intermediate coordinates.
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
@@ -23,6 +24,9 @@ from tracer.base.limits import Limits
 from tracer.base.mechanism import SerialMechanism
 
 __all__ = ["PlanarSerial"]
+
+_NO_W = np.zeros((2, 0))
+_NO_W.setflags(write=False)
 
 
 class PlanarSerial(SerialMechanism):
@@ -81,6 +85,8 @@ class PlanarSerial(SerialMechanism):
         n = lengths.size
         self.links = lengths
         self.links.setflags(write=False)
+        self._n = int(n)
+        self._lengths = [float(x) for x in lengths]
         #: Joint angles t1..tn (relative angles after the first).
         self.input_names = tuple(f"t{i + 1}" for i in range(n))
         self.input_angle_names = self.input_names
@@ -129,12 +135,46 @@ class PlanarSerial(SerialMechanism):
         _, du_dv, du_dw = self.outputs_with_jacobian(v, w)
         return du_dv, du_dw
 
+    def _tails(self, v: np.ndarray) -> tuple[list[float], list[float]]:
+        """``sum_{k>=j} L_k cos phi_k`` and the same with sin, for every joint ``j`` (plain floats: the hot path)."""
+        n = self._n
+        xs, ys = [0.0] * n, [0.0] * n
+        a = 0.0
+        cs, sn = [0.0] * n, [0.0] * n
+        for j, (t, length) in enumerate(zip(v.tolist() if isinstance(v, np.ndarray) else list(v), self._lengths)):
+            a += float(t)
+            cs[j], sn[j] = length * math.cos(a), length * math.sin(a)
+        x = y = 0.0
+        for j in range(n - 1, -1, -1):
+            x += cs[j]
+            y += sn[j]
+            xs[j], ys[j] = x, y
+        return xs, ys
+
     def outputs_with_jacobian(self, v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(u, du/dv, du/dw)`` in one pass."""
-        phi = np.cumsum(np.asarray(v, dtype=float))
-        sx = np.cumsum((self.links * np.cos(phi))[::-1])[::-1]
-        sy = np.cumsum((self.links * np.sin(phi))[::-1])[::-1]
-        return np.array([sx[0], sy[0]]), np.vstack([-sy, sx]), np.zeros((2, 0))
+        xs, ys = self._tails(v)
+        return np.array([xs[0], ys[0]]), np.array([[-y for y in ys], xs]), _NO_W
+
+    def outputs_hessian(self, v: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """``weights_x d^2 x + weights_y d^2 y`` with respect to the joint angles, ``(n, n)``.
+
+        ``d^2 x / dt_i dt_j = -sum_{k >= max(i, j)} L_k cos phi_k`` and the same with sin for y.
+
+        >>> arm = PlanarSerial([3, 2, 1, 0.5], [-2] * 4, [2] * 4)
+        >>> v = np.array([0.1, -0.4, 0.7, 0.3])
+        >>> h = arm.outputs_hessian(v, np.zeros(0), np.array([0.3, 1.0]))
+        >>> eps = 1e-6
+        >>> jac = lambda t: np.array([0.3, 1.0]) @ arm.outputs_jacobian(t, None)[0]
+        >>> fd = (jac(v + [0, 0, eps, 0]) - jac(v - [0, 0, eps, 0])) / (2 * eps)
+        >>> bool(np.allclose(h[:, 2], fd, atol=1e-8))
+        True
+        """
+        xs, ys = self._tails(v)
+        wx, wy = float(weights[0]), float(weights[1])
+        tail = np.array([-(wx * x + wy * y) for x, y in zip(xs, ys)])
+        idx = np.arange(self._n)
+        return tail[np.maximum.outer(idx, idx)]
 
     def joints(self, v: np.ndarray) -> dict[str, np.ndarray]:
         """Positions of the joints J1 (origin) .. Jn and the working point P (for drawing)."""
