@@ -19,6 +19,7 @@ from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.base.errors import TracerError
+from tracer.maps.holes import add_holes
 from tracer.maps.selfcheck import map_region, self_check
 from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
@@ -88,6 +89,9 @@ def map_workspace(
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
     wmap, probes, options_r = _map_once(form, rad, options, corners, all_components, t0)
     wmap.stats["radiating"] = rad
+    if _checkable(form) and not wmap.boundary_status:
+        # the faces of the curves' arrangement that no configuration reaches are holes
+        add_holes(form, wmap, 10.0 * options_r.trace.chord_tolerance + 1e-9, seed=options.check_seed)
     if options.check_samples and _checkable(form) and not wmap.boundary_status:
         _check_and_reseed(form, wmap, probes, options, options_r, all_components)
     wmap.stats.pop("radiating", None)
