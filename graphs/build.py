@@ -57,6 +57,7 @@ def _graph_attrs(wmap: WorkspaceMap) -> dict[str, Any]:
             for p in wmap.boundary
         ],
         "boundary_status": str(wmap.boundary_status),
+        "cycles": _cycles_attr(wmap),
         "check_status": str(getattr(wmap, "check_status", "")),
         "status": str(getattr(wmap, "status", wmap.boundary_status)),
         "check": plain(dict(wmap.stats.get("check", {}))),
@@ -64,6 +65,21 @@ def _graph_attrs(wmap: WorkspaceMap) -> dict[str, Any]:
         "label_suffix": str(wmap.label_suffix),
         "stats": plain(dict(wmap.stats)),
     }
+
+
+def _cycles_attr(wmap: WorkspaceMap) -> list[dict[str, Any]]:
+    """Every closed cycle of the map: role (``outer`` or ``hole``), component id and pieces."""
+    if wmap.boundary_status or not wmap.boundary:
+        return []
+    out = []
+    for cycle, (role, component) in zip(wmap.cycles(), wmap.cycle_roles()):
+        out.append({
+            "role": str(role),
+            "component": int(component),
+            "pieces": [[int(wmap.curves[p.curve].index), bool(p.reversed), *p.indices(wmap.curves[p.curve].n_points)]
+                       for p in cycle],
+        })
+    return out
 
 
 def _point_attrs(p: MapPoint, name: str, wmap: WorkspaceMap) -> dict[str, Any]:
@@ -159,7 +175,8 @@ def build_graph(wmap: WorkspaceMap, *, clockwise_names: bool = True) -> nx.Multi
         ``task``, ``input_names``, ``output_names``, ``label_indices``,
         ``limits`` (``{"min", "max"}`` of the inputs), ``radiating_point``,
         ``area``, ``mode``, ``boundary`` (``[curve, reversed, first, last]``: polyline indices walked),
-        ``boundary_status``, ``label_suffix``, ``stats``.  Node attributes:
+        ``cycles`` (every closed cycle, the outer boundary first: ``{"role": "outer" or "hole",
+        "component": id, "pieces": [[curve, reversed, first, last], ...]}``), ``boundary_status``, ``label_suffix``, ``stats``.  Node attributes:
         ``label``, ``name``, ``kind``, ``active``, ``u``, ``w``, ``v``, ``z``,
         ``r``, ``on_boundary``, ``mode``, ``reason``, ``residual``.  Edge
         attributes: ``label``, ``name``, ``kind``, ``status``, ``reason``,

@@ -22,10 +22,12 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.patches import PathPatch
 
 from graphs._figure import BOUNDARY_COLOR, edge_points, new_axes, node_xy, output_names, short_label
 from graphs.layout import LabelRequest, check_label_mode, place_labels
 from graphs.overlay import plot_workspaces
+from graphs.regions import region_path
 
 __all__ = ["plot_workspace", "save_plot"]
 
@@ -35,6 +37,9 @@ _POINT_STYLES: dict[str, dict[str, Any]] = {
     "other": dict(marker="s", ms=6.0, color="tab:red", mfc="none", label="degenerate / end"),
 }
 
+
+#: Fill colour of the region (outer cycles minus holes).
+REGION_COLOR = "#9ecae1"
 
 #: Colour of singularity curves (kind ``singular``), drawn dash-dotted.
 SINGULAR_COLOR = "#c2188b"
@@ -228,6 +233,9 @@ def plot_workspace(
     requests: list[tuple[int, LabelRequest]] = []
     curves: list[tuple[int, np.ndarray, float]] = []
     markers: list[tuple[np.ndarray, float]] = []
+    path = region_path(G)
+    if path is not None:  # the region, holes left empty
+        ax.add_patch(PathPatch(path, facecolor=REGION_COLOR, edgecolor="none", alpha=0.25, zorder=1, gid="region"))
     _draw_curves(G, ax, mode, fontsize, requests, curves)
     _draw_points(G, ax, mode, fontsize, requests, markers)
     rp = np.asarray(G.graph.get("radiating_point", []), dtype=float)

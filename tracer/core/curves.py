@@ -241,6 +241,10 @@ class FoldSystem(CurveSystem):
         self.n_vars = form.N + form.k + self.s + form.m
         #: None until known: whether the form gives analytic second derivatives.
         self._analytic: bool | None = None
+        #: Variables frozen at their start value (columns on which no output, active limit or
+        #: constraint depends: their stationarity rows vanish identically), and those values.
+        self.frozen = np.zeros(0, dtype=int)
+        self.frozen_values = np.zeros(0)
 
     @property
     def expensive_jacobian(self) -> bool:  # type: ignore[override]
@@ -260,9 +264,12 @@ class FoldSystem(CurveSystem):
 
     def residual(self, ev: Evaluation, x: np.ndarray) -> np.ndarray:
         _, n, lam, nu = self._parts(x)
-        return np.concatenate([
+        res = np.concatenate([
             ev.g[self.idx] - self.targets, ev.h, self._stationarity(ev, n, lam, nu), [0.5 * (float(n @ n) - 1.0)]
         ])
+        if self.frozen.size:
+            res[self.s + self.form.m + self.frozen] = x[self.frozen] - self.frozen_values
+        return res
 
     def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         form = self.form
@@ -297,16 +304,51 @@ class FoldSystem(CurveSystem):
         jac[row : row + big_n, big_n + k : big_n + k + s] = -ev.dg[self.idx].T
         jac[row : row + big_n, big_n + k + s :] = -ev.dh.T
         jac[-1, big_n : big_n + k] = n
+        if self.frozen.size:
+            # the stationarity rows of variables nothing active depends on are 0 = 0: hold them instead
+            rows_f = row + self.frozen
+            res[rows_f] = x[self.frozen] - self.frozen_values
+            jac[rows_f] = 0.0
+            jac[rows_f, self.frozen] = 1.0
         return res, jac
+
+    def free_columns(self, z: np.ndarray, probes: int = 3, rel: float = 1e-12) -> np.ndarray:
+        """Variables on which no output, active limit or constraint depends, at ``z`` and near it.
+
+        Along a fold of such an active set the variable is free (e.g. the
+        orientation where the only active leg's length does not depend on it):
+        the fold's stationarity row for it vanishes identically and the system
+        loses rank.  The test is made at ``z`` and at ``probes`` points around it
+        (a fixed pseudo-random offset of 1e-3 relative), so that a derivative
+        that vanishes only at ``z`` is not taken for one that vanishes everywhere.
+        """
+        form = self.form
+        z = np.asarray(z, float)
+        rng = np.random.default_rng(12345)
+        keep = None
+        for k in range(probes + 1):
+            zk = z if k == 0 else z + 1e-3 * (1.0 + np.abs(z)) * rng.standard_normal(z.size)
+            ev = form.evaluate(zk)
+            rows = np.vstack([ev.dr, ev.dg[self.idx], ev.dh])
+            scale = max(float(np.max(np.abs(rows))), 1e-300)
+            zero = np.max(np.abs(rows), axis=0) <= rel * scale
+            keep = zero if keep is None else keep & zero
+            if not keep.any():
+                break
+        return np.nonzero(keep)[0]
 
     def multipliers_at(self, ev: Evaluation, x: np.ndarray) -> Multipliers:
         _, n, lam, nu = self._parts(x)
         return Multipliers(n.copy(), lam.copy(), nu.copy(), True, 1.0)
 
     def lift(self, z: np.ndarray, mult: Multipliers | None) -> np.ndarray:
+        """The variables X at a start point z; variables free along the fold are frozen at their value there."""
+        z = np.asarray(z, float)
+        self.frozen = self.free_columns(z)
+        self.frozen_values = z[self.frozen].copy()
         if mult is None:
-            mult = fold_multipliers(self.form.evaluate(np.asarray(z, float)), self.active)
-        return np.concatenate([np.asarray(z, float), mult.normal, mult.lam, mult.nu])
+            mult = fold_multipliers(self.form.evaluate(z), self.active)
+        return np.concatenate([z, mult.normal, mult.lam, mult.nu])
 
 
 def fold_multipliers(ev: Evaluation, active: ActiveSet) -> Multipliers:

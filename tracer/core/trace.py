@@ -39,6 +39,8 @@ def _norm(v: np.ndarray) -> float:
 
 #: A step capped at a linearized limit crossing goes this fraction beyond it.
 _OVERSHOOT = 0.02
+#: ``step``'s reason when the output tangent turned back within the step (a cusp of the image).
+_CUSP = "cusp"
 
 
 @dataclass
@@ -289,6 +291,12 @@ class CurveTracer:
             turn = _norm(t_out - state.t_out) if speed > 0 else 0.0
             err = chord * turn / 8.0
             if err > self._step_tol or turn > 0.35:
+                if (self.system.kind == "edge" and speed > 0 and float(t_out @ state.t_out) < -0.5
+                        and float(t @ state.t) > 0.5):
+                    # the z tangent goes on but the output tangent turned back: the edge's image has a
+                    # cusp inside this step (where an active limit's multiplier vanishes identically)
+                    self._beyond_cusp = corr.x
+                    return None, _CUSP
                 h *= 0.5
                 continue
             factor = 2.0 if err <= 0 else min(2.0, max(0.25, float(np.sqrt(0.5 * self._step_tol / err))))
@@ -321,6 +329,11 @@ class CurveTracer:
         far = 0.0
         for n_step in range(opts.max_steps):
             new, why = self.step(state)
+            if new is None and why == _CUSP:
+                event = self._cusp_event(state, self._beyond_cusp, line)
+                if event is not None:
+                    return self._result(line, event)
+                why = "the curve's image turns back and the turning point could not be located"
             if new is None:
                 return self._result(line, TraceEvent(CurveStatus.STEP_SIZE_TOO_SMALL, state.x, reason=why))
             event = self._event(state, new, line)
@@ -333,6 +346,53 @@ class CurveTracer:
             line.add(new.ev, new.mult, new.t_out, new.x, new.t)
             state = new
         return self._result(line, TraceEvent(CurveStatus.MAX_STEPS_REACHED, state.x, reason=f"no event within {opts.max_steps} steps"))
+
+    def _cusp_event(self, state: _State, x_beyond: np.ndarray, line: _Polyline) -> TraceEvent | None:
+        """The turning point of the image between ``state`` and ``x_beyond``, as a transition event.
+
+        The output velocity along the last output direction changes sign
+        between the two points; it is bisected on the curve (chord points
+        projected back by Newton) to the Newton tolerance.  The released limit
+        is the active one whose multiplier is smallest (it vanishes along the
+        curve), the multipliers are those of the last regular point.
+        """
+        form, system = self.form, self.system
+        d_ref = state.t_out
+
+        def on_curve(tau: float) -> tuple[np.ndarray, Evaluation, np.ndarray] | None:
+            solved = solve_on_curve(form, system, state.x + tau * (x_beyond - state.x),
+                                    tol=self.options.newton_tolerance, max_iter=15)
+            if not solved.converged:
+                return None
+            ev = form.evaluate(system.z_of(solved.x))
+            t, _ = null_vector(system.equations(ev, solved.x)[1])
+            if float(t @ state.t) < 0.0:
+                t = -t
+            return solved.x, ev, t
+
+        a, b = 0.0, 1.0
+        best = None
+        for _ in range(50):
+            m = 0.5 * (a + b)
+            got = on_curve(m)
+            if got is None:
+                return None
+            x_m, ev_m, t_m = got
+            if float((ev_m.dr @ system.z_of(t_m)) @ d_ref) > 0.0:
+                a = m
+            else:
+                b = m
+            best = got
+            if (b - a) * _norm(x_beyond - state.x) < 1e-12:
+                break
+        if best is None or not state.mult.ok or not state.mult.lam.size:
+            return None
+        x_c, ev_c, t_c = best
+        k = int(np.argmin(np.abs(state.mult.lam)))
+        line.add(ev_c, state.mult, d_ref, x_c, t_c)
+        return TraceEvent(CurveStatus.TRANSITION, x_c.copy(), self.active.indices[k], self.active.sides[k],
+                          reason="the curve's image turns back (a limit's multiplier vanishes along it)",
+                          mult=state.mult)
 
     def _event(self, state: _State, new: _State, line: _Polyline) -> TraceEvent | None:
         """E1, E4 or E2 on the step from ``state`` to ``new`` (None if none)."""
