@@ -236,3 +236,30 @@ def serial_box(links: Sequence[float]) -> tuple[float, float, float, float]:
     """A box ``(x0, x1, y0, y1)`` holding every point an arm reaches."""
     r = float(np.sum(links)) * 1.01
     return (-r, r, -r, r)
+
+
+#: Serial arms with a hole around the base, as ``(links, lo, hi)`` (radians); their reference areas are in
+#: ``data/serial_holes.json`` (``python -m oracles.serial_image`` from ``tests/`` recomputes them: minutes).
+HOLE_ARMS = {
+    "issue-3r": ([2.0, 1.0, 0.5], [-3.0, -2.5, -2.5], [3.0, 2.5, 2.5]),
+    "wide-3r": ([3.0, 2.0, 1.5], [-2.8, -2.2, -2.0], [2.8, 2.2, 2.0]),
+}
+
+
+def main() -> None:  # pragma: no cover - run by hand
+    import json
+    from pathlib import Path
+
+    from oracles.column_area import column_area
+
+    out = {}
+    for name, (links, lo, hi) in HOLE_ARMS.items():
+        area = column_area(lambda x, y: serial3r_member(links, lo, hi, x, y), serial_box(links))
+        out[name] = {"links": links, "lo": lo, "hi": hi, "area": area}
+        print(name, area, flush=True)
+    path = Path(__file__).with_name("data") / "serial_holes.json"
+    path.write_text(json.dumps(out, indent=1) + "\n")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

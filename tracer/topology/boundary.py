@@ -142,9 +142,13 @@ def _segment_crossings(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, flo
     return [(int(i), int(j), float(t[i, j])) for i, j in zip(ii, jj)]
 
 
-def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set) -> tuple | None:
+def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set, tol: float = 0.0) -> tuple | None:
     """The first crossing along curve ``ci`` (from ``start`` in direction ``step``) where another
-    boundary-consistent curve turns further right (outward); ``None`` if there is none."""
+    boundary-consistent curve turns further right (outward); ``None`` if there is none.
+
+    A curve that runs along this one (both ends of its crossing segment within
+    ``tol`` of it: the same output curve traced in another configuration) does
+    not cross it: the polylines only weave about each other."""
     res: TraceResult = curves[ci].trace
     n_pts = res.r.shape[0]
     order = np.arange(start, n_pts) if step > 0 else np.arange(start, -1, -1)
@@ -158,6 +162,10 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
     for _, k, oc, j, t in sorted(hits):
         if k == 0 and t < 1e-6:
             continue
+        if tol > 0.0:
+            other_r = curves[oc].trace.r
+            if float(np.max(segment_distances(other_r[j : j + 2], res.r[:-1], res.r[1:]).min(axis=1))) <= tol:
+                continue
         i_here = int(order[k])
         d_here = res.tangents[i_here] * (1.0 if step > 0 else -1.0)
         other: TraceResult = curves[oc].trace
@@ -183,6 +191,37 @@ def _closes_at(pieces: list[tuple[int, int, int]], curve: int, index: int, step:
         if min(first, last) <= index <= max(first, last):
             return k, (ci, index, last)
     return None
+
+
+def _passes_first(curves: list, piece: tuple[int, int, int], r_first: np.ndarray, d_first: np.ndarray | None,
+                  tol: float) -> int | None:
+    """The index where ``piece`` passes through the cycle's first vertex, leaving as the cycle's first piece does.
+
+    A curve coincident with the cycle's first piece (the same output curve
+    traced in another configuration) runs through the first vertex without
+    ending there; the cycle closes at that index.  None when it does not.
+    """
+    if d_first is None:
+        return None
+    ci, a, b = piece
+    res: TraceResult = curves[ci].trace
+    step = 1 if b >= a else -1
+    idx = np.arange(a, b + step, step)
+    if idx.size < 2:
+        return None
+    pts = res.r[idx]
+    seg = segment_distances(r_first, pts[:-1], pts[1:])
+    s_k = int(np.argmin(seg))
+    if seg[s_k] > tol:
+        return None
+    k = s_k if float(np.linalg.norm(pts[s_k] - r_first)) <= float(np.linalg.norm(pts[s_k + 1] - r_first)) else s_k + 1
+    if k == 0:
+        return None
+    i = int(idx[k])
+    direction = res.tangents[i] * float(step)
+    if float(direction @ d_first) < 0.9:
+        return None
+    return i
 
 
 def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol: float, budget: int = 200,
@@ -212,6 +251,7 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
     exact_tol = max(1e-7 * (1.0 + scale), chord * chord)
     taken: set[tuple[int, int, int]] = set()
     n_vertices_at: list[int] = []  # per piece: how many vertices the walk had when the piece began
+    d_first: np.ndarray | None = None  # direction in which the first piece leaves the first vertex
     for _ in range(budget):
         r_v = r_of.get(vertex)
         if r_v is None:
@@ -231,7 +271,7 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
         n_pts = c.trace.z.shape[0]
         last = n_pts - 1 if chosen.step > 0 else 0
         begin = chosen.index if not chosen.coincident else chosen.index - chosen.step
-        switch = _switch_at_crossing(curves, chosen.curve, begin, chosen.step, taken) if crossings else None
+        switch = _switch_at_crossing(curves, chosen.curve, begin, chosen.step, taken, tol) if crossings else None
         while switch is not None:
             i_cross, oc, j_start, way, d_new, _ = switch
             pieces.append((chosen.curve, begin, i_cross))
@@ -249,9 +289,18 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
             n_pts = c.trace.z.shape[0]
             last = n_pts - 1 if way > 0 else 0
             begin = j_start
-            switch = _switch_at_crossing(curves, oc, begin, way, taken)
+            switch = _switch_at_crossing(curves, oc, begin, way, taken, tol)
             if len(pieces) > budget:
                 return BoundaryWalk(pieces, vertices, "the boundary did not close within the curve budget")
+        if d_first is None and pieces:
+            ci0, a0, b0 = pieces[0]
+            d_first = curves[ci0].trace.tangents[a0] * (1.0 if b0 >= a0 else -1.0)
+        if len(pieces) >= 2 and d_first is not None:
+            through = _passes_first(curves, (chosen.curve, begin, last), r_of[first], d_first, chord)
+            if through is not None:
+                # the walk came back along a curve coincident with the first piece: the cycle closes here
+                pieces.append((chosen.curve, begin, through))
+                return BoundaryWalk(pieces, vertices, "")
         pieces.append((chosen.curve, begin, last))
         n_vertices_at.append(len(vertices))
         nxt = c.end if chosen.step > 0 else c.start
