@@ -14,7 +14,7 @@ import networkx as nx
 import numpy as np
 from matplotlib.path import Path
 
-__all__ = ["cycle_rings", "region_path"]
+__all__ = ["cycle_rings", "region_path", "region_contains"]
 
 
 def _piece_points(G: nx.MultiGraph, piece: list) -> np.ndarray:
@@ -76,8 +76,8 @@ def region_path(G: nx.MultiGraph) -> Path | None:
     >>> from graphs.build import build_graph
     >>> from graphs.demo import square_map
     >>> path = region_path(build_graph(square_map()))
-    >>> bool(path.contains_point((0.5, 0.5))), bool(path.contains_point((1.5, 0.5)))
-    (True, False)
+    >>> len(path.to_polygons())
+    1
     """
     rings = cycle_rings(G)
     if not rings:
@@ -87,3 +87,16 @@ def region_path(G: nx.MultiGraph) -> Path | None:
         verts.append(ring)
         codes.append(np.array([Path.MOVETO] + [Path.LINETO] * (len(ring) - 2) + [Path.CLOSEPOLY]))
     return Path(np.vstack(verts), np.concatenate(codes))
+
+
+def region_contains(G: nx.MultiGraph, point) -> bool:
+    """Whether ``point`` lies in the region: inside an odd number of the graph's rings (holes excluded).
+
+    >>> from graphs.build import build_graph
+    >>> from graphs.demo import square_map
+    >>> G = build_graph(square_map())
+    >>> region_contains(G, (0.5, 0.5)), region_contains(G, (1.5, 0.5))
+    (True, False)
+    """
+    inside = sum(bool(Path(ring).contains_point(tuple(point))) for _, _, ring in cycle_rings(G))
+    return inside % 2 == 1

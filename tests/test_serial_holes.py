@@ -23,7 +23,7 @@ import pytest
 import tracer
 from graphs.build import build_graph
 from graphs.plot import plot_workspace
-from graphs.regions import region_path
+from graphs.regions import cycle_rings, region_contains, region_path
 from oracles.column_area import column_area
 from oracles.serial_image import HOLE_ARMS, serial2r_area, serial2r_member, serial3r_member, serial_box
 from tracer.mechanisms.planar_serial import PlanarSerial
@@ -93,14 +93,17 @@ def test_graph_carries_the_cycles_and_the_plot_leaves_the_hole_empty(maps):
     assert {c["component"] for c in G.graph["cycles"]} == {0}
     on = {key: d["on_boundary"] for _, _, key, d in G.edges(keys=True, data=True)}
     assert all(on[piece[0]] for c in G.graph["cycles"] for piece in c["pieces"])
-    path = region_path(G)
     # the base is in the hole (nothing reaches it); a point at radius 2.5 is reached
-    assert not path.contains_point((0.0, 0.0))
-    assert path.contains_point((2.5, 0.0))
+    assert not region_contains(G, (0.0, 0.0))
+    assert region_contains(G, (2.5, 0.0))
+    # the filled patch: the outer ring counter-clockwise, the hole clockwise (empty under either fill rule)
     fig = plot_workspace(G, labels="none")
     patches = [p for p in fig.axes[0].patches if p.get_gid() == "region"]
-    assert len(patches) == 1 and not patches[0].get_path().contains_point((0.0, 0.0))
-
+    assert len(patches) == 1
+    rings = patches[0].get_path().to_polygons()
+    signed = [0.5 * float(np.dot(r[:-1, 0], r[1:, 1]) - np.dot(r[1:, 0], r[:-1, 1])) for r in rings]
+    assert len(rings) == 2 and signed[0] > 0 > signed[1]
+    assert [role for role, _, _ in cycle_rings(G)] == ["outer", "hole"]
 
 def test_full_first_joint_gives_an_annulus_or_a_refusal():
     # a full first joint: the image is the annulus pi (r_max^2 - r_min^2) (closed form for the 2R arm)

@@ -102,3 +102,45 @@ def _members(b, p, lo, hi, x, y, sign, n_grid):
     if sign is not None:
         ok &= np.sign(det_rows(b, p, x[:, None], y[:, None], mids)) == sign
     return ok.any(axis=1)
+
+
+#: General 3-RPR geometries (base, platform, strokes) mapped at free orientation in the home mode.
+#: All but 'kite' and 'wide' have a leg whose platform joint is the platform frame's origin (its length does not
+#: depend on the orientation).  References: ``data/rpr_free.json`` (``python -m oracles.rpr_free`` from
+#: ``tests/`` recomputes them: tens of minutes).
+GEOMETRIES = {
+    "kite": dict(base=[[0, 0], [10, 0], [5, 12]], platform=[[-1, 0], [1, 0], [0, 1.5]], lo=[6, 6, 4], hi=[10, 10, 8]),
+    "skew": dict(base=[[0, 0], [9, -1], [4, 10]], platform=[[0, 0], [3, 0], [1.5, 2]], lo=[5, 4, 3], hi=[9, 8, 6]),
+    "tri": dict(base=[[0, 0], [10, 0], [3, 8]], platform=[[0, 0], [4, 0], [1, 3]], lo=[4, 4, 4], hi=[9, 9, 9]),
+    "wide": dict(base=[[0, 0], [12, 0], [6, 10]], platform=[[-2, 0], [2, 0], [0, 2]], lo=[3, 3, 3], hi=[8, 8, 8]),
+    "offset": dict(base=[[0, 0], [9, 1], [2, 9]], platform=[[0, 0], [2.5, 0.5], [0.5, 2]], lo=[4, 4, 3], hi=[8, 8, 7]),
+}
+
+
+def box_of(g: dict) -> tuple[float, float, float, float]:
+    """A box holding every working point of a geometry (the bases widened by the longest stroke and platform)."""
+    b = np.asarray(g["base"], float)
+    r = max(g["hi"]) + 1.5 * float(np.abs(np.asarray(g["platform"], float)).max())
+    return (b[:, 0].min() - r, b[:, 0].max() + r, b[:, 1].min() - r, b[:, 1].max() + r)
+
+
+def main() -> None:  # pragma: no cover - run by hand
+    import json
+    from pathlib import Path
+
+    from oracles.column_area import column_area
+
+    from tracer.mechanisms.planar_parallel import PlanarParallel  # only for the home pose's mode
+
+    out = {}
+    for name, g in GEOMETRIES.items():
+        u, w = PlanarParallel(**g).home()
+        sg = mode_sign(g["base"], g["platform"], (u[0], u[1], w[0]))
+        area = column_area(lambda x, y: members(g["base"], g["platform"], g["lo"], g["hi"], x, y, sg), box_of(g))
+        out[name] = {"home_sign": sg, "area": area}
+        print(name, area, flush=True)
+    (Path(__file__).with_name("data") / "rpr_free.json").write_text(json.dumps(out, indent=1) + "\n")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

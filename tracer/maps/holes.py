@@ -284,6 +284,8 @@ def find_holes(form: StandardForm, wmap: WorkspaceMap, tol: float, seed: int = 0
     rng = np.random.default_rng(seed)
     lost = []
     for face in faces([np.asarray(g.coords) for g in getattr(noded, "geoms", [noded])] + rings):
+        if face.area < depth * depth:
+            continue  # holds no disc of radius depth: a sliver between coincident polylines
         core = face.buffer(-depth)
         if core.is_empty:
             continue  # a sliver (e.g. where a cycle's piece ends at the traced vertex past a crossing)

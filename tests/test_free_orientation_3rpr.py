@@ -1,0 +1,70 @@
+"""General 3-RPR mechanisms at free orientation (issue 12, seeds that do not fail).
+
+Four of the five geometries have a leg whose platform joint is the platform
+frame's origin, so its length does not depend on the orientation: the seed's
+fold is rank deficient there (the orientation is free along it).  Each map
+must close with the area of the exact reference within 1e-4 relative, or say
+that it did not (non-empty status); never a wrong area with an empty status.
+Reference: :mod:`oracles.rpr_free` (exact membership at free orientation in
+the home mode, column integration; accurate to about 1e-5 relative, the
+grid error of :mod:`oracles.column_area`), stored in ``oracles/data/rpr_free.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import tracer
+from oracles.rpr_free import GEOMETRIES, det_rows, members, mode_sign
+from tracer.mechanisms.planar_parallel import PlanarParallel
+
+REL = 1e-4
+REFERENCES = json.loads((Path(__file__).parent / "oracles" / "data" / "rpr_free.json").read_text())
+
+
+@pytest.mark.parametrize("name", sorted(GEOMETRIES))
+def test_membership_agrees_with_the_mechanism(name):
+    # random poses within the strokes, in the home mode, are members; the oracle's determinant has the
+    # sign of the mechanism's own mode function
+    g = GEOMETRIES[name]
+    m = PlanarParallel(**g)
+    u0, w0 = m.home()
+    sg = mode_sign(g["base"], g["platform"], (u0[0], u0[1], w0[0]))
+    assert sg == np.sign(m.mode_functions(u0, w0)[0][0])
+    rng = np.random.default_rng(7)
+    kept = 0
+    for _ in range(400):
+        u = u0 + rng.uniform(-3, 3, 2)
+        w = w0 + rng.uniform(-1, 1, 1)
+        v = m.inputs(u, w)
+        if np.any(v < g["lo"]) or np.any(v > g["hi"]) or np.sign(det_rows(g["base"], g["platform"], u[0], u[1], w[0])) != sg:
+            continue
+        kept += 1
+        assert members(g["base"], g["platform"], g["lo"], g["hi"], u[:1], u[1:], sg)[0]
+    assert kept > 20
+
+
+@pytest.fixture(scope="module")
+def maps():
+    return {name: tracer.map_workspace(PlanarParallel(**g)) for name, g in GEOMETRIES.items()}
+
+
+@pytest.mark.parametrize("name", sorted(GEOMETRIES))
+def test_free_orientation_right_or_refused(maps, name):
+    wmap = maps[name]
+    if wmap.status:
+        return  # refused: allowed, never silently wrong
+    assert wmap.area() == pytest.approx(REFERENCES[name]["area"], rel=REL)
+
+
+def test_seed_on_an_orientation_free_leg_closes(maps):
+    # 'tri': leg 1's platform joint is the origin; its map closes with two components
+    wmap = maps["tri"]
+    assert wmap.status == ""
+    roles = wmap.cycle_roles()
+    assert [r for r, _ in roles].count("outer") == 2
