@@ -59,6 +59,8 @@ def test_free_orientation_right_or_refused(maps, name):
     wmap = maps[name]
     if wmap.status:
         return  # refused: allowed, never silently wrong
+    if name not in REFERENCES:
+        pytest.skip(f"no stored reference for {name!r} (python -m oracles.rpr_free computes it)")
     assert wmap.area() == pytest.approx(REFERENCES[name]["area"], rel=REL)
 
 

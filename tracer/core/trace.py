@@ -333,6 +333,10 @@ class CurveTracer:
                 event = self._cusp_event(state, self._beyond_cusp, line)
                 if event is not None:
                     return self._result(line, event)
+                if state.h * 0.5 >= opts.min_step:
+                    # not a cusp (the output only turned fast): shorter steps
+                    state = replace(state, h=state.h * 0.5)
+                    continue
                 why = "the curve's image turns back and the turning point could not be located"
             if new is None:
                 return self._result(line, TraceEvent(CurveStatus.STEP_SIZE_TOO_SMALL, state.x, reason=why))
@@ -388,6 +392,9 @@ class CurveTracer:
         if best is None or not state.mult.ok or not state.mult.lam.size:
             return None
         x_c, ev_c, t_c = best
+        speed0 = _norm(state.ev.dr @ system.z_of(state.t))
+        if _norm(ev_c.dr @ system.z_of(t_c)) > 1e-3 * max(speed0, 1e-300):
+            return None  # the output velocity does not vanish there: a fast turn, not a cusp
         k = int(np.argmin(np.abs(state.mult.lam)))
         line.add(ev_c, state.mult, d_ref, x_c, t_c)
         return TraceEvent(CurveStatus.TRANSITION, x_c.copy(), self.active.indices[k], self.active.sides[k],
