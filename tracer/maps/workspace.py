@@ -19,6 +19,7 @@ from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.base.errors import TracerError
+from tracer.maps.holes import add_holes
 from tracer.maps.selfcheck import checkable, map_region, self_check
 from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
@@ -88,6 +89,9 @@ def map_workspace(
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
     wmap, probes, options_r = _map_once(form, rad, options, corners, all_components, t0)
     wmap.stats["radiating"] = rad
+    if _mechanism_task(form) and not wmap.boundary_status:
+        # the faces of the curves' arrangement that no configuration reaches are holes
+        add_holes(form, wmap, 10.0 * options_r.trace.chord_tolerance + 1e-9, seed=options.check_seed)
     if options.check_samples and not wmap.boundary_status:
         if _checkable(form):
             _check_and_reseed(form, wmap, probes, options, options_r, all_components)
@@ -96,6 +100,11 @@ def map_workspace(
     wmap.stats.pop("radiating", None)
     wmap.stats["seconds"] = time.perf_counter() - t0
     return wmap
+
+
+def _mechanism_task(form: StandardForm) -> bool:
+    """A task built directly on a mechanism (not a plane section): its faces are tested for holes."""
+    return getattr(form, "mechanism", None) is not None and hasattr(form, "nz_main") and form.k == 2
 
 
 def _checkable(form: StandardForm) -> bool:
