@@ -198,5 +198,5 @@ def test_6_3_thesis_plane_at_25_degrees_without_probes_is_right_or_refused():
     ref = thesis_area(math.radians(25.0))
     if not wmap.status:
         assert wmap.area() == pytest.approx(ref.area, abs=5 * ref.area_se + REL * ref.area)
-    else:
-        assert wmap.status.startswith("not verified:")
+    else:  # refused: by the self-check, or earlier by the walk (a boundary that does not close)
+        assert wmap.status.startswith("not verified:") or "no boundary-consistent curve" in wmap.status
