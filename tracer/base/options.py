@@ -149,6 +149,10 @@ class MapOptions:
         Seed of the self-check's samples.
     max_reseeds : int
         Further components seeded from failing samples before the check gives up.
+    mode_draws : int
+        ``mode="all"``: random configurations drawn to find the assembly modes
+        (each mode is mapped from one of its draws); 0 maps only the home mode
+        and leaves the others to the self-check's reseeding.
     """
 
     trace: TraceOptions = field(default_factory=TraceOptions)
@@ -166,6 +170,7 @@ class MapOptions:
     check_samples: int = 1000
     check_seed: int = 0
     max_reseeds: int = 4
+    mode_draws: int = 20000
 
     def __post_init__(self) -> None:
         if not isinstance(self.trace, TraceOptions):
@@ -180,6 +185,7 @@ class MapOptions:
         _count("MapOptions.check_samples", self.check_samples, 0)
         _count("MapOptions.check_seed", self.check_seed, 0)
         _count("MapOptions.max_reseeds", self.max_reseeds, 0)
+        _count("MapOptions.mode_draws", self.mode_draws, 0)
         if isinstance(self.finest_relative, bool) or not isinstance(self.finest_relative, (int, float)) \
                 or not 0.0 <= self.finest_relative < 1.0:
             raise InvalidInputError(f"MapOptions.finest_relative = {self.finest_relative!r}; give a number in [0, 1)")

@@ -20,6 +20,7 @@ from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.base.errors import TracerError
 from tracer.maps.selfcheck import map_region, self_check
+from tracer.maps.all_modes import map_all_modes, union_applies
 from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, CurveStatus, PointKind
@@ -83,6 +84,9 @@ def map_workspace(
         raise InvalidInputError(
             f"{form.k}-dimensional outputs: planar maps need 2 outputs; slice the task first"
         )
+    if union_applies(form):
+        # every assembly mode: one map per mode, joined (tracer.maps.all_modes)
+        return map_all_modes(form, options, radiating_point_at, corners, t0)
     rad = radiating_point(form)
     if radiating_point_at is not None:
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)

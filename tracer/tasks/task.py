@@ -30,7 +30,8 @@ _NO_H.setflags(write=False)
 class _MechanismTask(StandardForm):
     """Shared plumbing: which intermediates are free, which are bounded."""
 
-    def __init__(self, mechanism: Mechanism, fixed: dict[int, float], mode: str = "home") -> None:
+    def __init__(self, mechanism: Mechanism, fixed: dict[int, float], mode: str = "home",
+                 mode_signs: Sequence[float] | None = None) -> None:
         if mode not in MODE_CHOICES:
             raise InvalidInputError(f"mode = {mode!r}; choose one of {', '.join(MODE_CHOICES)}")
         self.mechanism = mechanism
@@ -65,7 +66,20 @@ class _MechanismTask(StandardForm):
         mode_names = tuple(mechanism.mode_function_names()) if mode == "home" else ()
         self.mode_names = mode_names
         self.mode_indices = tuple(range(self.p, self.p + len(mode_names)))
-        if mode_names:
+        if mode_signs is not None:
+            signs = np.asarray(mode_signs, float).ravel()
+            if mode != "home" or signs.size != len(mode_names) or not np.all(np.abs(signs) == 1.0):
+                raise InvalidInputError(
+                    f"mode_signs = {list(np.atleast_1d(mode_signs))}: give one sign (+1 or -1) per mode function "
+                    f"{list(mode_names) or list(mechanism.mode_function_names())} with mode='home'")
+        if mode_names and mode_signs is not None:
+            # a given mode (a sign per mode function) instead of the home configuration's
+            m_h = np.asarray(mode_signs, float).ravel()
+            self.mode_signs = m_h.copy()
+            self.lo = np.concatenate([self.lo, np.where(m_h > 0, 0.0, -np.inf)])
+            self.hi = np.concatenate([self.hi, np.where(m_h > 0, np.inf, 0.0)])
+            self.p += len(mode_names)
+        elif mode_names:
             u_h, w_h = mechanism.home()
             m_h = mechanism.mode_functions(np.asarray(u_h, float), np.asarray(w_h, float))[0]
             if not np.all(np.isfinite(m_h)) or np.any(m_h == 0.0):
@@ -271,8 +285,12 @@ class Accessible(_MechanismTask):
 
     workspace = "accessible"
 
-    def __init__(self, mechanism: Mechanism, mode: str = "home") -> None:
-        super().__init__(mechanism, {}, mode)
+    def __init__(self, mechanism: Mechanism, mode: str = "home", mode_signs: Sequence[float] | None = None) -> None:
+        super().__init__(mechanism, {}, mode, mode_signs)
+
+    def in_mode(self, signs: Sequence[float]) -> "Accessible":
+        """The same task in one assembly mode: each mode function bounded by 0 on the side of ``signs``."""
+        return Accessible(self.mechanism, "home", signs)
 
     def describe(self) -> dict[str, Any]:
         return {"workspace": self.workspace, "mode": self.mode_selection}
@@ -297,7 +315,7 @@ class FixedIntermediate(_MechanismTask):
     workspace = "fixed-orientation"
 
     def __init__(self, mechanism: Mechanism, values: Sequence[float], indices: Sequence[int] | None = None,
-                 mode: str | None = None) -> None:
+                 mode: str | None = None, mode_signs: Sequence[float] | None = None) -> None:
         values = [float(x) for x in np.atleast_1d(np.asarray(values, float))]
         if indices is None:
             indices = list(range(mechanism.n_intermediates))
@@ -314,8 +332,13 @@ class FixedIntermediate(_MechanismTask):
             own = type(mechanism).mode_functions is not ParallelMechanism.mode_functions
             own = own and getattr(mechanism, "modes_at_fixed_pose", True)
             mode = "all" if len(set(indices)) == mechanism.n_intermediates and not own else "home"
-        super().__init__(mechanism, dict(zip(indices, values)), mode)
+        super().__init__(mechanism, dict(zip(indices, values)), mode, mode_signs)
         self.label_suffix = " " + self._suffix()
+
+    def in_mode(self, signs: Sequence[float]) -> "FixedIntermediate":
+        """The same task in one assembly mode: each mode function bounded by 0 on the side of ``signs``."""
+        items = sorted(self.fixed.items())
+        return FixedIntermediate(self.mechanism, [v for _, v in items], [j for j, _ in items], "home", signs)
 
     def _suffix(self) -> str:
         mech = self.mechanism
