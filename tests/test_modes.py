@@ -95,29 +95,88 @@ def test_issue_case_graph_records_the_check(issue_home):
     assert any(d["kind"] == "singular" and "= 0}" in d["label"] for _, _, d in G.edges(data=True))
 
 
-@pytest.mark.xfail(reason="mode 'all' is a known gap (issue 12): since the faster step control the reseeded "
-                          "mirror component is refused by the self-check instead of closing; refused, not wrong",
-                   strict=False)
-def test_mode_all_of_the_standard_platform_includes_the_mirror():
-    wmap = tracer.map_workspace(PlanarStewart(), options=MapOptions(mode="all"))
+@pytest.fixture(scope="module")
+def standard_all():
+    return tracer.map_workspace(PlanarStewart(), options=MapOptions(mode="all"))
+
+
+def test_mode_all_of_the_standard_platform_includes_the_mirror(standard_all):
+    wmap = standard_all
     ref = exact_area(*exact.STANDARD, None)
     assert _right_or_refused(wmap, ref) == "closed"
     assert wmap.mode == "all"
     assert not any(c.kind is CurveKind.SINGULAR for c in wmap.curves)
+    # the mirror image below the base (A below, mode A-B+) is a component of its own, as large as A+B-
+    modes = {m["mode"]: m for m in wmap.stats["modes"]}
+    assert set(modes) == {"A+B-", "A+B+", "A-B+", "A-B-"} and wmap.stats["modes_missing"] == []
+    assert modes["A-B+"]["area"] == pytest.approx(exact_area(*exact.STANDARD, "A+B-"), rel=REL)
+    roles = wmap.cycle_roles()
+    assert [r for r, _ in roles] == ["outer"] * 4
+    below = [c for c in wmap.cycles() if max(wmap.curves[p.curve].r[:, 1].max() for p in c) < 0.0]
+    assert len(below) == 2
+
+
+def test_mode_all_cycles_are_boundary_pieces(standard_all):
+    wmap = standard_all
+    on = {p.curve for c in wmap.cycles() for p in c}
+    assert all(wmap.curves[i].on_boundary for i in on)
+    assert all(c.index in on for c in wmap.curves if c.on_boundary)
+    # the mode maps' areas add up: the four modes of the standard platform do not overlap
+    assert sum(m["area"] for m in wmap.stats["modes"]) == pytest.approx(wmap.area(), rel=1e-6)
+
+
+def test_mode_all_graph_and_plot(standard_all, tmp_path):
+    import graphs
+
+    G = graphs.build_graph(standard_all)
+    assert G.graph["mode"] == "all" and G.graph["status"] == ""
+    assert G.graph["area"] == pytest.approx(standard_all.area())
+    assert sum(d["on_boundary"] for _, _, d in G.edges(data=True)) == sum(c.on_boundary for c in standard_all.curves)
+    graphs.write_json(G, tmp_path / "all.json")
+    assert (tmp_path / "all.json").stat().st_size > 0
+
+
+def test_issue_case_mode_all_draws_the_singularity_loci_inside():
+    # the home mode A+B- of the issue's limits ends at singularity curves; in the union of the modes those
+    # curves lie inside: interior curves (not on the boundary, kind edge or fold) that still name the locus
+    row = next(r for r in ROWS if r["case"] == "issue")
+    wmap = tracer.map_workspace(PlanarStewart(*ISSUE_CASE), options=MapOptions(mode="all"))
+    assert _right_or_refused(wmap, row["all"]) == "closed"
+    loci = [c for c in wmap.curves if c.singular]
+    assert loci and not any(c.kind is CurveKind.SINGULAR for c in wmap.curves)
+    assert all(not c.on_boundary and c.kind in (CurveKind.EDGE, CurveKind.FOLD) for c in loci)
+    for c in loci:  # on the locus (restated as in the home-mode test); cut ends are interpolated: 1e-4
+        x, y, phi = c.u[:, 0], c.u[:, 1], c.w[:, 0]
+        values = {"A_y": y - np.sin(phi), "cross(B-A,E-B)": 2 * (np.sin(phi) * (x - 2) - y * np.cos(phi))}
+        for name in c.singular:
+            assert np.max(np.abs(values[name])) < 1e-4
+    import graphs
+
+    G = graphs.build_graph(wmap)
+    assert any("= 0}" in d["label"] and d["kind"] != "singular" for _, _, d in G.edges(data=True))
 
 
 def test_a_missing_component_is_refused():
-    # without reseeding, the mode-all map of the standard platform lacks the mirror below the base
-    wmap = tracer.map_workspace(PlanarStewart(), options=MapOptions(mode="all", max_reseeds=0))
+    # no mode draws and no reseeding: the map of all modes is the home mode's alone, and the union's
+    # self-check finds the samples of the other modes (the mirror below the base among them) outside
+    wmap = tracer.map_workspace(PlanarStewart(), options=MapOptions(mode="all", max_reseeds=0, mode_draws=0))
     assert wmap.check_status.startswith("not verified:") and "samples outside" in wmap.check_status
     assert wmap.status == wmap.check_status
+    assert len(wmap.stats["modes_missing"]) == 3
+
+
+def test_mode_all_reseeds_the_modes_the_draws_missed():
+    # without draws, the union's self-check seeds each missing mode from a sample outside the union
+    wmap = tracer.map_workspace(PlanarStewart(), options=MapOptions(mode="all", mode_draws=0))
+    assert _right_or_refused(wmap, exact_area(*exact.STANDARD, None)) == "closed"
+    assert wmap.stats["check"]["reseeds"] == 3
 
 
 def test_cli_exit_3_and_stderr_even_quiet(monkeypatch, capsys):
     import tracer_cli.common as common
 
     real = common.MapOptions
-    monkeypatch.setattr(common, "MapOptions", lambda **kw: real(max_reseeds=0, **kw))
+    monkeypatch.setattr(common, "MapOptions", lambda **kw: real(max_reseeds=0, mode_draws=0, **kw))
     rc = cli.main(["map", "planar-stewart", "--mode", "all", "-q"])
     out = capsys.readouterr()
     assert rc == 3
@@ -142,11 +201,7 @@ def test_mode_option_is_validated():
         MapOptions(mode="A+B-")
 
 
-_ALL_GAP = pytest.mark.xfail(strict=False, reason="mode all: where sheets of several modes overlap, a missed part "
-                             "can be too thin for the self-check's samples (measured: see benchmarks/modes_random.py)")
-
-
-@pytest.mark.parametrize("mode", ["home", pytest.param("all", marks=_ALL_GAP)])
+@pytest.mark.parametrize("mode", ["home", "all"])
 @pytest.mark.parametrize("row", [r for r in ROWS if r["case"] != "issue"], ids=lambda r: f"seed{r['case']}")
 def test_random_limit_sets_right_or_refused(row, mode):
     wmap = tracer.map_workspace(PlanarStewart(row["lo"], row["hi"]), options=MapOptions(mode=mode))
@@ -165,6 +220,30 @@ def test_3rpr_fixed_orientation_right_and_checked(phi):
     centres = np.asarray(TRI["base"], float) - np.asarray(TRI["platform"], float) @ np.array([[c, -s], [s, c]]).T
     assert wmap.stats["check"]["samples"] > 0
     assert _right_or_refused(wmap, annuli_area(centres, TRI["lo"], TRI["hi"])) == "closed"
+
+
+def _annuli_reference(g: dict, phi: float) -> float:
+    c, s = math.cos(phi), math.sin(phi)
+    centres = np.asarray(g["base"], float) - np.asarray(g["platform"], float) @ np.array([[c, -s], [s, c]]).T
+    return annuli_area(centres, g["lo"], g["hi"])
+
+
+@pytest.mark.parametrize("phi", [0.0, 0.4])
+@pytest.mark.parametrize("name", ["kite", "skew", "tri", "wide", "thin"])
+def test_3rpr_fixed_orientation_mode_all_right_or_refused(name, phi):
+    # at a fixed orientation the outputs fix the pose: all modes together are the intersection of the annuli
+    # (tests/oracles/annuli.py); "thin" has no pose at all and must say so
+    from benchmarks.modes_3rpr import GEOMETRIES
+
+    g = GEOMETRIES[name]
+    ref = _annuli_reference(g, phi)
+    try:
+        wmap = tracer.map_workspace(FixedIntermediate(PlanarParallel(**g), [phi], mode="all"))
+    except tracer.TracerError as exc:
+        assert ref == 0.0, exc
+        return
+    assert wmap.mode == "all"
+    assert _right_or_refused(wmap, ref) == "closed"
 
 
 def test_3rpr_default_mode_function_is_the_jacobian_determinant():

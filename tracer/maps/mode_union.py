@@ -264,7 +264,7 @@ def union_map(form: StandardForm, parts: list[WorkspaceMap], names: list[str], h
         pg = shapely.geometry.polygon.orient(pg, sign=1.0)
         for ring in [pg.exterior, *pg.interiors]:
             coords = np.asarray(ring.coords, float)[:, :2]
-            cyc, why = _ring_cycle(coords, candidates, lines, new_curves, 10.0 * eps + 1e-15)
+            cyc, why = _ring_cycle(coords, candidates, lines, new_curves, 10.0 * eps + 1e-15, 0.02 * size)
             if why:
                 problem = problem or why
                 continue
@@ -305,7 +305,7 @@ def _without_specks(region, min_area: float):
 
 
 def _ring_cycle(coords: np.ndarray, candidates: list[int], lines: list[LineString], curves: list[MapCurve],
-                tol: float) -> tuple[list[BoundaryPiece], str]:
+                tol: float, max_gap: float) -> tuple[list[BoundaryPiece], str]:
     """The ring ``coords`` (closed) as boundary pieces of the candidate curves, or ``([], why)``."""
     n = coords.shape[0] - 1
     if n < 3 or not candidates:
@@ -313,9 +313,18 @@ def _ring_cycle(coords: np.ndarray, candidates: list[int], lines: list[LineStrin
     mids = shapely.points(0.5 * (coords[:-1] + coords[1:]))
     dist = np.column_stack([shapely.distance(mids, ln) for ln in lines])
     owner = np.argmin(dist, axis=1)
-    worst = float(np.max(dist[np.arange(n), owner]))
-    if worst > 1e3 * tol:
-        return [], f"a stretch of the union's boundary lies {worst:.3g} from every traced curve"
+    # a segment on no curve is a straight join where a mode map's pieces meet only approximately
+    # (its walk changed curve near a crossing); it stays a join, as in the mode map's own area
+    off = dist[np.arange(n), owner] > 1e3 * tol
+    owner[off] = -1
+    seg_len = np.linalg.norm(np.diff(coords, axis=0), axis=1)
+    if np.any(off):
+        longest, run = 0.0, 0.0
+        for q in list(range(n)) * 2:
+            run = run + seg_len[q] if off[q] else 0.0
+            longest = max(longest, run)
+        if longest > max_gap:
+            return [], (f"a stretch of the union's boundary of length {longest:.3g} lies on no traced curve")
     change = [q for q in range(n) if owner[q] != owner[q - 1]]
     runs = []
     if not change:
@@ -325,6 +334,8 @@ def _ring_cycle(coords: np.ndarray, candidates: list[int], lines: list[LineStrin
             runs.append((int(owner[q0 % n]), q0, q1))
     cyc = []
     for cand, q0, q1 in runs:
+        if cand < 0:
+            continue
         ci = candidates[cand]
         r = curves[ci].r
         a = int(np.argmin(np.linalg.norm(r - coords[q0 % n], axis=1)))
