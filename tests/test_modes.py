@@ -9,6 +9,7 @@ status.  Never a wrong figure with an empty status.
 from __future__ import annotations
 
 
+import functools
 import math
 
 import numpy as np
@@ -28,6 +29,12 @@ from tracer.tasks.task import FixedIntermediate
 
 REL = 1e-4
 ROWS = load_table() if TABLE.exists() else []
+
+
+@functools.lru_cache(maxsize=None)
+def _standard_area(mode: str | None) -> float:
+    """The standard platform's area in ``mode`` (None: all modes) by column integration (cached: ~30 s each)."""
+    return exact_area(*exact.STANDARD, mode)
 
 
 def _right_or_refused(wmap, reference: float) -> str:
@@ -102,14 +109,14 @@ def standard_all():
 
 def test_mode_all_of_the_standard_platform_includes_the_mirror(standard_all):
     wmap = standard_all
-    ref = exact_area(*exact.STANDARD, None)
+    ref = _standard_area(None)
     assert _right_or_refused(wmap, ref) == "closed"
     assert wmap.mode == "all"
     assert not any(c.kind is CurveKind.SINGULAR for c in wmap.curves)
     # the mirror image below the base (A below, mode A-B+) is a component of its own, as large as A+B-
     modes = {m["mode"]: m for m in wmap.stats["modes"]}
     assert set(modes) == {"A+B-", "A+B+", "A-B+", "A-B-"} and wmap.stats["modes_missing"] == []
-    assert modes["A-B+"]["area"] == pytest.approx(exact_area(*exact.STANDARD, "A+B-"), rel=REL)
+    assert modes["A-B+"]["area"] == pytest.approx(_standard_area("A+B-"), rel=REL)
     roles = wmap.cycle_roles()
     assert [r for r, _ in roles] == ["outer"] * 4
     below = [c for c in wmap.cycles() if max(wmap.curves[p.curve].r[:, 1].max() for p in c) < 0.0]
@@ -168,7 +175,7 @@ def test_a_missing_component_is_refused():
 def test_mode_all_reseeds_the_modes_the_draws_missed():
     # without draws, the union's self-check seeds each missing mode from a sample outside the union
     wmap = tracer.map_workspace(PlanarStewart(), options=MapOptions(mode="all", mode_draws=0))
-    assert _right_or_refused(wmap, exact_area(*exact.STANDARD, None)) == "closed"
+    assert _right_or_refused(wmap, _standard_area(None)) == "closed"
     assert wmap.stats["check"]["reseeds"] == 3
 
 
@@ -183,10 +190,23 @@ def test_cli_exit_3_and_stderr_even_quiet(monkeypatch, capsys):
     assert "not verified:" in out.err and out.out == ""
 
 
+def test_cli_mode_all_writes_graph_and_plot(tmp_path, capsys):
+    rc = cli.main(["map", "planar-stewart", "--mode", "all", "-q", "--json", str(tmp_path / "a.json"),
+                   "--graphml", str(tmp_path / "a.graphml"), "--plot", str(tmp_path / "a.png")])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+    import graphs
+
+    G = graphs.read_json(tmp_path / "a.json")
+    assert G.graph["mode"] == "all" and G.graph["status"] == ""
+    assert G.graph["area"] == pytest.approx(_standard_area(None), rel=REL)
+    assert (tmp_path / "a.png").stat().st_size > 0 and (tmp_path / "a.graphml").stat().st_size > 0
+
+
 def test_coarse_tolerance_is_tightened_and_said():
     wmap = tracer.map_workspace(PlanarStewart(), options=MapOptions(trace=TraceOptions(chord_tolerance=1.0)))
     assert wmap.notes and "tightened" in wmap.notes[0]
-    _right_or_refused(wmap, exact_area(*exact.STANDARD, "A+B-"))
+    _right_or_refused(wmap, _standard_area("A+B-"))
 
 
 def test_serial_arm_has_no_mode_restriction_and_passes_the_check():

@@ -192,9 +192,9 @@ def map_all_modes(form: StandardForm, options: MapOptions, radiating_point_at: S
     if refused:
         _status(union, refused)
     elif not union.boundary_status and options.check_samples:
-        tc = time.perf_counter()
         kw = dict(samples=options.check_samples, seed=options.check_seed, tol=tol)
         rep = self_check(form, union, **kw)
+        check_seconds += rep.seconds
         while rep.failing and reseeds < options.max_reseeds and not refused:
             # a sample outside the union: map its mode from it (a mode the draws missed, or a further component)
             z = rep.failing[0]
@@ -227,7 +227,7 @@ def map_all_modes(form: StandardForm, options: MapOptions, radiating_point_at: S
             if union.boundary_status:
                 break
             rep = self_check(form, union, **kw)
-        check_seconds += time.perf_counter() - tc
+            check_seconds += rep.seconds
         if not union.boundary_status:
             union.check_status = rep.status
         union.stats["check"] = rep.as_dict() | {"reseeds": reseeds}
