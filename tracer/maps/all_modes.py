@@ -23,6 +23,7 @@ import time
 from typing import Sequence
 
 import numpy as np
+from scipy.optimize import least_squares
 
 from tracer.base.errors import EmptyWorkspaceError, TracerError
 from tracer.base.options import MapOptions
@@ -67,6 +68,28 @@ def _signs_of(form: StandardForm, z: np.ndarray) -> tuple[float, ...] | None:
     if not np.all(np.isfinite(mv)) or np.any(mv == 0.0):
         return None
     return tuple(float(s) for s in np.sign(mv))
+
+
+def _radiating(fm: StandardForm, z: np.ndarray) -> Radiating:
+    """A radiating configuration in ``fm``'s mode from the feasible ``z``: moved toward mid-range inputs if it stays.
+
+    Least squares on the bounded inputs' distance from mid-range (eq. 2.11), started at ``z``; the result is
+    kept only when it satisfies every limit of ``fm`` (the mode's sign included), else ``z`` itself.
+    """
+    mask = np.isfinite(fm.lo) & np.isfinite(fm.hi)
+    mid = 0.5 * (fm.lo + fm.hi)
+    best = z
+    if np.any(mask):
+        try:
+            sol = least_squares(lambda x: fm.evaluate(x).g[mask] - mid[mask], z,
+                                jac=lambda x: fm.evaluate(x).dg[mask], max_nfev=40)
+            ev = fm.evaluate(sol.x)
+            if np.all(np.isfinite(ev.g)) and np.all(ev.g >= fm.lo) and np.all(ev.g <= fm.hi) \
+                    and np.all(np.sign(ev.g[list(fm.mode_indices)]) == fm.mode_signs):
+                best = sol.x
+        except (ValueError, np.linalg.LinAlgError):
+            pass
+    return Radiating(best.copy(), fm.evaluate(best).r.copy(), True)
 
 
 def _fallback_box(form: StandardForm, box_r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -163,7 +186,7 @@ def map_all_modes(form: StandardForm, options: MapOptions, radiating_point_at: S
         for z in found[:MODE_ATTEMPTS]:
             fm = form.in_mode(signs)
             try:
-                last = one(signs, Radiating(z.copy(), fm.evaluate(z).r.copy(), True))
+                last = one(signs, _radiating(fm, z))
             except TracerError as exc:
                 logger.info("mode all: mode %s failed from a draw: %s", names[signs], exc)
                 last = None
@@ -196,27 +219,35 @@ def map_all_modes(form: StandardForm, options: MapOptions, radiating_point_at: S
         rep = self_check(form, union, **kw)
         check_seconds += rep.seconds
         while rep.failing and reseeds < options.max_reseeds and not refused:
-            # a sample outside the union: map its mode from it (a mode the draws missed, or a further component)
-            z = rep.failing[0]
+            # a sample outside the union: map its mode from it (a mode the draws missed, or a further component);
+            # a sample the map does not close from gives way to the next one
             reseeds += 1
-            signs = _signs_of(form, z)
-            if signs is None:
+            added = None
+            for z in rep.failing[:MODE_ATTEMPTS]:
+                signs = _signs_of(form, z)
+                if signs is None:
+                    continue
+                fm = form.in_mode(signs)
+                try:
+                    sub = one(signs, _radiating(fm, z))
+                except TracerError as exc:
+                    logger.info("mode all: reseed from a failing sample failed: %s", exc)
+                    continue
+                if sub.status:
+                    logger.info("mode all: reseeded map did not close: %s", sub.status)
+                    continue
+                if signs in parts:
+                    have, new = map_region(parts[signs]), map_region(sub)
+                    if have.intersection(new).area > 1e-6 * max(have.area, new.area):
+                        logger.info("mode all: reseeded component overlaps its mode's map")
+                        continue
+                added = (signs, sub, z)
                 break
-            fm = form.in_mode(signs)
-            try:
-                sub = one(signs, Radiating(z.copy(), fm.evaluate(z).r.copy(), True))
-            except TracerError as exc:
-                logger.info("mode all: reseed from a failing sample failed: %s", exc)
+            if added is None:
                 break
-            if sub.status:
-                logger.info("mode all: reseeded map did not close: %s", sub.status)
-                break
+            signs, sub, z = added
             names.setdefault(signs, _mode_name(form, signs, z))
             if signs in parts:
-                have, new = map_region(parts[signs]), map_region(sub)
-                if have.intersection(new).area > 1e-6 * max(have.area, new.area):
-                    logger.info("mode all: reseeded component overlaps its mode's map")
-                    break
                 ws._merge(parts[signs], sub)
             else:
                 parts[signs] = sub
