@@ -4,7 +4,13 @@ Each bound of Table 2.1's limits is moved by a uniform factor in ``[0.75, 1.25]`
 (a seeded ``numpy`` generator per set); a leg whose bounds cross is sorted.
 The areas come from :mod:`oracles.column_area` on the exact membership of
 :mod:`oracles.planar_stewart_exact`, in the home mode ``A+B-`` and in all
-modes.  They take tens of seconds each, so ``python -m oracles.planar_stewart_random``
+modes.  The union of all modes has thin cusps (where the sheets of the modes
+``A+B+`` and ``A-B-`` end) that the default 401-row grid misses: up to 2.5e-4
+of the area too little.  Its column ``all`` is therefore integrated on
+:data:`FINE` (1601 rows, panel tolerance 1e-6).  Measured: seed 13 gives
+0.263463 on the fine grid against 0.263396 on the default one; the standard
+limits' ``A+B+`` sheet gives 0.4321814 with 1601 rows and tolerance 1e-7
+against 0.4321487 by default.  They take tens of seconds each, so ``python -m oracles.planar_stewart_random``
 (from ``tests/``) writes them to ``oracles/data/planar_stewart_random.json``;
 the tests read that table and recompute a few entries.  Nothing here uses the tracer.
 """
@@ -20,7 +26,10 @@ import numpy as np
 from oracles import planar_stewart_exact as exact
 from oracles.column_area import column_area
 
-__all__ = ["random_limits", "ISSUE_CASE", "exact_area", "TABLE", "load_table"]
+__all__ = ["random_limits", "ISSUE_CASE", "exact_area", "TABLE", "load_table", "FINE"]
+
+#: Grid rows and panel tolerance of the all-modes column (see the module docstring).
+FINE = {"ny": 1601, "tol": 1e-6}
 
 #: The limit set quoted in the issue (the map ran into mode A+B+).
 ISSUE_CASE = ((1.5469, 1.71015, 1.08268), (2.23232, 2.48618, 1.65427))
@@ -44,10 +53,10 @@ def random_limits(seed: int, spread: float = 0.25) -> tuple[tuple[float, ...], t
     return tuple(round(float(t), 5) for t in lo), tuple(round(float(t), 5) for t in hi)
 
 
-def exact_area(lo, hi, mode: str | None) -> float:
-    """Area of the workspace in ``mode`` (``None``: all modes) by column integration."""
+def exact_area(lo, hi, mode: str | None, ny: int = 401, tol: float = 1e-5) -> float:
+    """Area of the workspace in ``mode`` (``None``: all modes) by column integration (``ny`` rows, ``tol``)."""
     box = exact.bounding_box(lo, hi)
-    return column_area(lambda x, y: exact.reachable_points(x, y, lo, hi, mode), box)
+    return column_area(lambda x, y: exact.reachable_points(x, y, lo, hi, mode), box, ny=ny, tol=tol)
 
 
 def load_table() -> list[dict]:
@@ -63,7 +72,7 @@ def main(n: int = 40, first: int = 0, table: Path = TABLE) -> None:
         if name in done:
             continue
         row = {"case": name, "lo": list(lo), "hi": list(hi),
-               "home": exact_area(lo, hi, "A+B-"), "all": exact_area(lo, hi, None)}
+               "home": exact_area(lo, hi, "A+B-"), "all": exact_area(lo, hi, None, **FINE)}
         rows.append(row)
         print(row, file=sys.stderr, flush=True)
         table.write_text(json.dumps(rows, indent=1) + "\n")
