@@ -20,7 +20,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -110,10 +110,15 @@ def _fallback_box(form: StandardForm, box_r: np.ndarray) -> tuple[np.ndarray, np
 
 
 def map_all_modes(form: StandardForm, options: MapOptions, radiating_point_at: Sequence[float] | None,
-                  corners: Sequence[np.ndarray], t0: float) -> WorkspaceMap:
-    """The map of every mode of ``form`` (mode ``"all"``) as the union of per-mode maps (module docstring)."""
-    from tracer.maps import workspace as ws  # the single-mode mapping (imported here: it dispatches to us)
+                  corners: Sequence[np.ndarray], t0: float, *,
+                  map_mode: Callable[[StandardForm, Radiating, list[np.ndarray]], WorkspaceMap],
+                  merge: Callable[[WorkspaceMap, WorkspaceMap], None]) -> WorkspaceMap:
+    """The map of every mode of ``form`` (mode ``"all"``) as the union of per-mode maps (module docstring).
 
+    ``map_mode(task, radiating, corners)`` maps one mode's task with every component and the self-check
+    (:func:`tracer.maps.workspace.map_workspace` passes its own); ``merge(a, b)`` appends map ``b``'s
+    component to map ``a``.
+    """
     mech = form.mechanism
     n_modes = len(mech.mode_function_names())
     u_h, w_h = mech.home()
@@ -132,11 +137,7 @@ def map_all_modes(form: StandardForm, options: MapOptions, radiating_point_at: S
         fm = form.in_mode(signs)
         mine = [z for z in corners if _signs_of(form, z) == signs]
         tm = time.perf_counter()
-        wmap, probes, options_r = ws._map_once(fm, rad, options, mine, True, tm)
-        wmap.stats["radiating"] = rad
-        if options.check_samples and not wmap.boundary_status:
-            ws._check_and_reseed(fm, wmap, probes, options, options_r, True)
-        wmap.stats.pop("radiating", None)
+        wmap = map_mode(fm, rad, mine)
         wmap.stats["seconds"] = time.perf_counter() - tm
         check_seconds += float(wmap.stats.get("check_seconds", 0.0))
         return wmap
@@ -248,7 +249,7 @@ def map_all_modes(form: StandardForm, options: MapOptions, radiating_point_at: S
             signs, sub, z = added
             names.setdefault(signs, _mode_name(form, signs, z))
             if signs in parts:
-                ws._merge(parts[signs], sub)
+                merge(parts[signs], sub)
             else:
                 parts[signs] = sub
                 info[signs].update(found=True, reseeded=True)

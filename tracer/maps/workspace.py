@@ -86,7 +86,15 @@ def map_workspace(
         )
     if union_applies(form):
         # every assembly mode: one map per mode, joined (tracer.maps.all_modes)
-        return map_all_modes(form, options, radiating_point_at, corners, t0)
+        def map_mode(mode_form: StandardForm, rad: Radiating, mode_corners: list[np.ndarray]) -> WorkspaceMap:
+            wmap, probes, options_r = _map_once(mode_form, rad, options, mode_corners, True, time.perf_counter())
+            wmap.stats["radiating"] = rad
+            if options.check_samples and not wmap.boundary_status:
+                _check_and_reseed(mode_form, wmap, probes, options, options_r, True)
+            wmap.stats.pop("radiating", None)
+            return wmap
+
+        return map_all_modes(form, options, radiating_point_at, corners, t0, map_mode=map_mode, merge=_merge)
     rad = radiating_point(form)
     if radiating_point_at is not None:
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
