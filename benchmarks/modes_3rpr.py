@@ -1,4 +1,4 @@
-"""General 3-RPR geometries at fixed orientation (vs intersections of annuli) and at free orientation.
+"""General 3-RPR geometries at fixed orientation in mode all (vs intersections of annuli) and at free orientation.
 
 Run from the repository root: ``python benchmarks/modes_3rpr.py``.  Each line: verdict (closed = area
 within 1e-4 of the reference and an empty status; refused = non-empty status; WRONG otherwise),
@@ -44,7 +44,7 @@ def main() -> None:
             n_parts = len(getattr(parts, "geoms", [parts]))
             t0 = time.perf_counter()
             try:
-                wmap = tracer.map_workspace(FixedIntermediate(m, [phi]))
+                wmap = tracer.map_workspace(FixedIntermediate(m, [phi], mode="all"))
                 area, status = wmap.area(), wmap.status
                 share = wmap.stats.get("check_seconds", 0.0)
             except tracer.TracerError as exc:
