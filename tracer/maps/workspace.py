@@ -21,6 +21,7 @@ from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.base.errors import TracerError
 from tracer.maps.holes import add_holes
 from tracer.maps.selfcheck import checkable, map_region, self_check
+from tracer.maps.all_modes import map_all_modes, union_applies
 from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, CurveStatus, PointKind
@@ -84,6 +85,17 @@ def map_workspace(
         raise InvalidInputError(
             f"{form.k}-dimensional outputs: planar maps need 2 outputs; slice the task first"
         )
+    if union_applies(form):
+        # every assembly mode: one map per mode, joined (tracer.maps.all_modes)
+        def map_mode(mode_form: StandardForm, rad: Radiating, mode_corners: list[np.ndarray]) -> WorkspaceMap:
+            wmap, probes, options_r = _map_once(mode_form, rad, options, mode_corners, True, time.perf_counter())
+            wmap.stats["radiating"] = rad
+            if options.check_samples and not wmap.boundary_status:
+                _check_and_reseed(mode_form, wmap, probes, options, options_r, True)
+            wmap.stats.pop("radiating", None)
+            return wmap
+
+        return map_all_modes(form, options, radiating_point_at, corners, t0, map_mode=map_mode, merge=_merge)
     rad = radiating_point(form)
     if radiating_point_at is not None:
         rad = locate_point(form, np.asarray(radiating_point_at, dtype=float), rad.z)
