@@ -130,7 +130,10 @@ class _Space:
         it; that mirror image is not part of the map (the thesis maps the platform
         above the base), so the check counts it apart instead of failing on it.
         """
-        joints = np.asarray(getattr(self.form.mechanism, "base", np.zeros((0, 0))), float)
+        joints = getattr(self.form.mechanism, "base", None)
+        if not isinstance(joints, np.ndarray):  # no base joints (a wrapped mechanism's ``base`` is the mechanism)
+            return
+        joints = np.asarray(joints, float)
         if self.section is None or not self.parallel or joints.ndim != 2 or joints.shape[1:] != (3,) or not zs.size:
             return
         height = float(np.mean(zs[:, 2]))
