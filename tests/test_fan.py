@@ -44,6 +44,9 @@ from tracer.mechanisms.stewart63 import rotation
 from tracer.tasks.slices import vertical_plane
 from tracer.tasks.task import FixedIntermediate
 
+#: End-to-end maps of tens of seconds: outside the README's quick run, run by CI (`-m slow`).
+pytestmark = pytest.mark.slow
+
 def thesis_plane(theta, mechanical=False):
     """The 6-3 platform's thesis reading of the plane ``theta`` (the one ``--plane`` and ``--fan`` use)."""
     return reading_plane(Stewart63(mechanical=mechanical), "thesis", theta)

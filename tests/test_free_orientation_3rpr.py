@@ -23,6 +23,9 @@ import tracer
 from oracles.rpr_free import GEOMETRIES, det_rows, members, mode_sign
 from tracer.mechanisms.planar_parallel import PlanarParallel
 
+#: End-to-end maps of tens of seconds: outside the README's quick run, run by CI (`-m slow`).
+pytestmark = pytest.mark.slow
+
 REL = 1e-4
 REFERENCES = json.loads((Path(__file__).parent / "oracles" / "data" / "rpr_free.json").read_text())
 

@@ -29,6 +29,8 @@ from tracer.tasks.task import FixedIntermediate
 
 REL = 1e-4
 ROWS = load_table() if TABLE.exists() else []
+#: Random limit sets in the README's quick run; the rest are marked slow (CI runs them with `-m slow`).
+QUICK_ROWS = 3
 
 
 @functools.lru_cache(maxsize=None)
@@ -222,7 +224,9 @@ def test_mode_option_is_validated():
 
 
 @pytest.mark.parametrize("mode", ["home", "all"])
-@pytest.mark.parametrize("row", [r for r in ROWS if r["case"] != "issue"], ids=lambda r: f"seed{r['case']}")
+@pytest.mark.parametrize("row", [r if i < QUICK_ROWS else pytest.param(r, marks=pytest.mark.slow)
+                                 for i, r in enumerate(r for r in ROWS if r["case"] != "issue")],
+                         ids=lambda r: f"seed{r['case']}")
 def test_random_limit_sets_right_or_refused(row, mode):
     wmap = tracer.map_workspace(PlanarStewart(row["lo"], row["hi"]), options=MapOptions(mode=mode))
     _right_or_refused(wmap, row[mode])

@@ -21,6 +21,9 @@ from tracer.tasks.slices import horizontal_slice
 from tracer.tasks.task import Accessible, FixedIntermediate
 from oracles.shells import shell_centres, shell_volume_all, shell_volume_mc
 
+#: End-to-end maps of tens of seconds: outside the README's quick run, run by CI (`-m slow`).
+pytestmark = pytest.mark.slow
+
 REL = 1e-4
 
 

@@ -22,6 +22,9 @@ from tracer.base.status import PointKind
 from tracer.tasks.task import FixedIntermediate
 import oracles.stewart63_sections as sections
 
+#: End-to-end maps of tens of seconds: outside the README's quick run, run by CI (`-m slow`).
+pytestmark = pytest.mark.slow
+
 MECH = Stewart63()
 
 

@@ -25,6 +25,9 @@ from tracer.tasks.slices import vertical_plane
 from tracer.tasks.task import Accessible, FixedIntermediate
 import oracles.stewart63_sections as sections
 
+#: End-to-end maps of tens of seconds: outside the README's quick run, run by CI (`-m slow`).
+pytestmark = pytest.mark.slow
+
 MECH = Stewart63()
 
 
