@@ -81,7 +81,7 @@ def _kernel(maps: int) -> float:
     return time.perf_counter() - t0
 
 
-def ceiling(maps: int = 6) -> float:
+def ceiling(maps: int = 20) -> float:
     """Throughput of two processes at once over one alone, on the same work (the machine's ceiling)."""
     ctx = multiprocessing.get_context("spawn")
     with ctx.Pool(1) as pool:
@@ -132,6 +132,7 @@ def main() -> None:
     n = len(tracer.Study.from_dict(data).designs())
     print(f"cores: {len(os.sched_getaffinity(0))}, load average before: {os.getloadavg()[0]:.1f}")
     results = {}
+    top_before = ceiling()
     for workers in (None, 1, 2):
         results[workers] = timed(workers, data, planes)
         s, rows, f, fan, cs, cf = results[workers]
@@ -146,10 +147,12 @@ def main() -> None:
         same = all(same_rows(a, b) for a, b in zip(rows, ref_rows)) and len(rows) == len(ref_rows)
         same_fan = fan.areas.tolist() == ref_fan.areas.tolist() and fan.volume == ref_fan.volume
         print(f"{workers} worker(s) equal to serial: rows {same}, fan {same_fan}")
-    top = ceiling()
+    top_after = ceiling()
+    top = 0.5 * (top_before + top_after)
     sweep_ratio, fan_ratio = results[1][0] / results[2][0], results[1][2] / results[2][2]
     print(f"ratio 1 worker / 2 workers: sweep {sweep_ratio:.2f}x, fan {fan_ratio:.2f}x (ideal 2 on 2 free cores)")
-    print(f"machine ceiling, 2 plain processes / 1 on the same kind of work (no Dask): {top:.2f}x; "
+    print(f"machine ceiling, 2 plain processes / 1 on the same kind of work (no Dask): {top_before:.2f}x before, "
+          f"{top_after:.2f}x after, mean {top:.2f}x; "
           f"Dask reaches {sweep_ratio / top:.0%} of it on the sweep, {fan_ratio / top:.0%} on the fan "
           f"(load {os.getloadavg()[0]:.1f})")
     # CPU seconds per design: the work itself; what the wall time adds is waiting for a core
