@@ -57,15 +57,16 @@ def maps():
     return {name: tracer.map_workspace(PlanarParallel(**g)) for name, g in GEOMETRIES.items()}
 
 
-#: Known wrong: 'tri' closes with an empty status but misses a sliver along its lower boundary (about
-#: 1.8 % of the area; the self-check keeps only ~225 feasible samples there and hits none of it).
-KNOWN_WRONG = {"tri"}
+#: 'tri' closes with 2 components but misses a sliver along its lower boundary (1.8 % of the area); the
+#: self-check catches it (corners solved from random starts lie outside) and refuses the map.
+REFUSED = {"tri"}
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(reason="misses a sliver, empty status"))
-                                  if n in KNOWN_WRONG else n for n in sorted(GEOMETRIES)])
+@pytest.mark.parametrize("name", sorted(GEOMETRIES))
 def test_free_orientation_right_or_refused(maps, name):
     wmap = maps[name]
+    if name in REFUSED:
+        assert wmap.status.startswith("not verified:") and "corners outside" in wmap.status
     if wmap.status:
         return  # refused: allowed, never silently wrong
     if name not in REFERENCES:
