@@ -18,7 +18,8 @@ from shapely.ops import polygonize, unary_union
 
 from tracer.geometry.polygons import segment_distances, segment_projections
 
-__all__ = ["Source", "polygonal", "ring_polygon", "insert_point", "faces", "boundary_hausdorff",
+__all__ = [
+    "even_odd_region", "Source", "polygonal", "ring_polygon", "insert_point", "faces", "boundary_hausdorff",
            "directed_distance", "largest_polygon", "attribute_ring", "ring_ccw", "EMPTY"]
 
 #: The empty region.
@@ -63,6 +64,25 @@ def ring_polygon(ring: np.ndarray) -> BaseGeometry:
     if ring.shape[0] < 4:
         return EMPTY
     return polygonal(Polygon(ring[:, :2]))
+
+
+def even_odd_region(rings) -> BaseGeometry:
+    """The region of closed polylines by the even-odd rule: the outer rings minus the holes inside them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> square = lambda a: np.array([[-a, -a], [a, -a], [a, a], [-a, a], [-a, -a]], float)
+    >>> even_odd_region([square(2.0), square(1.0)]).area
+    12.0
+    """
+    rings = list(rings)
+    if len(rings) == 1:
+        return ring_polygon(rings[0])
+    region = EMPTY
+    for ring in rings:
+        region = polygonal(region.symmetric_difference(ring_polygon(ring)))
+    return region
 
 
 def insert_point(poly: np.ndarray, w: np.ndarray, p: np.ndarray, w_p: float) -> tuple[np.ndarray, np.ndarray]:

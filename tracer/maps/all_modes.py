@@ -29,8 +29,9 @@ from tracer.base.errors import EmptyWorkspaceError, TracerError
 from tracer.base.options import MapOptions
 from tracer.base.result import WorkspaceMap
 from tracer.core.standard_form import StandardForm
+from tracer.maps.check_draws import DrawSpace, draw_box
 from tracer.maps.mode_union import mode_combinations, mode_draws, union_map
-from tracer.maps.selfcheck import _box, _Space, map_region, self_check
+from tracer.maps.selfcheck import map_region, self_check
 from tracer.topology.seed import Radiating, locate_point, radiating_point
 
 __all__ = ["map_all_modes", "union_applies"]
@@ -167,7 +168,7 @@ def map_all_modes(form: StandardForm, options: MapOptions, radiating_point_at: S
         box_r = np.array([[x0 - size, y0 - size], [x1 + size, y1 + size]])
         if own is not None:
             box_r = np.array([np.minimum(box_r[0], own[0]), np.maximum(box_r[1], own[1])])
-        zlo, zhi = _box(_Space(form), home_map, box_r)
+        zlo, zhi = draw_box(DrawSpace(form), home_map, box_r)
     elif own is not None:
         zlo, zhi = _fallback_box(form, np.asarray(own, float))
     else:

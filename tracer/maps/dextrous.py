@@ -24,19 +24,34 @@ import numpy as np
 import shapely
 from shapely.ops import unary_union
 
-from tracer.maps.dextrous_pieces import DextrousResult, build_pieces
-from tracer.tasks.envelope import Envelope, EnvelopeTask, envelope_seeds, full_intermediates, trace_envelope
+from tracer.base.checks import check_count, check_options
 from tracer.base.errors import EmptyWorkspaceError, InvalidInputError
 from tracer.base.mechanism import ParallelMechanism
 from tracer.base.options import MapOptions
-from tracer.maps.range_check import DEFAULT_SAMPLES, reaches_range
-from tracer.geometry.regions import (EMPTY, Source, boundary_hausdorff, directed_distance, faces, insert_point,
-                      largest_polygon, polygonal, ring_ccw, ring_polygon)
 from tracer.base.result import WorkspaceMap
-from tracer.tasks.task import FixedIntermediate
-from tracer.maps.workspace import map_workspace
 from tracer.base.units import format_intermediate
-from tracer.base.checks import check_count, check_options
+from tracer.geometry.regions import (
+    EMPTY,
+    Source,
+    boundary_hausdorff,
+    directed_distance,
+    even_odd_region,
+    faces,
+    insert_point,
+    largest_polygon,
+    ring_ccw,
+)
+from tracer.maps.dextrous_pieces import DextrousResult, build_pieces
+from tracer.maps.range_check import DEFAULT_SAMPLES, reaches_range
+from tracer.maps.workspace import map_workspace
+from tracer.tasks.envelope import (
+    Envelope,
+    EnvelopeTask,
+    envelope_seeds,
+    full_intermediates,
+    trace_envelope,
+)
+from tracer.tasks.task import FixedIntermediate
 
 __all__ = ["DextrousResult", "map_dextrous"]
 
@@ -109,13 +124,7 @@ def _fixed_sources(wmap: WorkspaceMap, which: str, w0: float) -> list[list[Sourc
 
 def _groups_region(groups: list[list[Source]]):
     """The region of a fixed map's source cycles (after snapping): every component, holes removed (even-odd)."""
-    rings = [np.vstack([s.u[:-1] for s in group] + [group[0].u[:1]]) for group in groups if group]
-    if len(rings) == 1:
-        return ring_polygon(rings[0])
-    region = EMPTY
-    for ring in rings:
-        region = polygonal(region.symmetric_difference(ring_polygon(ring)))
-    return region
+    return even_odd_region(np.vstack([s.u[:-1] for s in group] + [group[0].u[:1]]) for group in groups if group)
 
 
 def _cycle_rings(wmap: WorkspaceMap) -> list[np.ndarray]:
@@ -129,13 +138,7 @@ def _cycle_rings(wmap: WorkspaceMap) -> list[np.ndarray]:
 
 def _cycles_region(wmap: WorkspaceMap):
     """The region of a fixed map from its rings: every component, holes removed (the even-odd rule)."""
-    rings = _cycle_rings(wmap)
-    if len(rings) == 1:
-        return ring_polygon(rings[0])
-    region = EMPTY
-    for ring in rings:
-        region = polygonal(region.symmetric_difference(ring_polygon(ring)))
-    return region
+    return even_odd_region(_cycle_rings(wmap))
 
 
 def _snap(sources: list[Source], p: np.ndarray, w_p: float, tol: float) -> None:

@@ -36,7 +36,7 @@ from shapely.ops import unary_union
 from tracer.base.result import BoundaryPiece, WorkspaceMap
 from tracer.core.standard_form import StandardForm
 from tracer.geometry.cycles import cycle_polyline
-from tracer.geometry.regions import EMPTY, faces, polygonal
+from tracer.geometry.regions import even_odd_region, faces, polygonal
 
 __all__ = ["HoleReport", "find_holes", "add_holes", "reachable"]
 
@@ -139,12 +139,7 @@ def reachable(form: StandardForm, r: np.ndarray, starts: list[np.ndarray], tol: 
 
 def _region(wmap: WorkspaceMap):
     """The even-odd union of the map's closed cycles (as the self-check's region)."""
-    region = EMPTY
-    for cycle in wmap.cycles():
-        ring = cycle_polyline(wmap, cycle, 1)
-        if ring.shape[0] >= 4:
-            region = polygonal(region.symmetric_difference(polygonal(Polygon(ring))))
-    return region
+    return even_odd_region(cycle_polyline(wmap, cycle, 1) for cycle in wmap.cycles())
 
 
 def _starts(form: StandardForm, r: np.ndarray, zs: np.ndarray, rs: np.ndarray, rng: np.random.Generator,

@@ -26,7 +26,6 @@ The result is a :class:`CheckReport`; its ``status`` is ``""`` when all hold.
 
 from __future__ import annotations
 
-import itertools
 import logging
 import math
 import time
@@ -34,16 +33,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
-from shapely.geometry import Point, Polygon
+from shapely.geometry import Point
 from shapely.ops import polygonize, unary_union
 
-from tracer.base.mechanism import Case
 from tracer.base.result import WorkspaceMap
 from tracer.core.standard_form import StandardForm
 from tracer.geometry.cycles import cycle_polyline
-from tracer.geometry.regions import EMPTY, polygonal
-from tracer.tasks.dedup import Deduplicated
-from tracer.tasks.slices import PlaneSection
+from tracer.geometry.regions import EMPTY, even_odd_region
+from tracer.maps.check_draws import DrawSpace, checkable, draw, draw_box
+from tracer.maps.check_solves import feasible_many, random_corners
 
 __all__ = ["CheckReport", "checkable", "map_region", "self_check"]
 
@@ -86,307 +84,7 @@ def map_region(wmap: WorkspaceMap):
     """The region of a closed planar map: the even-odd union of its cycles (outer cycles minus holes)."""
     if wmap.boundary_status or not wmap.boundary:
         return EMPTY
-    region = EMPTY
-    for cycle in [wmap.boundary, *wmap.extra_cycles]:
-        ring = cycle_polyline(wmap, cycle, 1)
-        if ring.shape[0] < 4:
-            continue
-        region = polygonal(region.symmetric_difference(polygonal(Polygon(ring))))
-    return region
-
-
-class _Space:
-    """How the check draws configurations of a task and evaluates them in batches.
-
-    A parallel task's variables are its outputs (or, for a plane section of a
-    3-output task, the plane's points ``basis @ r + offset * normal``) followed
-    by the free intermediates ``w``; a serial task's are its inputs and free
-    intermediates.  A deduplicated task is drawn as its base (the same set)
-    with the kept functions' columns.
-    """
-
-    def __init__(self, form: StandardForm) -> None:
-        self.form = form
-        inner = form.base if isinstance(form, Deduplicated) else form
-        #: a deduplicated task's kept functions among its base's (the same set, fewer bounded functions)
-        self.keep = form.keep if isinstance(form, Deduplicated) else None
-        self.inner = inner
-        self.section = inner if isinstance(inner, PlaneSection) else None
-        self.task = inner.base if self.section is not None else inner
-        mech = form.mechanism
-        self.parallel = mech.case is Case.PARALLEL
-        self.nz = int(self.task.nz_main)
-        self.nw = form.N - self.nz
-        modes = set(getattr(self.task, "mode_indices", ()))
-        self.mode_indices = tuple(k for k, i in enumerate(self.keep) if i in modes) if self.keep is not None else tuple(sorted(modes))
-        self.n_lim = form.p - len(self.mode_indices)
-        #: ``(height, sign)`` of the base plane of a spatial mechanism whose map lies on one side of it, or None
-        self.half: tuple[float, float] | None = None
-
-    def set_home_side(self, zs: np.ndarray) -> None:
-        """A section of a 3-output parallel task: keep to the base plane's side the traced configurations are on.
-
-        A fixed-orientation hexapod's shells meet below the base as well as above
-        it; that mirror image is not part of the map (the thesis maps the platform
-        above the base), so the check counts it apart instead of failing on it.
-        """
-        joints = getattr(self.form.mechanism, "base", None)
-        if not isinstance(joints, np.ndarray):  # no base joints (a wrapped mechanism's ``base`` is the mechanism)
-            return
-        joints = np.asarray(joints, float)
-        if self.section is None or not self.parallel or joints.ndim != 2 or joints.shape[1:] != (3,) or not zs.size:
-            return
-        height = float(np.mean(zs[:, 2]))
-        top, bottom = float(joints[:, 2].max()), float(joints[:, 2].min())
-        if height > top:
-            self.half = (top, 1.0)
-        elif height < bottom:
-            self.half = (bottom, -1.0)
-
-    def home_side(self, zs: np.ndarray) -> np.ndarray:
-        """Which configurations lie on the map's side of the base plane (all when there is no such plane)."""
-        zs = np.atleast_2d(zs)
-        if self.half is None:
-            return np.ones(zs.shape[0], bool)
-        return (zs[:, 2] - self.half[0]) * self.half[1] >= 0.0
-
-    def embed(self, r: np.ndarray, w: np.ndarray) -> np.ndarray:
-        """Variables of parallel configurations with in-plane outputs ``r`` (n, 2) and free intermediates ``w``."""
-        r = np.atleast_2d(np.asarray(r, float))
-        if self.section is not None:
-            u = r @ self.section.basis.T + self.section.offset * self.section.normal
-        else:
-            u = r
-        w = np.broadcast_to(np.asarray(w, float).reshape(-1, self.nw) if self.nw else np.zeros((1, 0)),
-                            (u.shape[0], self.nw))
-        return np.hstack([u, w])
-
-    def values(self, zs: np.ndarray, modes: bool = True) -> tuple[np.ndarray, np.ndarray]:
-        """In-plane outputs ``(n, 2)`` and bounded functions ``(n, p)`` of many configurations."""
-        if hasattr(self.inner, "values_many"):
-            r, g = self.inner.values_many(zs, modes)
-            return r, (g if self.keep is None else g[:, self.keep])
-        evs = [self.form.evaluate(z) for z in np.atleast_2d(zs)]
-        return np.array([e.r for e in evs]), np.array([e.g for e in evs])
-
-    def feasible(self, zs: np.ndarray, slack: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """``(mask, r)``: which configurations keep every limit and mode function (within ``slack``), and their outputs."""
-        form, n_lim = self.form, self.n_lim
-        r, g = self.values(zs, modes=False)
-        lo, hi = form.lo[:n_lim] - slack, form.hi[:n_lim] + slack
-        with np.errstate(invalid="ignore"):
-            ok = np.all(np.isfinite(g[:, :n_lim]), axis=1) & np.all(g[:, :n_lim] >= lo, axis=1) & np.all(g[:, :n_lim] <= hi, axis=1)
-            if self.mode_indices and np.any(ok):  # the mode functions only where the limits hold
-                _, gm = self.values(zs[ok], modes=True)
-                okm = np.all(gm[:, n_lim:] >= form.lo[n_lim:] - slack, axis=1) & np.all(gm[:, n_lim:] <= form.hi[n_lim:] + slack, axis=1)
-                ok[np.flatnonzero(ok)[~okm]] = False
-        return ok, r
-
-    def violation_many(self, zs: np.ndarray) -> np.ndarray:
-        """The largest limit or mode violation of each configuration (0 where feasible)."""
-        _, g = self.values(zs, modes=True)
-        with np.errstate(invalid="ignore"):
-            v = np.max(np.maximum(self.form.lo - g, g - self.form.hi), axis=1, initial=0.0)
-        return np.where(np.isfinite(v), np.maximum(v, 0.0), np.inf)
-
-
-def checkable(form: StandardForm) -> str:
-    """``""`` when the self-check can test the task, else why not."""
-    mech = getattr(form, "mechanism", None)
-    if mech is None:
-        return "the task has no mechanism to draw configurations of"
-    if form.k != 2:
-        return f"{form.k}-dimensional outputs"
-    if isinstance(form, Deduplicated):  # the same set with coinciding limits merged
-        form = form.base
-    base = form.base if isinstance(form, PlaneSection) else form
-    if not hasattr(base, "nz_main"):
-        return f"the task {type(base).__name__} does not say which variables are the outputs"
-    if isinstance(form, PlaneSection):
-        if mech.case is not Case.PARALLEL or base.nz_main != 3:
-            return "a plane section of a serial task (its configurations cannot be drawn in the plane)"
-    elif form.m:
-        return f"{form.m} equalities besides the limits"
-    return ""
-
-
-def _box(space: _Space, wmap: WorkspaceMap, rng_box: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A box in z: outputs over ``rng_box`` (parallel, without a section), inputs over their limits (serial),
-    bounded intermediates over their limits, angles over a full turn, others over their traced range widened."""
-    form = space.form
-    zs = np.vstack([c.z for c in wmap.curves if c.n_points] + [p.z[None] for p in wmap.points])
-    zlo, zhi = zs.min(axis=0), zs.max(axis=0)
-    width = np.maximum(zhi - zlo, 1e-3 * (1.0 + np.abs(zs).max(axis=0)))
-    lo, hi = zlo - width, zhi + width  # unknown coordinates: the traced range widened on both sides
-    mech = form.mechanism
-    nz = space.nz
-    if space.parallel:
-        if space.section is None:
-            lo[:nz], hi[:nz] = rng_box[0], rng_box[1]
-    else:  # serial: z = (v, free w)
-        il = mech.input_limits
-        fin = np.isfinite(il.lo) & np.isfinite(il.hi)
-        lo[:nz] = np.where(fin, il.lo, lo[:nz])
-        hi[:nz] = np.where(fin, il.hi, hi[:nz])
-    wl = mech.intermediate_limits
-    for k, j in enumerate(getattr(space.task, "free_w", ())):
-        i = nz + k
-        if math.isfinite(wl.lo[j]) and math.isfinite(wl.hi[j]):
-            lo[i], hi[i] = wl.lo[j], wl.hi[j]
-        elif mech.intermediate_names[j] in mech.angle_names:
-            mid = 0.5 * (zlo[i] + zhi[i])
-            lo[i], hi[i] = mid - math.pi, mid + math.pi
-    return lo, hi
-
-
-def _draw(space: _Space, rng: np.random.Generator, n: int, box_r: np.ndarray, zlo: np.ndarray,
-          zhi: np.ndarray) -> np.ndarray:
-    """``n`` configurations uniform in the box (parallel: outputs over ``box_r``, intermediates over theirs)."""
-    if not space.parallel:
-        return zlo + (zhi - zlo) * rng.random((n, zlo.size))
-    r = box_r[0] + (box_r[1] - box_r[0]) * rng.random((n, 2))
-    w = zlo[space.nz:] + (zhi[space.nz:] - zlo[space.nz:]) * rng.random((n, space.nw))
-    return space.embed(r, w)
-
-
-def _batch_lm(fun, x0: np.ndarray, tol: float, iterations: int) -> tuple[np.ndarray, np.ndarray]:
-    """Levenberg-Marquardt on many problems at once: ``fun(x, rows) -> f`` for rows ``x`` of problems ``rows``.
-
-    Jacobians by forward differences of the batch (``d + 1`` calls per
-    iteration for ``d`` unknowns), one damping factor per problem.  A fixed
-    count of iterations (no clock): the check's cost does not depend on the
-    machine.  Returns ``(x, converged)`` with ``max|f| <= tol`` where converged.
-    """
-    x = np.array(x0, float)
-    n, d = x.shape
-    every = np.arange(n)
-    f = fun(x, every)
-    with np.errstate(invalid="ignore", over="ignore"):
-        cost = np.where(np.all(np.isfinite(f), axis=1), np.sum(f * f, axis=1), np.inf)
-        err = np.where(np.isfinite(cost), np.max(np.abs(f), axis=1, initial=0.0), np.inf)
-    lam = np.full(n, 1e-3)
-    for _ in range(iterations):
-        act = np.flatnonzero((err > tol) & np.isfinite(cost) & (lam <= 1e10))
-        if not act.size:
-            break
-        xa, fa = x[act], f[act]
-        jac = np.empty((act.size, f.shape[1], d))
-        for j in range(d):
-            h = 1e-7 * (1.0 + np.abs(xa[:, j]))
-            xp = xa.copy()
-            xp[:, j] += h
-            jac[:, :, j] = (fun(xp, act) - fa) / h[:, None]
-        with np.errstate(invalid="ignore", over="ignore"):
-            jtj = np.einsum("nmi,nmj->nij", jac, jac)
-            grad = np.einsum("nmi,nm->ni", jac, fa)
-            diag = np.einsum("nii->ni", jtj)
-            mat = jtj + (lam[act, None] * (diag + 1e-12))[:, :, None] * np.eye(d)[None]
-            ok = np.all(np.isfinite(mat.reshape(act.size, -1)), axis=1) & np.all(np.isfinite(grad), axis=1)
-        step = np.zeros_like(xa)
-        if np.any(ok):
-            try:
-                step[ok] = -np.linalg.solve(mat[ok], grad[ok][:, :, None])[:, :, 0]
-            except np.linalg.LinAlgError:
-                step[ok] = -np.array([np.linalg.lstsq(m, g_, rcond=None)[0] for m, g_ in zip(mat[ok], grad[ok])])
-        xn = xa + step
-        fn = fun(xn, act)
-        with np.errstate(invalid="ignore", over="ignore"):
-            cn = np.where(np.all(np.isfinite(fn), axis=1), np.sum(fn * fn, axis=1), np.inf)
-        better = ok & (cn < cost[act])
-        rows = act[better]
-        x[rows], f[rows], cost[rows] = xn[better], fn[better], cn[better]
-        err[rows] = np.max(np.abs(fn[better]), axis=1, initial=0.0)
-        lam[act] = np.where(better, np.maximum(lam[act] / 10.0, 1e-12), lam[act] * 10.0)
-    return x, err <= tol
-
-
-def _hinge(space: _Space, g: np.ndarray) -> np.ndarray:
-    """Violations ``[lo - g]+`` and ``[g - hi]+`` of every bounded function, rows of ``g``."""
-    form = space.form
-    with np.errstate(invalid="ignore"):
-        return np.hstack([np.maximum(form.lo - g, 0.0), np.maximum(g - form.hi, 0.0)])
-
-
-def _feasible_many(space: _Space, rs: np.ndarray, starts: np.ndarray, tol: float,
-                   iterations: int = 25) -> np.ndarray:
-    """For each problem ``k`` (outputs ``rs[k]``, start configuration ``starts[k]``): a feasible configuration with
-    those outputs, or a row of NaN (Levenberg-Marquardt on the violations, all problems at once).
-
-    A parallel task holds the outputs and solves over the free intermediates;
-    a serial one solves over every variable with ``R(z) = r`` as residuals.
-    """
-    rs = np.atleast_2d(np.asarray(rs, float))
-    starts = np.atleast_2d(np.asarray(starts, float))
-    out = np.full(starts.shape, np.nan)
-    if not starts.shape[0]:
-        return out
-    nz = space.nz
-    if space.parallel:
-        zfix = space.embed(rs, np.zeros((1, space.nw)))[:, :nz]
-        if space.nw == 0:
-            ok = space.violation_many(zfix) <= tol
-            out[ok] = zfix[ok]
-            return out
-
-        def fun(x: np.ndarray, rows: np.ndarray) -> np.ndarray:
-            return _hinge(space, space.values(np.hstack([zfix[rows], x]), modes=True)[1])
-
-        x, conv = _batch_lm(fun, starts[:, nz:], tol, iterations)
-        out[conv] = np.hstack([zfix[conv], x[conv]])
-        return out
-
-    def fun_s(x: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        r, g = space.values(x, modes=True)
-        return np.hstack([r - rs[rows], _hinge(space, g)])
-
-    x, conv = _batch_lm(fun_s, starts, tol, iterations)
-    out[conv] = x[conv]
-    return out
-
-
-def _random_corners(space: _Space, starts_of, rng: np.random.Generator, starts: int,
-                    max_systems: int = 64, iterations: int = 25) -> list[np.ndarray]:
-    """Feasible corners (N limited functions at a bound) solved from random starts in the box, all at once."""
-    form = space.form
-    n_act = form.N - form.m
-    limited = [i for i in range(form.p) if np.isfinite(form.lo[i]) or np.isfinite(form.hi[i])]
-    systems = []
-    for combo in itertools.combinations(limited, n_act):
-        for sides in itertools.product((0, 1), repeat=n_act):
-            tg = np.array([form.hi[i] if sd else form.lo[i] for i, sd in zip(combo, sides)])
-            if np.all(np.isfinite(tg)):
-                systems.append((list(combo), tg))
-    if len(systems) > max_systems:
-        systems = [systems[i] for i in rng.choice(len(systems), max_systems, replace=False)]
-    if not systems or not starts:
-        return []
-    idx = np.array([sy[0] for sy in systems for _ in range(starts)], dtype=int).reshape(-1, n_act)
-    tg = np.array([sy[1] for sy in systems for _ in range(starts)], float).reshape(-1, n_act)
-    z0 = starts_of(idx.shape[0])
-    nz = space.nz
-    if space.parallel and space.section is not None:
-        # the section's variables are its in-plane outputs and the intermediates (the plane holds by construction)
-        basis, off = space.section.basis, space.section.offset * space.section.normal
-        x0 = np.hstack([(z0[:, :nz] - off) @ basis, z0[:, nz:]])
-
-        def to_z(x: np.ndarray) -> np.ndarray:
-            return space.embed(x[:, :2], x[:, 2:])
-    else:
-        x0 = z0
-
-        def to_z(x: np.ndarray) -> np.ndarray:
-            return x
-
-    def fun(x: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        g = space.values(to_z(x), modes=True)[1]
-        return np.take_along_axis(g, idx[rows], axis=1) - tg[rows]
-
-    x, conv = _batch_lm(fun, x0, 1e-10, iterations)
-    zs = to_z(x[conv])
-    if not zs.shape[0]:
-        return []
-    keep = space.violation_many(zs) <= 1e-9
-    return list(zs[keep])
+    return even_odd_region(cycle_polyline(wmap, cycle, 1) for cycle in [wmap.boundary, *wmap.extra_cycles])
 
 
 def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: int, tol: float,
@@ -432,7 +130,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     if region.is_empty:
         rep.status = "not verified: the map has no closed region"
         return rep
-    space = _Space(form)
+    space = DrawSpace(form)
     rng = np.random.default_rng(seed)
     x0, y0, x1, y1 = region.bounds
     size = max(x1 - x0, y1 - y0)
@@ -443,7 +141,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     own = mech.output_box() if hasattr(mech, "output_box") and space.section is None else None
     if own is not None and form.workspace == "accessible":
         box_r = np.array([np.minimum(box_r[0], own[0]), np.maximum(box_r[1], own[1])])
-    zlo, zhi = _box(space, wmap, box_r)
+    zlo, zhi = draw_box(space, wmap, box_r)
     nz = space.nz
     space.set_home_side(np.vstack([c.z for c in wmap.curves if c.n_points]))
     phases: dict[str, float] = {}
@@ -453,7 +151,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     far: list[tuple[float, np.ndarray]] = []
     while rep.samples < samples and rep.drawn < budget:
         n = min(4096, budget - rep.drawn)
-        zs = _draw(space, rng, n, box_r, zlo, zhi)
+        zs = draw(space, rng, n, box_r, zlo, zhi)
         if free:
             # half the draws take their intermediates near a traced configuration's (plus noise), so that
             # the outputs, drawn over the whole box, meet feasible orientations more often
@@ -500,9 +198,9 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     # (d) corners solved from random starts: a component the map missed has corners too
     if corner_starts:
         def starts_of(n: int) -> np.ndarray:
-            return _draw(space, rng, n, box_r, zlo, zhi)
+            return draw(space, rng, n, box_r, zlo, zhi)
 
-        for z_c in _random_corners(space, starts_of, rng, corner_starts):
+        for z_c in random_corners(space, starts_of, rng, corner_starts):
             if not space.home_side(z_c)[0]:
                 rep.mirror += 1
                 continue
@@ -551,7 +249,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     rep.faces = len(face_r)
     if face_r:
         n_st = len(face_starts[0])
-        found = _feasible_many(space, np.repeat(np.array(face_r), n_st, axis=0), np.vstack(face_starts), 1e-9)
+        found = feasible_many(space, np.repeat(np.array(face_r), n_st, axis=0), np.vstack(face_starts), 1e-9)
         reached = np.all(np.isfinite(found), axis=1).reshape(len(face_r), n_st).any(axis=1)
         for r, hit in zip(face_r, reached):
             if not hit:
@@ -585,7 +283,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     return rep
 
 
-def _outside_feasible(space: _Space, cand: list[tuple[float, np.ndarray]], zlo: np.ndarray, zhi: np.ndarray,
+def _outside_feasible(space: DrawSpace, cand: list[tuple[float, np.ndarray]], zlo: np.ndarray, zhi: np.ndarray,
                       rng: np.random.Generator) -> list[tuple[float, np.ndarray]]:
     """Feasible configurations at outputs outside the region (``cand``: ``(distance, r)``), as ``(distance, z)``.
 
@@ -629,7 +327,7 @@ def _outside_feasible(space: _Space, cand: list[tuple[float, np.ndarray]], zlo: 
                 continue
         todo.append((k, z_best))
     if todo:
-        found = _feasible_many(space, rs[[k for k, _ in todo]], np.array([z for _, z in todo]), 0.0, iterations=20)
+        found = feasible_many(space, rs[[k for k, _ in todo]], np.array([z for _, z in todo]), 0.0, iterations=20)
         for (k, _), z in zip(todo, found):
             if np.all(np.isfinite(z)):
                 out.append((cand[k][0], z))
