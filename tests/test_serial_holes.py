@@ -112,3 +112,23 @@ def test_full_first_joint_gives_an_annulus_or_a_refusal():
     r = [math.sqrt(5.0 + 4.0 * math.cos(t)) for t in (0.6, 2.4)]
     if not wmap.status:
         assert wmap.area() == pytest.approx(math.pi * (r[0] ** 2 - r[1] ** 2), rel=REL)
+
+
+def _random_2r(seed: int) -> tuple[list[float], list[float], list[float]]:
+    """A 2R arm whose first joint nearly turns fully and whose elbow limits are asymmetric (seeded)."""
+    rng = np.random.default_rng(seed)
+    links = [float(rng.uniform(1.5, 2.5)), float(rng.uniform(0.5, 1.2))]
+    lo = [-float(rng.uniform(2.6, 3.1)), -float(rng.uniform(1.5, 2.9))]
+    hi = [-lo[0], float(rng.uniform(1.5, 2.9))]
+    return links, lo, hi
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_2r_arm_closes_at_the_closed_form(seed):
+    # the image of the joint box folds over itself: its boundary changes from one arc to another
+    # where they cross (not at a corner), which the walk finds when the self-check fails without it
+    links, lo, hi = _random_2r(seed)
+    wmap = tracer.map_workspace(PlanarSerial(links, lo, hi))
+    assert wmap.status == ""
+    assert wmap.area() == pytest.approx(serial2r_area(links, lo, hi), rel=REL)
+    assert wmap.stats["check"]["outside"] == 0 and wmap.stats["check"]["infeasible"] == 0

@@ -132,6 +132,10 @@ def _check_and_reseed(form: StandardForm, wmap: WorkspaceMap, probes, options: M
     kw = dict(samples=options.check_samples, seed=options.check_seed, tol=tol, probes=probes)
     rep = self_check(form, wmap, **kw)
     reseeds = 0
+    if rep.status and (rep.outside or rep.corners_outside or rep.infeasible):
+        # the boundary of an image may change sheet where two curves cross (a serial arm's arcs,
+        # whose joint box folds over itself): walk again, leaving curves at outward crossings
+        rep = _remap_if_better(form, wmap, rep, options_r, all_components, kw, crossings=True)
     if rep.infeasible and not all_components:
         # a face of the region no configuration reaches (a hole, an extra face): walk every component's cycles
         try:
@@ -174,6 +178,41 @@ def _check_and_reseed(form: StandardForm, wmap: WorkspaceMap, probes, options: M
     wmap.stats["check_seconds"] = time.perf_counter() - t0
 
 
+def _failures(rep) -> int:
+    """How many tests of a self-check failed (samples, corners and face points)."""
+    return rep.outside + rep.corners_outside + rep.infeasible + rep.probes_outside
+
+
+def _remap_if_better(form: StandardForm, wmap: WorkspaceMap, rep, options_r: MapOptions, all_components: bool,
+                     kw: dict, crossings: bool):
+    """Map again (walk with ``crossings``); keep the new map when its self-check fails fewer tests."""
+    rad = wmap.stats.get("radiating")
+    try:
+        again, _, _ = _map_once(form, radiating_point(form) if rad is None else rad, options_r, (), all_components,
+                                time.perf_counter(), crossings=crossings)
+    except TracerError as exc:
+        logger.info("remap (crossings %s) failed: %s", crossings, exc)
+        return rep
+    if again.boundary_status:
+        logger.info("remap (crossings %s) did not close: %s", crossings, again.boundary_status)
+        return rep
+    if _mechanism_task(form):
+        add_holes(form, again, 10.0 * options_r.trace.chord_tolerance + 1e-9, seed=kw["seed"])
+    rep_again = self_check(form, again, **kw)
+    if _failures(rep_again) >= _failures(rep):
+        logger.info("remap (crossings %s) fails %d tests, the map %d: kept the map", crossings,
+                    _failures(rep_again), _failures(rep))
+        return rep
+    logger.info("self-check: remapped with crossings %s (%d failures instead of %d)", crossings,
+                _failures(rep_again), _failures(rep))
+    stats = {k: wmap.stats[k] for k in ("radiating",) if k in wmap.stats}
+    notes = wmap.notes
+    wmap.__dict__.update(again.__dict__)
+    wmap.stats.update(stats)
+    wmap.notes = notes + [n for n in again.notes if n not in notes]
+    return rep_again
+
+
 def _merge(wmap: WorkspaceMap, sub: WorkspaceMap) -> None:
     """Append another component's map: its points, curves and cycles (as extra cycles)."""
     p0, c0 = len(wmap.points), len(wmap.curves)
@@ -193,8 +232,12 @@ def _merge(wmap: WorkspaceMap, sub: WorkspaceMap) -> None:
 
 
 def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, all_components: bool,
-              t0: float) -> tuple[WorkspaceMap, list, MapOptions]:
-    """One map from one radiating configuration (the seed, the walk, the interior curves)."""
+              t0: float, crossings: bool = False) -> tuple[WorkspaceMap, list, MapOptions]:
+    """One map from one radiating configuration (the seed, the walk, the interior curves).
+
+    With ``crossings`` the walk leaves a curve where another crosses it outward
+    first (the boundary of an image changes sheet there), not only as a fallback.
+    """
     mode = form.mode(rad.z) if form.mode_selection == "home" else "all"
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
     probes: list[SeedPoint] = []
@@ -259,7 +302,7 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
         else:
             tol = 10.0 * options.trace.chord_tolerance + 1e-9
             start_dir = d_in if d_in is not None else np.zeros(2)
-            walk, gaps = _walk(explorer, first, start_dir, tol, probes)
+            walk, gaps = _walk(explorer, first, start_dir, tol, probes, crossings)
             if probes and not walk.status:
                 # push the walk's vertices out along their outward bisectors (multi-start); a sheet
                 # beyond one (no probe ray reached it) is seeded there and the boundary walked again
@@ -268,7 +311,7 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
                     if explorer.add_probe(z_out, active_set_of(form, form.evaluate(z_out).g), direction) is not None:
                         explorer.trace_interior(boundary_only=not options.interior)
                 if pushed:
-                    walk, gaps = _walk(explorer, first, start_dir, tol, probes)
+                    walk, gaps = _walk(explorer, first, start_dir, tol, probes, crossings)
                     n_pushed = len(pushed)
             if gaps.size and not walk.status and float(gaps.max()) > tol:
                 walk.status = (f"the walked boundary misses {int(np.sum(gaps > tol))} of {gaps.size} probe points "
@@ -307,13 +350,14 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
     return wmap, probes, options
 
 
-def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint]):
-    """The boundary walk from ``first`` (again seeing crossings when it fails or misses probe points)."""
-    walk = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol)
+def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint],
+          crossings: bool = False):
+    """The boundary walk from ``first`` (again with crossings toggled when it fails or misses probe points)."""
+    walk = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol, crossings=crossings)
     gaps = _gaps(explorer, walk, probes)
     if walk.status or (gaps.size and float(gaps.max()) > tol):
-        # the boundary may change sheet where curves cross: walk again seeing crossings
-        again = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol, crossings=True)
+        # the boundary may change sheet where curves cross: walk again seeing crossings (or not)
+        again = walk_boundary(explorer.curves, explorer.points, first, start_dir, tol, crossings=not crossings)
         again_gaps = _gaps(explorer, again, probes)
         if not again.status and (walk.status or float(again_gaps.max()) < float(gaps.max())):
             walk, gaps = again, again_gaps

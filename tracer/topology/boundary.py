@@ -166,9 +166,12 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
             other_r = curves[oc].trace.r
             if float(np.max(segment_distances(other_r[j : j + 2], res.r[:-1], res.r[1:]).min(axis=1))) <= tol:
                 continue
+        point = path[k] + t * (path[k + 1] - path[k])
+        other: TraceResult = curves[oc].trace
+        if tol > 0.0 and _near_vertex(point, path, other, curves[oc], tol):
+            continue  # two curves meeting at a vertex: the walk turns there, at the vertex
         i_here = int(order[k])
         d_here = res.tangents[i_here] * (1.0 if step > 0 else -1.0)
-        other: TraceResult = curves[oc].trace
         best = None
         for jj, way in ((j + 1, 1), (j, -1)):
             d = other.tangents[jj] * (1.0 if way > 0 else -1.0)
@@ -178,9 +181,30 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
             if turn < -1e-6 and (best is None or turn < best[0] - _TIE):
                 best = (turn, jj, way, d)
         if best is not None:
-            point = path[k] + t * (path[k + 1] - path[k])
             return int(order[k]), oc, best[1], best[2], best[3], point
     return None
+
+
+def _near_vertex(point: np.ndarray, path: np.ndarray, other: TraceResult, other_curve, tol: float) -> bool:
+    """Whether a crossing is two curves meeting at a shared vertex (the walk turns there, at the vertex).
+
+    A vertex is shared when an end of the other curve lies within ``tol`` of
+    an end of the walked path; near it, two curves leaving almost tangentially
+    may cross within a segment or two, which is no change of sheet.
+    """
+    ends = []
+    if other_curve.start is not None:
+        ends.append((other.r[0], float(np.linalg.norm(other.r[1] - other.r[0]))))
+    if other_curve.end is not None:
+        ends.append((other.r[-1], float(np.linalg.norm(other.r[-1] - other.r[-2]))))
+    for v, seg_path in ((path[0], float(np.linalg.norm(path[1] - path[0]))),
+                        (path[-1], float(np.linalg.norm(path[-1] - path[-2])))):
+        for e, seg_other in ends:
+            if float(np.linalg.norm(v - e)) <= tol:
+                reach = max(tol, 2.0 * max(seg_path, seg_other))
+                if float(np.linalg.norm(point - v)) <= reach:
+                    return True
+    return False
 
 
 def _closes_at(pieces: list[tuple[int, int, int]], curve: int, index: int, step: int) -> tuple[int, tuple[int, int, int]] | None:
