@@ -90,6 +90,8 @@ def map_workspace(
         def map_mode(mode_form: StandardForm, rad: Radiating, mode_corners: list[np.ndarray]) -> WorkspaceMap:
             wmap, probes, options_r = _map_once(mode_form, rad, options, mode_corners, True, time.perf_counter())
             wmap.stats["radiating"] = rad
+            if _mechanism_task(mode_form) and not wmap.boundary_status:
+                add_holes(mode_form, wmap, 10.0 * options_r.trace.chord_tolerance + 1e-9, seed=options.check_seed)
             if options.check_samples and not wmap.boundary_status:
                 _check_and_reseed(mode_form, wmap, probes, options, options_r, True)
             wmap.stats.pop("radiating", None)

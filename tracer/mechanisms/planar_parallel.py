@@ -160,8 +160,9 @@ class PlanarParallel(ParallelMechanism):
         rp, drp = self._turned(float(w[0]))
         d = np.asarray(u, float)[None, :] + rp - self.base
         length = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
-        dv_du = d / length[:, None]
-        dv_dw = (np.einsum("ij,ij->i", d, drp) / length)[:, None]
+        inv = 1.0 / np.maximum(length, 1e-300)  # a leg of zero length (over its base joint) has no direction: 0
+        dv_du = d * inv[:, None]
+        dv_dw = (np.einsum("ij,ij->i", d, drp) * inv)[:, None]
         return length, dv_du, dv_dw
 
     # --- assembly modes ------------------------------------------------------------------------
