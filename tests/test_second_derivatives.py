@@ -107,3 +107,54 @@ def test_values_and_jacobians_only_still_map(plain, full):
     assert a.boundary_status == b.boundary_status == ""
     assert len(a.points) == len(b.points) and len(a.boundary) == len(b.boundary)
     assert a.area() == pytest.approx(b.area(), rel=1e-8)
+
+
+def _general_3rpr():
+    from tracer.mechanisms.planar_parallel import PlanarParallel
+    return PlanarParallel([[0, 0], [10, 0], [4, 8]], [[-2, 0], [2, 0.5], [0, 2]], [4.0, 4.0, 4.0], [9.0, 9.0, 9.0])
+
+
+def _hexapod():
+    from tracer.mechanisms.gough_stewart import GoughStewart, circular_layout
+    return GoughStewart(circular_layout(10, [-12, 12, 108, 132, 228, 252]),
+                        circular_layout(5, [-48, 48, 72, 168, 192, 288]), [8.0] * 6, [15.0] * 6)
+
+
+@pytest.mark.parametrize("make", [_general_3rpr, _hexapod], ids=["3-rpr", "6-6"])
+def test_general_mechanisms_hessians_match_differences(make):
+    # each leg's Hessian (inputs_hessians) and the weighted sum (inputs_hessian) against differences of the Jacobian
+    mech = make()
+    rng = np.random.default_rng(4)
+    nu = mech.n_outputs
+    u0, w0 = mech.home()
+    for _ in range(5):
+        q = np.concatenate([u0, w0]) + rng.normal(0.0, 0.3, nu + mech.n_intermediates)
+        each = mech.inputs_hessians(q[:nu], q[nu:])
+        for i in range(mech.n_inputs):
+            fd = _fd_hessian(lambda x: np.hstack(mech.inputs_jacobian(x[:nu], x[nu:]))[i], q)
+            np.testing.assert_allclose(each[i], fd, atol=1e-6)
+        wts = rng.normal(size=mech.n_inputs)
+        np.testing.assert_allclose(mech.inputs_hessian(q[:nu], q[nu:], wts), np.tensordot(wts, each, axes=1), atol=1e-12)
+
+
+@pytest.mark.parametrize("make", [_general_3rpr, _hexapod], ids=["3-rpr", "6-6"])
+def test_default_mode_function_gradient_is_analytic_and_right(make):
+    # det J / prod |J_i|: its analytic gradient (from the Hessians, through the adjugate) against central
+    # differences of its value, also next to a singular configuration
+    mech = make()
+    rng = np.random.default_rng(5)
+    nu = mech.n_outputs
+    u0, w0 = mech.home()
+    value = lambda x: float(ParallelMechanism._hadamard(mech, x[:nu], x[nu:]))  # noqa: E731
+    for k in range(6):
+        q = np.concatenate([u0, w0]) + rng.normal(0.0, 0.3 if k < 5 else 0.0, nu + mech.n_intermediates)
+        m, dm_du, dm_dw = mech.mode_functions(q[:nu], q[nu:])
+        assert m[0] == pytest.approx(value(q), abs=1e-14)
+        fd = np.array([(value(q + EPS * e) - value(q - EPS * e)) / (2 * EPS) for e in np.eye(q.size)])
+        np.testing.assert_allclose(np.concatenate([dm_du[0], dm_dw[0]]), fd, atol=1e-7)
+    # the adjugate is exact where J is singular: a rank-deficient Jacobian gives a finite, nonzero gradient
+    from tracer.base.mechanism import _adjugate
+    a = np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 5.0]])
+    b = a + 1e-9 * np.eye(3)
+    np.testing.assert_allclose(_adjugate(a), np.linalg.det(b) * np.linalg.inv(b), atol=1e-5)
+    assert np.abs(_adjugate(a)).max() > 1.0

@@ -260,12 +260,20 @@ class ParallelMechanism(Mechanism):
 
         The ratio lies in ``[-1, 1]`` (Hadamard's inequality), vanishes exactly
         where the Jacobian is singular and does not depend on the units of the
-        inputs.  Its gradient is taken by central differences.
+        inputs.  Its gradient is analytic when the mechanism gives its inputs'
+        second derivatives (:meth:`inputs_hessians`), by central differences
+        otherwise.
         """
         if not self.mode_function_names():
             return super().mode_functions(u, w)
         u = np.asarray(u, float)
         w = np.asarray(w, float)
+        cls = type(self)
+        given = (cls.inputs_hessian is not ParallelMechanism.inputs_hessian
+                 or cls.inputs_hessians is not ParallelMechanism.inputs_hessians)
+        hessians = self.inputs_hessians(u, w) if given else None
+        if hessians is not None:
+            return self._hadamard_with_gradient(u, w, hessians)
         val = self._hadamard(u, w)
         x = np.concatenate([u, w])
         grad = np.empty(x.size)
@@ -277,6 +285,38 @@ class ParallelMechanism(Mechanism):
             nu = u.size
             grad[j] = (self._hadamard(xp[:nu], xp[nu:]) - self._hadamard(xm[:nu], xm[nu:])) / (2.0 * h)
         return np.array([val]), grad[None, : u.size], grad[None, u.size :]
+
+    def _hadamard_with_gradient(self, u: np.ndarray, w: np.ndarray,
+                                hessians: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``det J / prod |J_i|`` and its analytic gradient, from the inputs' Hessians ``H_i`` (nv, n, n).
+
+        With ``adj J`` the adjugate (``d det J = tr(adj J dJ)``, also where
+        ``J`` is singular) and ``dJ_ik / dx_j = H_i[k, j]``: the gradient is
+        ``sum_i H_i (adj(J)[:, i] - det(J) J_i / |J_i|^2) / prod |J_i|``.
+        """
+        dv_du, dv_dw = self.inputs_jacobian(u, w)
+        jac = np.hstack([dv_du, dv_dw])
+        norms2 = np.einsum("ij,ij->i", jac, jac)
+        if np.any(norms2 == 0.0):
+            return np.zeros(1), np.zeros((1, u.size)), np.zeros((1, w.size))
+        prod = float(np.sqrt(np.prod(norms2)))
+        det = float(np.linalg.det(jac))
+        adj = _adjugate(jac)
+        vecs = adj - det * (jac / norms2[:, None]).T  # column i: adj(J)[:, i] - det J_i / |J_i|^2
+        grad = np.einsum("ijk,ki->j", hessians, vecs) / prod
+        return np.array([det / prod]), grad[None, : u.size], grad[None, u.size :]
+
+    def inputs_hessians(self, u: np.ndarray, w: np.ndarray) -> np.ndarray | None:
+        """Each input's second derivatives ``d^2 v_i / d(u, w)^2``, shape ``(nv, n, n)``; None without them.
+
+        By default one :meth:`inputs_hessian` call per input (unit weights);
+        override when the inputs' Hessians are cheaper together.
+        """
+        eye = np.eye(self.n_inputs)
+        out = [self.inputs_hessian(u, w, eye[i]) for i in range(self.n_inputs)]
+        if any(h is None for h in out):
+            return None
+        return np.array(out, float)
 
     def inputs_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray | None:
         """Optional: ``sum_i weights_i d^2 v_i / d(u, w)^2``, shape ``(nu + nw, nu + nw)``.
@@ -305,6 +345,28 @@ class ParallelMechanism(Mechanism):
         if self.constraint_names:
             given = given and cls.constraints_hessian is not ParallelMechanism.constraints_hessian
         return given
+
+
+def _adjugate(a: np.ndarray) -> np.ndarray:
+    """The adjugate of a square matrix (``det(a) inv(a)``), exact also where ``a`` is singular.
+
+    From the singular values: ``a = U S V^T`` gives
+    ``adj(a) = det(U) det(V) V diag(prod_{j != i} s_j) U^T``.
+    """
+    n = a.shape[0]
+    if n == 1:
+        return np.ones((1, 1))
+    if n == 3:  # the cofactors are cross products of the rows
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = a.tolist()
+        return np.array([[b1 * c2 - b2 * c1, a2 * c1 - a1 * c2, a1 * b2 - a2 * b1],
+                         [b2 * c0 - b0 * c2, a0 * c2 - a2 * c0, a2 * b0 - a0 * b2],
+                         [b0 * c1 - b1 * c0, a1 * c0 - a0 * c1, a0 * b1 - a1 * b0]])
+    u, sv, vt = np.linalg.svd(a)
+    left = np.concatenate(([1.0], np.cumprod(sv[:-1])))
+    right = np.concatenate((np.cumprod(sv[::-1][:-1])[::-1], [1.0]))
+    others = left * right  # prod_{j != i} s_j, also where some s_j = 0
+    sign = float(np.linalg.det(u) * np.linalg.det(vt))
+    return sign * (vt.T * others) @ u.T
 
 
 class SerialMechanism(Mechanism):

@@ -42,7 +42,7 @@ from tracer.base.limits import Limits
 from tracer.base.mechanism import ParallelMechanism
 from tracer.mechanisms.pose import as_points, check_distinct_legs, leg_lengths_many, solve_pose
 
-__all__ = ["GoughStewart", "rotation_and_derivatives", "circular_layout"]
+__all__ = ["GoughStewart", "rotation_and_derivatives", "rotation_second_derivatives", "circular_layout"]
 
 
 def rotation_and_derivatives(w: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
@@ -63,6 +63,36 @@ def rotation_and_derivatives(w: Sequence[float]) -> tuple[np.ndarray, np.ndarray
     drz = np.array([[-sg, -cg, 0.0], [cg, -sg, 0.0], [0.0, 0.0, 0.0]])
     ryx = ry @ rx
     return ryx @ rz, np.stack([ry @ drx @ rz, dry @ rx @ rz, ryx @ drz])
+
+
+def rotation_second_derivatives(w: Sequence[float]) -> np.ndarray:
+    """``d^2 R / dw_j dw_k`` for ``R = Ry(beta) Rx(alpha) Rz(gamma)``, shape (3, 3, 3, 3); radians.
+
+    >>> w, eps = np.array([0.1, -0.2, 0.3]), 1e-6
+    >>> fd = (rotation_and_derivatives(w + [eps, 0, 0])[1][1] - rotation_and_derivatives(w - [eps, 0, 0])[1][1]) / (2 * eps)
+    >>> bool(np.allclose(rotation_second_derivatives(w)[1, 0], fd, atol=1e-8))
+    True
+    """
+    ca, sa = math.cos(w[0]), math.sin(w[0])
+    cb, sb = math.cos(w[1]), math.sin(w[1])
+    cg, sg = math.cos(w[2]), math.sin(w[2])
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, ca, -sa], [0.0, sa, ca]])
+    drx = np.array([[0.0, 0.0, 0.0], [0.0, -sa, -ca], [0.0, ca, -sa]])
+    ddx = np.array([[0.0, 0.0, 0.0], [0.0, -ca, sa], [0.0, -sa, -ca]])
+    ry = np.array([[cb, 0.0, sb], [0.0, 1.0, 0.0], [-sb, 0.0, cb]])
+    dry = np.array([[-sb, 0.0, cb], [0.0, 0.0, 0.0], [-cb, 0.0, -sb]])
+    ddy = np.array([[-cb, 0.0, -sb], [0.0, 0.0, 0.0], [sb, 0.0, -cb]])
+    rz = np.array([[cg, -sg, 0.0], [sg, cg, 0.0], [0.0, 0.0, 1.0]])
+    drz = np.array([[-sg, -cg, 0.0], [cg, -sg, 0.0], [0.0, 0.0, 0.0]])
+    ddz = np.array([[-cg, sg, 0.0], [-sg, -cg, 0.0], [0.0, 0.0, 0.0]])
+    out = np.empty((3, 3, 3, 3))
+    out[0, 0] = ry @ ddx @ rz
+    out[1, 1] = ddy @ rx @ rz
+    out[2, 2] = ry @ rx @ ddz
+    out[0, 1] = out[1, 0] = dry @ drx @ rz
+    out[0, 2] = out[2, 0] = ry @ drx @ drz
+    out[1, 2] = out[2, 1] = dry @ rx @ drz
+    return out
 
 
 def circular_layout(radius: float, angles_deg: Sequence[float], z: float = 0.0) -> np.ndarray:
@@ -242,6 +272,36 @@ class GoughStewart(ParallelMechanism):
         length = np.sqrt(np.einsum("ij,ij->i", legs, legs))
         unit = legs / length[:, None]
         return length, unit, np.einsum("ij,kij->ik", unit, dps)
+
+    def inputs_hessians(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Each leg's second derivatives ``d^2 l_i / d(x, y, z, alpha, beta, gamma)^2``, shape (6, 6, 6).
+
+        With the leg vector ``L_i = u + R p_i - b_i``, its Jacobian
+        ``J_i = [I | dR/dw p_i]`` and ``n_i = L_i / l_i``:
+        ``(J_i^T J_i - grad l_i grad l_i^T) / l_i`` plus
+        ``n_i . (d^2 R / dw_j dw_k) p_i`` in the orientation block.
+
+        >>> m = GoughStewart(circular_layout(10, [-10, 10, 110, 130, 230, 250]),
+        ...                  circular_layout(5, [-50, 50, 70, 170, 190, 290]), [8] * 6, [15] * 6)
+        >>> u, w, eps = np.array([0.5, -0.2, 11.0]), np.array([0.1, -0.2, 0.3]), 1e-6
+        >>> fd = (m.inputs_jacobian(u, w + [0, eps, 0])[1] - m.inputs_jacobian(u, w - [0, eps, 0])[1]) / (2 * eps)
+        >>> bool(np.allclose(m.inputs_hessians(u, w)[:, 4, 3:], fd, atol=1e-8))
+        True
+        """
+        offs, dps, _, _ = self._frame(w)
+        legs = np.asarray(u, float)[None, :] + offs
+        length = np.sqrt(np.einsum("ij,ij->i", legs, legs))
+        unit = legs / length[:, None]
+        jac = np.concatenate([np.broadcast_to(np.eye(3), (6, 3, 3)), np.transpose(dps, (1, 2, 0))], axis=2)  # (6, 3, 6)
+        grad = np.einsum("ic,icq->iq", unit, jac)
+        out = (np.einsum("icp,icq->ipq", jac, jac) - np.einsum("ip,iq->ipq", grad, grad)) / length[:, None, None]
+        second = rotation_second_derivatives(w)  # (j, k, 3, 3)
+        out[:, 3:, 3:] += np.einsum("ic,jkcd,id->ijk", unit, second, self.platform)
+        return out
+
+    def inputs_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """``sum_i weights_i d^2 l_i / d(u, w)^2`` (6, 6), from :meth:`inputs_hessians`."""
+        return np.tensordot(np.asarray(weights, float), self.inputs_hessians(u, w), axes=1)
 
     # --- passive-joint limits -----------------------------------------------------------------
 

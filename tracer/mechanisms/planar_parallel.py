@@ -120,11 +120,17 @@ class PlanarParallel(ParallelMechanism):
     # --- kinematics ---------------------------------------------------------------------------
 
     def _turned(self, phi: float) -> tuple[np.ndarray, np.ndarray]:
-        """``R(phi) p_i`` and ``dR/dphi p_i``, both (3, 2)."""
+        """``R(phi) p_i`` and ``dR/dphi p_i``, both (3, 2) (the last orientation's are kept)."""
+        last = self.__dict__.get("_turned_last")
+        if last is not None and last[0] == phi:
+            return last[1], last[2]
         c, s = math.cos(phi), math.sin(phi)
         px, py = self.platform[:, 0], self.platform[:, 1]
         rp = np.column_stack([c * px - s * py, s * px + c * py])
         drp = np.column_stack([-s * px - c * py, c * px - s * py])
+        rp.setflags(write=False)
+        drp.setflags(write=False)
+        self._turned_last = (phi, rp, drp)
         return rp, drp
 
     def legs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -165,6 +171,33 @@ class PlanarParallel(ParallelMechanism):
         dv_dw = (np.einsum("ij,ij->i", d, drp) * inv)[:, None]
         return length, dv_du, dv_dw
 
+    def inputs_hessians(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Each leg's second derivatives ``d^2 l_i / d(x, y, phi)^2``, shape (3, 3, 3).
+
+        With the leg vector ``d_i``, its Jacobian ``D_i = [I | R'p_i]`` and
+        ``n_i = d_i / l_i``: ``(D_i^T D_i - grad l_i grad l_i^T) / l_i`` plus
+        ``n_i . R''p_i = -n_i . R p_i`` in the ``(phi, phi)`` entry.
+
+        >>> m = PlanarParallel([[0, 0], [4, 0], [1, 3]], [[-1, 0], [1, 0], [0, 1]], [2] * 3, [5] * 3)
+        >>> u, w, eps = np.array([1.5, 1.0]), np.array([0.2]), 1e-6
+        >>> fd = (m.inputs_jacobian(u, w + eps)[0] - m.inputs_jacobian(u, w - eps)[0]) / (2 * eps)
+        >>> bool(np.allclose(m.inputs_hessians(u, w)[:, 2, :2], fd, atol=1e-8))
+        True
+        """
+        rp, drp = self._turned(float(w[0]))
+        d = np.asarray(u, float)[None, :] + rp - self.base
+        length = np.maximum(np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2), 1e-300)
+        unit = d / length[:, None]
+        jac = np.concatenate([np.broadcast_to(np.eye(2), (3, 2, 2)), drp[:, :, None]], axis=2)  # (3, 2, 3)
+        grad = np.einsum("ic,icq->iq", unit, jac)
+        out = (np.einsum("icp,icq->ipq", jac, jac) - np.einsum("ip,iq->ipq", grad, grad)) / length[:, None, None]
+        out[:, 2, 2] -= np.einsum("ic,ic->i", unit, rp)
+        return out
+
+    def inputs_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
+        """``sum_i weights_i d^2 l_i / d(x, y, phi)^2`` (3, 3), from :meth:`inputs_hessians`."""
+        return np.tensordot(np.asarray(weights, float), self.inputs_hessians(u, w), axes=1)
+
     # --- assembly modes ------------------------------------------------------------------------
 
     @property
@@ -178,6 +211,11 @@ class PlanarParallel(ParallelMechanism):
 
     def _dyad(self) -> tuple[tuple[int, int], int] | None:
         """``((i, j), k)``: legs ``i``, ``j`` share a platform joint, ``k`` is the third leg; None without a dyad."""
+        if "_dyad_found" not in self.__dict__:
+            self._dyad_found = self._find_dyad()
+        return self._dyad_found
+
+    def _find_dyad(self) -> tuple[tuple[int, int], int] | None:
         for i, j, k in ((0, 1, 2), (0, 2, 1), (1, 2, 0)):
             if float(np.linalg.norm(self.platform[i] - self.platform[j])) <= 1e-12 * max(
                     1.0, float(np.max(np.abs(self.platform)))):
