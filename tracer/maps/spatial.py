@@ -26,7 +26,7 @@ from tracer.topology.explore import Explorer
 from tracer.base.options import MapOptions, TraceOptions
 from tracer.base.parallel import Executor, run_all
 from tracer.base.result import MapCurve, MapPoint
-from tracer.topology.seed import radiating_point
+from tracer.topology.seed import LastEvaluation, radiating_point
 from tracer.core.curves import curve_system
 from tracer.topology.seed import active_set_of
 from tracer.tasks.slices import horizontal_slice, vertical_plane
@@ -97,15 +97,16 @@ class SpatialMap:
 def _extreme_z(form: StandardForm, starts: list[np.ndarray], sign: float) -> tuple[float, np.ndarray]:
     """Minimize ``sign * z`` over the feasible set (SLSQP, several starts)."""
     lo_mask, hi_mask = np.isfinite(form.lo), np.isfinite(form.hi)
+    last = LastEvaluation(form)
     cons = [{
         "type": "ineq",
-        "fun": lambda z: np.concatenate([form.evaluate(z).g[lo_mask] - form.lo[lo_mask],
-                                         form.hi[hi_mask] - form.evaluate(z).g[hi_mask]]),
-        "jac": lambda z: np.vstack([form.evaluate(z).dg[lo_mask], -form.evaluate(z).dg[hi_mask]]),
+        "fun": lambda z: np.concatenate([last(z).g[lo_mask] - form.lo[lo_mask],
+                                         form.hi[hi_mask] - last(z).g[hi_mask]]),
+        "jac": lambda z: np.vstack([last(z).dg[lo_mask], -last(z).dg[hi_mask]]),
     }]
     best_val, best_z = np.inf, starts[0]
     for z0 in starts:
-        res = minimize(lambda z: sign * form.evaluate(z).r[2], z0, jac=lambda z: sign * form.evaluate(z).dr[2],
+        res = minimize(lambda z: sign * last(z).r[2], z0, jac=lambda z: sign * last(z).dr[2],
                        constraints=cons, method="SLSQP", options={"maxiter": 200, "ftol": 1e-14})
         ev = form.evaluate(res.x)
         if form.violation(ev.g) <= 1e-9 and sign * ev.r[2] < best_val:

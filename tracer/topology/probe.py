@@ -27,7 +27,7 @@ from scipy.optimize import minimize
 
 from tracer.base.errors import InvalidInputError
 from tracer.geometry.polygons import inside, polyline_distance
-from tracer.topology.seed import Radiating, SeedPoint, _limit_constraints, _polish, active_set_of
+from tracer.topology.seed import LastEvaluation, Radiating, SeedPoint, _limit_constraints, _polish, active_set_of
 from tracer.core.standard_form import StandardForm
 from tracer.base.reading import DEFAULT_PROBE_RAYS
 
@@ -67,10 +67,11 @@ def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.nd
                  t_max: float = math.inf) -> tuple[np.ndarray, float] | None:
     """SLSQP on Problem (i) from one start (``t <= t_max``); the optimum if feasible."""
     n = form.N
-    cons = _limit_constraints(form, offset=0) + [{
+    last = LastEvaluation(form)
+    cons = _limit_constraints(form, offset=0, evaluate=last) + [{
         "type": "eq",
-        "fun": lambda x: form.evaluate(x[:n]).r - r0 - x[n] * d,
-        "jac": lambda x: np.hstack([form.evaluate(x[:n]).dr, -d[:, None]]),
+        "fun": lambda x: last(x[:n]).r - r0 - x[n] * d,
+        "jac": lambda x: np.hstack([last(x[:n]).dr, -d[:, None]]),
     }]
     if math.isfinite(t_max):
         cap = np.zeros(n + 1)

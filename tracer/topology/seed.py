@@ -18,7 +18,7 @@ from tracer.base.errors import EmptyWorkspaceError, InvalidInputError, Unreachab
 from tracer.core.newton import newton
 from tracer.core.standard_form import Evaluation, StandardForm
 
-__all__ = ["Radiating", "radiating_point", "locate_point", "SeedPoint", "seed_boundary", "active_set_of"]
+__all__ = ["LastEvaluation", "Radiating", "radiating_point", "locate_point", "SeedPoint", "seed_boundary", "active_set_of"]
 
 logger = logging.getLogger(__name__)
 
@@ -76,9 +76,27 @@ def _feasible_near(form: StandardForm, z0: np.ndarray) -> np.ndarray:
     return res.x
 
 
-def _limit_constraints(form: StandardForm, offset: int) -> list[dict]:
+class LastEvaluation:
+    """``form.evaluate`` keeping its last result: SLSQP asks for the constraints' values and their
+    gradients, lower and upper bounds and the ray equation, all at one point in turn."""
+
+    def __init__(self, form: StandardForm) -> None:
+        self.form = form
+        self._key: bytes | None = None
+        self._ev: Evaluation | None = None
+
+    def __call__(self, z: np.ndarray) -> Evaluation:
+        key = np.asarray(z, dtype=float).tobytes()
+        if key != self._key or self._ev is None:
+            self._ev = self.form.evaluate(z)
+            self._key = key
+        return self._ev
+
+
+def _limit_constraints(form: StandardForm, offset: int, evaluate: LastEvaluation | None = None) -> list[dict]:
     """SLSQP constraint dicts for ``lo <= g(z) <= hi`` and ``h(z) = 0`` on ``x[offset:offset+N]``."""
     n = form.N
+    evaluate = evaluate or LastEvaluation(form)
     lo_mask, hi_mask = np.isfinite(form.lo), np.isfinite(form.hi)
 
     def z_of(x: np.ndarray) -> np.ndarray:
@@ -93,15 +111,15 @@ def _limit_constraints(form: StandardForm, offset: int) -> list[dict]:
         {
             "type": "ineq",
             "fun": lambda x: np.concatenate([
-                form.evaluate(z_of(x)).g[lo_mask] - form.lo[lo_mask],
-                form.hi[hi_mask] - form.evaluate(z_of(x)).g[hi_mask],
+                evaluate(z_of(x)).g[lo_mask] - form.lo[lo_mask],
+                form.hi[hi_mask] - evaluate(z_of(x)).g[hi_mask],
             ]),
-            "jac": lambda x: pad(np.vstack([form.evaluate(z_of(x)).dg[lo_mask], -form.evaluate(z_of(x)).dg[hi_mask]]), x.size),
+            "jac": lambda x: pad(np.vstack([evaluate(z_of(x)).dg[lo_mask], -evaluate(z_of(x)).dg[hi_mask]]), x.size),
         }
     ]
     if form.m:
-        cons.append({"type": "eq", "fun": lambda x: form.evaluate(z_of(x)).h,
-                     "jac": lambda x: pad(form.evaluate(z_of(x)).dh, x.size)})
+        cons.append({"type": "eq", "fun": lambda x: evaluate(z_of(x)).h,
+                     "jac": lambda x: pad(evaluate(z_of(x)).dh, x.size)})
     return cons
 
 
@@ -110,8 +128,9 @@ def locate_point(form: StandardForm, r0: np.ndarray, z_guess: np.ndarray) -> Rad
     r0 = np.asarray(r0, dtype=float)
     if r0.shape != (form.k,) or not np.all(np.isfinite(r0)):
         raise InvalidInputError(f"radiating point {r0.tolist()} must be {form.k} finite numbers")
-    cons = _limit_constraints(form, offset=0) + [
-        {"type": "eq", "fun": lambda z: form.evaluate(z).r - r0, "jac": lambda z: form.evaluate(z).dr}
+    last = LastEvaluation(form)
+    cons = _limit_constraints(form, offset=0, evaluate=last) + [
+        {"type": "eq", "fun": lambda z: last(z).r - r0, "jac": lambda z: last(z).dr}
     ]
     best = None
     for start in (z_guess, form.initial_guess()):
@@ -166,11 +185,12 @@ def seed_boundary(form: StandardForm, rad: Radiating, direction: np.ndarray) -> 
     d = d / np.linalg.norm(d)
     n = form.N
     r0 = rad.r
-    cons = _limit_constraints(form, offset=0) + [
+    last = LastEvaluation(form)
+    cons = _limit_constraints(form, offset=0, evaluate=last) + [
         {
             "type": "eq",
-            "fun": lambda x: form.evaluate(x[:n]).r - r0 - x[n] * d,
-            "jac": lambda x: np.hstack([form.evaluate(x[:n]).dr, -d[:, None]]),
+            "fun": lambda x: last(x[:n]).r - r0 - x[n] * d,
+            "jac": lambda x: np.hstack([last(x[:n]).dr, -d[:, None]]),
         }
     ]
     x0 = np.concatenate([rad.z, [0.0]])
