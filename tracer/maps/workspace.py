@@ -135,9 +135,9 @@ def _check_and_reseed(form: StandardForm, wmap: WorkspaceMap, probes, options: M
     rep = self_check(form, wmap, **kw)
     reseeds = 0
     if rep.status and (rep.outside or rep.corners_outside or rep.infeasible):
-        # the boundary of an image may change sheet where two curves cross (a serial arm's arcs,
-        # whose joint box folds over itself): walk again, leaving curves at outward crossings
-        rep = _remap_if_better(form, wmap, rep, options_r, all_components, kw, crossings=True)
+        # the walk leaves a curve where another crosses it outward (an image changes sheet there);
+        # where that misled it, the plain walk (only at the traced curves' ends) may do better
+        rep = _remap_if_better(form, wmap, rep, options_r, all_components, kw, crossings=False)
     if rep.infeasible and not all_components:
         # a face of the region no configuration reaches (a hole, an extra face): walk every component's cycles
         try:
@@ -234,11 +234,12 @@ def _merge(wmap: WorkspaceMap, sub: WorkspaceMap) -> None:
 
 
 def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, all_components: bool,
-              t0: float, crossings: bool = False) -> tuple[WorkspaceMap, list, MapOptions]:
+              t0: float, crossings: bool = True) -> tuple[WorkspaceMap, list, MapOptions]:
     """One map from one radiating configuration (the seed, the walk, the interior curves).
 
-    With ``crossings`` the walk leaves a curve where another crosses it outward
-    first (the boundary of an image changes sheet there), not only as a fallback.
+    With ``crossings`` (the default) the walk leaves a curve where another
+    crosses it outward (the boundary of an image changes sheet there); without,
+    it turns only at the curves' ends, and crossings are its fallback.
     """
     mode = form.mode(rad.z) if form.mode_selection == "home" else "all"
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))

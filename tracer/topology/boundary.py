@@ -168,7 +168,7 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
                 continue
         point = path[k] + t * (path[k + 1] - path[k])
         other: TraceResult = curves[oc].trace
-        if tol > 0.0 and _near_vertex(point, path, other, curves[oc], tol):
+        if tol > 0.0 and _near_vertex(point, path, other, tol):
             continue  # two curves meeting at a vertex: the walk turns there, at the vertex
         i_here = int(order[k])
         d_here = res.tangents[i_here] * (1.0 if step > 0 else -1.0)
@@ -185,25 +185,26 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
     return None
 
 
-def _near_vertex(point: np.ndarray, path: np.ndarray, other: TraceResult, other_curve, tol: float) -> bool:
-    """Whether a crossing is two curves meeting at a shared vertex (the walk turns there, at the vertex).
+def _near_vertex(point: np.ndarray, path: np.ndarray, other: TraceResult, tol: float) -> bool:
+    """Whether a crossing is two curves meeting at a vertex (the walk turns there, at the vertex).
 
-    A vertex is shared when an end of the other curve lies within ``tol`` of
-    an end of the walked path; near it, two curves leaving almost tangentially
-    may cross within a segment or two, which is no change of sheet.
+    The vertex is an end of the walked path that the other curve passes
+    through (within ``tol``: at one of its ends, or on the way, as a
+    coincident copy of a curve does).  Near it, two curves leaving almost
+    tangentially may cross within a segment or two; that is no change of sheet.
     """
-    ends = []
-    if other_curve.start is not None:
-        ends.append((other.r[0], float(np.linalg.norm(other.r[1] - other.r[0]))))
-    if other_curve.end is not None:
-        ends.append((other.r[-1], float(np.linalg.norm(other.r[-1] - other.r[-2]))))
+    other_r = other.r
     for v, seg_path in ((path[0], float(np.linalg.norm(path[1] - path[0]))),
                         (path[-1], float(np.linalg.norm(path[-1] - path[-2])))):
-        for e, seg_other in ends:
-            if float(np.linalg.norm(v - e)) <= tol:
-                reach = max(tol, 2.0 * max(seg_path, seg_other))
-                if float(np.linalg.norm(point - v)) <= reach:
-                    return True
+        if float(np.linalg.norm(point - v)) > max(tol, 4.0 * seg_path):
+            continue
+        dist = segment_distances(v, other_r[:-1], other_r[1:])
+        k = int(np.argmin(dist))
+        if dist[k] > tol:
+            continue
+        seg_other = float(np.linalg.norm(other_r[k + 1] - other_r[k]))
+        if float(np.linalg.norm(point - v)) <= max(tol, 2.0 * max(seg_path, seg_other)):
+            return True
     return False
 
 
