@@ -27,7 +27,10 @@ from tracer.base.errors import InvalidInputError
 from tracer.base.limits import Limits
 from tracer.base.reading import PlaneReading
 
-__all__ = ["Case", "Mechanism", "ParallelMechanism", "SerialMechanism"]
+__all__ = ["Case", "Mechanism", "ParallelMechanism", "SerialMechanism", "FULL_TURN"]
+
+#: One full turn of an angle (radians): an angle input whose limits span this much or more is periodic.
+FULL_TURN = 2.0 * math.pi
 
 
 class Case(str, Enum):
@@ -67,6 +70,26 @@ class Mechanism(ABC):
                 np.full(n, -np.inf), np.full(n, np.inf), self.intermediate_names
             )
         self.intermediate_limits = intermediate_limits
+
+    def input_periods(self) -> np.ndarray:
+        """The period of each input: ``2 pi`` for an angle input whose limits span a full turn or more, else 0.
+
+        Such a joint turns freely: its limits at ``lo`` and ``lo + 2 pi`` are
+        one configuration, not a boundary.  Tasks drop its limit and treat the
+        variable modulo its period (docs/method.md, "Joints that turn fully");
+        a range beyond one turn behaves exactly like one full turn.  Override to
+        declare periodic inputs otherwise (return 0 for an input that is not).
+
+        >>> from tracer.mechanisms.planar_serial import PlanarSerial
+        >>> PlanarSerial([2, 1], [-math.pi, 0.6], [math.pi, 2.4]).input_periods().tolist() == [2 * math.pi, 0.0]
+        True
+        """
+        lim = self.input_limits
+        angles = set(self.input_angle_names)
+        span = lim.hi - lim.lo
+        full = np.array([name in angles and bool(np.isfinite(s)) and s >= FULL_TURN * (1.0 - 1e-12)
+                         for name, s in zip(self.input_names, span)], dtype=bool)
+        return np.where(full, FULL_TURN, 0.0)
 
     @property
     def n_outputs(self) -> int:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Evaluation", "StandardForm"]
+__all__ = ["Evaluation", "StandardForm", "periods_of", "wrap_difference", "periodic_offset"]
 
 
 @dataclass
@@ -56,6 +56,9 @@ class StandardForm(ABC):
     #: Positions in ``g`` of the assembly-mode functions (last in ``g``), bounded by 0 on the home side.
     mode_indices: tuple[int, ...] = ()
     mode_names: tuple[str, ...] = ()
+    #: Period of each variable of ``z`` (0: not periodic), or None when no variable is periodic.
+    #: A periodic variable has no limit; ``z`` and ``z + period`` are one configuration.
+    periods: np.ndarray | None = None
 
     @abstractmethod
     def evaluate(self, z: np.ndarray) -> Evaluation:
@@ -91,3 +94,40 @@ class StandardForm(ABC):
     def violation(self, g: np.ndarray) -> float:
         """How far g is outside its bounds (0 when feasible)."""
         return float(max(0.0, np.max(self.lo - g, initial=0.0), np.max(g - self.hi, initial=0.0)))
+
+
+def periods_of(form: StandardForm, n: int | None = None) -> np.ndarray | None:
+    """The periods of ``form``'s variables padded with zeros to length ``n`` (None when none is periodic).
+
+    >>> class F: periods = np.array([6.0, 0.0])
+    >>> periods_of(F(), 4).tolist()
+    [6.0, 0.0, 0.0, 0.0]
+    """
+    per = getattr(form, "periods", None)
+    if per is None:
+        return None
+    per = np.asarray(per, float)
+    if not np.any(per > 0.0):
+        return None
+    if n is not None and n > per.size:
+        per = np.concatenate([per, np.zeros(n - per.size)])
+    return per
+
+
+def periodic_offset(periods: np.ndarray | None, dx: np.ndarray) -> np.ndarray:
+    """The whole periods in ``dx``: ``dx - periodic_offset(periods, dx)`` is the shortest difference.
+
+    >>> periodic_offset(np.array([2.0, 0.0]), np.array([4.9, 4.9])).tolist()
+    [4.0, 0.0]
+    """
+    dx = np.asarray(dx, float)
+    if periods is None:
+        return np.zeros_like(dx)
+    per = np.asarray(periods, float)[: dx.shape[-1]]
+    safe = np.where(per > 0.0, per, 1.0)
+    return np.where(per > 0.0, safe * np.round(dx / safe), 0.0)
+
+
+def wrap_difference(periods: np.ndarray | None, dx: np.ndarray) -> np.ndarray:
+    """``dx`` with each periodic entry reduced to ``[-period/2, period/2]`` (the same configurations' difference)."""
+    return np.asarray(dx, float) - periodic_offset(periods, dx)

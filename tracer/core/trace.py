@@ -25,7 +25,7 @@ from tracer.core.curves import CurveSystem, Multipliers, curve_system, null_vect
 from tracer.core.events import locate_bound, locate_sign_change
 from tracer.core.newton import solve_on_curve
 from tracer.base.options import TraceOptions
-from tracer.core.standard_form import Evaluation, StandardForm
+from tracer.core.standard_form import Evaluation, StandardForm, periodic_offset, periods_of
 from tracer.base.status import CurveStatus
 from tracer.geometry.polygons import segment_distance
 
@@ -165,6 +165,8 @@ class CurveTracer:
         self._hi_i = form.hi[inactive]
         self._inactive_list = [int(i) for i in inactive]
         self._lo_list, self._hi_list = self._lo_i.tolist(), self._hi_i.tolist()
+        #: periods of the curve's variables X (its z first), None when none is periodic
+        self._periods = periods_of(form, self.system.n_vars)
 
     # -- layer 1: one corrector solve ---------------------------------------------
     def correct(self, x_pred: np.ndarray, h: float, frozen: np.ndarray | None = None,
@@ -352,14 +354,22 @@ class CurveTracer:
             event = self._event(state, new, line)
             if event is not None:
                 return self._result(line, event)
-            from_start = _norm(new.x - x0)
+            # a periodic variable (a joint that turns fully) closes the curve modulo its period
+            turns = periodic_offset(self._periods, new.x - x0) if self._periods is not None else None
+            x_new = new.x if turns is None else new.x - turns
+            from_start = _norm(x_new - x0)
             far = max(far, from_start)
             close = 0.25 * max(new.h, opts.initial_step)
             # the segment's distance to x0 is at least |new - x0| - |new - old|: skip the exact test when that is far
             if (n_step >= 2 and far > 4.0 * opts.initial_step
                     and from_start - _norm(new.x - state.x) < 1.01 * close + 1e-12
-                    and segment_distance(x0, state.x, new.x) < close):
-                line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)
+                    and segment_distance(x0, state.x if turns is None else state.x - turns, x_new) < close):
+                if turns is None or not np.any(turns):
+                    line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)
+                else:  # the start again, whole turns on: the curve's variables stay continuous
+                    x_end = x0 + turns
+                    ev_end = form.evaluate(system.z_of(x_end))
+                    line.add(ev_end, self._mult(ev_end, x_end, new.mult.normal), t_out, x_end, t)
                 return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))
             line.add(new.ev, new.mult, new.t_out, new.x, new.t)
             state = new

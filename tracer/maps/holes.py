@@ -38,7 +38,7 @@ from tracer.core.standard_form import StandardForm
 from tracer.geometry.cycles import cycle_polyline
 from tracer.geometry.regions import even_odd_region, faces, polygonal
 
-__all__ = ["HoleReport", "find_holes", "add_holes", "reachable"]
+__all__ = ["HoleReport", "find_holes", "add_holes", "reachable", "starts_near"]
 
 logger = logging.getLogger(__name__)
 
@@ -142,7 +142,7 @@ def _region(wmap: WorkspaceMap):
     return even_odd_region(cycle_polyline(wmap, cycle, 1) for cycle in wmap.cycles())
 
 
-def _starts(form: StandardForm, r: np.ndarray, zs: np.ndarray, rs: np.ndarray, rng: np.random.Generator,
+def starts_near(form: StandardForm, r: np.ndarray, zs: np.ndarray, rs: np.ndarray, rng: np.random.Generator,
             n_near: int = 4, n_random: int = 12) -> list[np.ndarray]:
     """Starting configurations for a feasibility solve at ``r``: the nearest traced ones, then random ones."""
     near = np.argsort(np.linalg.norm(rs - r, axis=1))[:n_near]
@@ -289,10 +289,10 @@ def find_holes(form: StandardForm, wmap: WorkspaceMap, tol: float, seed: int = 0
             continue
         rep.faces += 1
         r = np.array([p.x, p.y])
-        if reachable(form, r, _starts(form, r, zs, rs, rng), least_squares_starts=3) is not None:
+        if reachable(form, r, starts_near(form, r, zs, rs, rng), least_squares_starts=3) is not None:
             continue
         # confirm with many more starts before calling a face unreachable (holes are rare, errors costly)
-        if reachable(form, r, _starts(form, r, zs, rs, rng, 8, 48), least_squares_starts=12) is None:
+        if reachable(form, r, starts_near(form, r, zs, rs, rng, 8, 48), least_squares_starts=12) is None:
             lost.append(face)
     rep.unreachable = len(lost)
     if lost:

@@ -8,6 +8,7 @@ from dataclasses import replace
 from typing import Sequence
 
 import numpy as np
+import shapely
 
 from tracer.topology.corners import all_corners
 from tracer.base.errors import InvalidInputError
@@ -19,7 +20,10 @@ from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.base.errors import TracerError
-from tracer.maps.holes import add_holes
+from tracer.maps.holes import add_holes, reachable, starts_near
+from tracer.core.standard_form import periods_of
+from tracer.geometry.regions import faces, even_odd_region
+from tracer.topology.probe import nearest_reachable
 from tracer.maps.selfcheck import checkable, map_region, self_check
 from tracer.maps.all_modes import map_all_modes, union_applies
 from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
@@ -326,6 +330,10 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
             _mark_points_on_boundary(explorer, tol)
             if all_components:
                 explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
+        if explorer.boundary and not explorer.boundary_status and periods_of(form) is not None:
+            # a joint that turns fully: a boundary curve may close on itself without any corner
+            # (the inner circle of an annulus), so no event leads to it; unreached faces seed it
+            _seed_unreached(explorer, 10.0 * options.trace.chord_tolerance + 1e-9, options)
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
     if tightened is not None:
@@ -429,6 +437,69 @@ def _seed_probes(explorer: Explorer, probes: list[SeedPoint], tol: float, rounds
         logger.info("probes: %d unexplained, %d seeded", int(np.sum(gaps > tol)), new)
         if not new:
             return
+
+
+def _seed_unreached(explorer: Explorer, tol: float, options: MapOptions, rounds: int = 3,
+                    per_face: int = 8) -> int:
+    """Seed the boundary curves around unreached parts of the walked region; the number of curves seeded.
+
+    A curve that closes on itself without any corner or event (possible when
+    a variable is periodic: the inner circle of an arm whose first joint turns
+    fully) is met by no exploration from known points.  Points inside each face
+    of the traced curves' arrangement within the walked boundary (one deep
+    inside, ``per_face`` at random) are tested by a feasibility solve; from each
+    unreachable one the nearest reachable output (:func:`nearest_reachable`)
+    lies on a boundary curve, which is seeded there and explored.  The holes
+    are then found among the faces as usual (:func:`tracer.maps.holes.add_holes`).
+    """
+    form = explorer.form
+    ring = np.vstack(_polyline_of(explorer, explorer.boundary))
+    region = even_odd_region([ring])
+    if region.is_empty:
+        return 0
+    x0, y0, x1, y1 = region.bounds
+    depth = max(20.0 * tol, 1e-4 * max(x1 - x0, y1 - y0))
+    rng = np.random.default_rng(options.check_seed)
+    seeded = 0
+    for _ in range(rounds):
+        traced = [c.trace for c in explorer.curves if c.trace.r.shape[0] >= 2]
+        zs, rs = np.vstack([t.z for t in traced]), np.vstack([t.r for t in traced])
+        points = []
+        grid = max(1e-4 * tol, 1e-12 * max(x1 - x0, y1 - y0))
+        noded = shapely.set_precision(shapely.union_all([shapely.LineString(t.r) for t in traced]), grid)
+        rings = [np.asarray(r.coords) for poly in getattr(region, "geoms", [region])
+                 for r in [poly.exterior, *poly.interiors]]
+        for face in faces([np.asarray(g.coords) for g in getattr(noded, "geoms", [noded])] + rings):
+            core = face.buffer(-depth) if face.area >= depth * depth else None
+            if core is None or core.is_empty or not region.contains(core.representative_point()):
+                continue
+            p = core.representative_point()
+            points.append(np.array([p.x, p.y]))
+            fx0, fy0, fx1, fy1 = core.bounds
+            tries = rng.random((16 * per_face, 2)) * [fx1 - fx0, fy1 - fy0] + [fx0, fy0]
+            inside = tries[shapely.contains_xy(core, tries[:, 0], tries[:, 1])][:per_face]
+            points.extend(inside)
+        new = 0
+        for q in points:
+            starts = starts_near(form, q, zs, rs, rng)
+            if reachable(form, q, starts, least_squares_starts=2) is not None:
+                continue
+            near = nearest_reachable(form, q, starts[:8])
+            if near is None or near[1] <= tol:
+                continue
+            z, _ = near
+            ev = form.evaluate(z)
+            if min(polyline_distance(ev.r, t.r) for t in traced) <= tol:
+                continue  # a traced curve bounds this unreached part already (a hole)
+            logger.info("unreached point %s: seeding the boundary at %s", q, ev.r)
+            if explorer.add_probe(z, active_set_of(form, ev.g), q - ev.r) is not None:
+                new += 1
+                explorer.trace_interior(boundary_only=not explorer.options.interior)
+                traced = [c.trace for c in explorer.curves if c.trace.r.shape[0] >= 2]
+        seeded += new
+        if not new:
+            break
+    return seeded
 
 
 def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:

@@ -80,6 +80,7 @@ class Deduplicated(StandardForm):
         self.N, self.k, self.m, self.p = base.N, base.k, base.m, len(keep)
         self.lo, self.hi = base.lo[self.keep], base.hi[self.keep]
         self.z_names = base.z_names
+        self.periods = getattr(base, "periods", None)
         self.g_names = tuple("=".join(base.g_names[i] for i in grp) for grp in self.groups)
         self.label_indices = tuple(where[i] for i in base.label_indices)
         #: ``workspace`` names the set (``"reachable"`` for a plane of a free orientation);

@@ -57,6 +57,7 @@ class Intersection(StandardForm):
         self.lo = np.concatenate([f.lo for f in members])
         self.hi = np.concatenate([f.hi for f in members])
         self.z_names = first.z_names
+        self.periods = getattr(first, "periods", None)
         self.g_names = tuple(f"{g}@{tag}" for f, tag in zip(members, names) for g in f.g_names)
         offsets = np.cumsum([0] + [f.p for f in members])
         self.offsets = offsets

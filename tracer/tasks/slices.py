@@ -49,6 +49,7 @@ class PlaneSection(StandardForm):
         self.N, self.k, self.p, self.m = base.N, 2, base.p, base.m + 1
         self.lo, self.hi = base.lo, base.hi
         self.z_names, self.g_names, self.label_indices = base.z_names, base.g_names, base.label_indices
+        self.periods = getattr(base, "periods", None)
         self.workspace = base.workspace
         self.label_suffix = base.label_suffix + suffix
         self.output_names = output_names

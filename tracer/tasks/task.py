@@ -62,6 +62,15 @@ class _MechanismTask(StandardForm):
         c_lo, c_hi = mechanism.constraint_limits() if self.n_extra else (np.zeros(0), np.zeros(0))
         self.lo = np.concatenate([il.lo, wl.lo[list(self.bounded_w)], c_lo])
         self.hi = np.concatenate([il.hi, wl.hi[list(self.bounded_w)], c_hi])
+        # a joint that turns fully has no limit: its bounds at lo and lo + 2 pi are one configuration
+        input_periods = np.asarray(mechanism.input_periods(), float).reshape(nv)
+        #: Inputs whose limit is dropped (they turn fully), by name.
+        self.periodic_inputs = tuple(n for n, per in zip(mechanism.input_names, input_periods) if per > 0.0)
+        if self.periodic_inputs:
+            self.lo[:nv] = np.where(input_periods > 0.0, -np.inf, self.lo[:nv])
+            self.hi[:nv] = np.where(input_periods > 0.0, np.inf, self.hi[:nv])
+            if mechanism.case is Case.SERIAL:  # the inputs are the first variables
+                self.periods = np.concatenate([input_periods, np.zeros(len(self.free_w))])
         # assembly-mode functions, bounded by 0 on the home side (home mode only)
         mode_names = tuple(mechanism.mode_function_names()) if mode == "home" else ()
         self.mode_names = mode_names
@@ -337,7 +346,10 @@ class Accessible(_MechanismTask):
         return Accessible(self.mechanism, "home", signs)
 
     def describe(self) -> dict[str, Any]:
-        return {"workspace": self.workspace, "mode": self.mode_selection}
+        out: dict[str, Any] = {"workspace": self.workspace, "mode": self.mode_selection}
+        if self.periodic_inputs:
+            out["periodic_inputs"] = list(self.periodic_inputs)
+        return out
 
 
 class FixedIntermediate(_MechanismTask):
@@ -399,4 +411,4 @@ class FixedIntermediate(_MechanismTask):
             "workspace": self.workspace,
             "fixed": {mech.intermediate_names[j]: val for j, val in sorted(self.fixed.items())},
             "mode": self.mode_selection,
-        }
+        } | ({"periodic_inputs": list(self.periodic_inputs)} if self.periodic_inputs else {})

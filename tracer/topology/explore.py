@@ -27,7 +27,7 @@ from tracer.topology.boundary import walk_boundary
 from tracer.core.newton import project
 from tracer.topology.seed import active_set_of
 from tracer.base.options import MapOptions
-from tracer.core.standard_form import StandardForm
+from tracer.core.standard_form import StandardForm, periods_of, wrap_difference
 from tracer.base.status import CurveStatus, PointKind
 from tracer.core.trace import CurveTracer, TraceResult
 
@@ -96,8 +96,11 @@ class Explorer:
         if kind is PointKind.BIFURCATION:
             # every function at a bound belongs to a corner (degenerate corners have more than N)
             active = ActiveSet.of({**active.as_dict(), **active_set_of(self.form, self.form.evaluate(z).g, 1e-9).as_dict()})
+        periods = periods_of(self.form)
         for i, p in enumerate(self.points):
-            if p.kind == kind and float(np.linalg.norm(p.z - z)) < _SAME_POINT * (1 + float(np.linalg.norm(z))):
+            # a periodic variable (a joint that turns fully): z and z + period are the same point
+            gap = p.z - z if periods is None else wrap_difference(periods, p.z - z)
+            if p.kind == kind and float(np.linalg.norm(gap)) < _SAME_POINT * (1 + float(np.linalg.norm(z))):
                 if kind is PointKind.BIFURCATION and len(active) > len(p.active):
                     p.active = active
                 return i

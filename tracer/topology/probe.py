@@ -31,7 +31,7 @@ from tracer.topology.seed import Radiating, SeedPoint, _limit_constraints, _poli
 from tracer.core.standard_form import StandardForm
 from tracer.base.reading import DEFAULT_PROBE_RAYS
 
-__all__ = ["random_starts", "probe_boundary", "push_out", "probe_gaps"]
+__all__ = ["random_starts", "probe_boundary", "push_out", "probe_gaps", "nearest_reachable"]
 
 logger = logging.getLogger(__name__)
 
@@ -198,3 +198,48 @@ def probe_gaps(probes: Sequence[SeedPoint], polylines: Sequence[np.ndarray], clo
             continue
         gaps.append(min((polyline_distance(p.r, poly) for poly in polylines if poly.shape[0] >= 2), default=np.inf))
     return np.array(gaps)
+
+
+def nearest_reachable(form: StandardForm, q: np.ndarray, starts: Sequence[np.ndarray]) -> tuple[np.ndarray, float] | None:
+    """The reachable output nearest ``q``: ``(z, distance)`` of the best local optimum over ``starts``, or None.
+
+    Minimizes ``|R(z) - q|^2 / 2`` subject to the limits (SLSQP) from each
+    start.  For an unreachable ``q`` the optimum lies on the boundary of the
+    workspace (a hole's, when ``q`` is in one), and its active set names the
+    boundary curve through it: a seed of that curve, found without any corner.
+
+    Examples
+    --------
+    >>> from tracer.mechanisms.planar_serial import PlanarSerial
+    >>> from tracer.tasks.task import Accessible
+    >>> form = Accessible(PlanarSerial([2, 1], [-math.pi, 0.6], [math.pi, 2.4]))
+    >>> z, d = nearest_reachable(form, np.zeros(2), [np.array([0.0, 1.5])])
+    >>> round(d, 6) == round(math.sqrt(5 + 4 * math.cos(2.4)), 6)  # the inner circle's radius
+    True
+    """
+    q = np.asarray(q, float)
+    cons = _limit_constraints(form, offset=0)
+
+    def fun(z: np.ndarray) -> float:
+        d = form.evaluate(z).r - q
+        return 0.5 * float(d @ d)
+
+    def jac(z: np.ndarray) -> np.ndarray:
+        ev = form.evaluate(z)
+        return ev.dr.T @ (ev.r - q)
+
+    best: tuple[np.ndarray, float] | None = None
+    for z0 in starts:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = minimize(fun, np.asarray(z0, float), jac=jac, constraints=cons, method="SLSQP",
+                           options={"maxiter": 300, "ftol": 1e-15})
+        if not np.all(np.isfinite(res.x)):
+            continue
+        ev = form.evaluate(res.x)
+        if form.violation(ev.g) > _FEASIBLE or (ev.h.size and float(np.max(np.abs(ev.h))) > _FEASIBLE):
+            continue
+        d = float(np.linalg.norm(ev.r - q))
+        if best is None or d < best[1]:
+            best = (res.x.copy(), d)
+    return best

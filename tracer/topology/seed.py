@@ -42,7 +42,7 @@ def radiating_point(form: StandardForm) -> Radiating:
     """Solve ``g(z) = (lo + hi) / 2`` in least squares from the task's initial guess (eq. 2.11)."""
     z0 = form.initial_guess()
     mask = _bounded(form)
-    mid = 0.5 * (form.lo + form.hi)
+    mid = np.where(mask, 0.5 * (np.where(mask, form.lo, 0.0) + np.where(mask, form.hi, 0.0)), 0.0)
 
     def fun(z: np.ndarray) -> np.ndarray:
         ev = form.evaluate(z)
