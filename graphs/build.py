@@ -48,7 +48,8 @@ def _graph_attrs(wmap: WorkspaceMap) -> dict[str, Any]:
         "input_names": [str(x) for x in wmap.input_names],
         "output_names": [str(x) for x in outputs],
         "label_indices": [int(i) for i in li],
-        "limits": {"min": _vec(np.asarray(wmap.lo, float)[li]), "max": _vec(np.asarray(wmap.hi, float)[li])},
+        "limits": _limits_attr(wmap, mech, li),
+        "periodic_inputs": [str(x) for x in task.get("periodic_inputs", [])],
         "radiating_point": _vec(wmap.radiating_point),
         "area": float(wmap.area()),
         "mode": str(wmap.mode),
@@ -65,6 +66,17 @@ def _graph_attrs(wmap: WorkspaceMap) -> dict[str, Any]:
         "label_suffix": str(wmap.label_suffix),
         "stats": plain(dict(wmap.stats)),
     }
+
+
+def _limits_attr(wmap: WorkspaceMap, mech: dict[str, Any], li: list[int]) -> dict[str, list[float]]:
+    """The inputs' limits; an input that turns fully (its limit dropped from the map) shows the mechanism's range."""
+    lo, hi = np.asarray(wmap.lo, float)[li], np.asarray(wmap.hi, float)[li]
+    own = mech.get("limits") or {}
+    own_lo, own_hi = np.asarray(own.get("min", []), float), np.asarray(own.get("max", []), float)
+    if own_lo.shape == lo.shape and own_hi.shape == hi.shape:
+        lo = np.where(np.isfinite(lo), lo, own_lo)
+        hi = np.where(np.isfinite(hi), hi, own_hi)
+    return {"min": _vec(lo), "max": _vec(hi)}
 
 
 def _cycles_attr(wmap: WorkspaceMap) -> list[dict[str, Any]]:
@@ -173,7 +185,9 @@ def build_graph(wmap: WorkspaceMap, *, clockwise_names: bool = True) -> nx.Multi
     networkx.MultiGraph
         Graph attributes: ``mechanism`` (name), ``mechanism_info``, ``workspace``,
         ``task``, ``input_names``, ``output_names``, ``label_indices``,
-        ``limits`` (``{"min", "max"}`` of the inputs), ``radiating_point``,
+        ``limits`` (``{"min", "max"}`` of the inputs; an input that turns fully shows the mechanism's
+        range), ``periodic_inputs`` (the names of the inputs that turn fully: their limit is no
+        boundary, and their labels' entries are ``-`` or a value within half a turn of home), ``radiating_point``,
         ``area``, ``mode``, ``boundary`` (``[curve, reversed, first, last]``: polyline indices walked),
         ``cycles`` (every closed cycle, the outer boundary first: ``{"role": "outer" or "hole",
         "component": id, "pieces": [[curve, reversed, first, last], ...]}``), ``boundary_status``, ``label_suffix``, ``stats``.  Node attributes:

@@ -21,7 +21,7 @@ from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.base.errors import TracerError
 from tracer.maps.holes import add_holes, reachable, starts_near
-from tracer.core.standard_form import periods_of
+from tracer.core.standard_form import periodic_offset, periods_of
 from tracer.geometry.regions import faces, even_odd_region
 from tracer.topology.probe import nearest_reachable
 from tracer.maps.selfcheck import checkable, map_region, self_check
@@ -303,6 +303,7 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
     if first is not None:
         if d_in is None and explorer.curves and explorer.curves[-1].start == first and explorer.curves[-1].end == first:
             explorer.boundary = [(len(explorer.curves) - 1, 0, explorer.curves[-1].trace.z.shape[0] - 1)]
+            explorer.points[first].on_boundary = True
         else:
             tol = 10.0 * options.trace.chord_tolerance + 1e-9
             start_dir = d_in if d_in is not None else np.zeros(2)
@@ -522,8 +523,16 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
     mech = getattr(form, "mechanism", None)
     n_lim = form.p - len(form.mode_indices)  # the map's g, lo, hi: the limited functions, not the mode functions
     mode_set = set(form.mode_indices)
+    periods = periods_of(form)
+    z_home = form.initial_guess() if periods is not None else None
+
+    def near_home(z: np.ndarray) -> np.ndarray:
+        """Whole turns of the periodic variables off ``z``: within half a turn of the home configuration."""
+        return z if periods is None else z - periodic_offset(periods, z - z_home)
+
     points = []
     for i, p in enumerate(ex.points):
+        p.z = near_home(p.z)
         ev = form.evaluate(p.z)
         u, v, w = form.coordinates(p.z)
         idx = list(p.active.indices)
@@ -533,6 +542,8 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
     curves = []
     for i, c in enumerate(ex.curves):
         tr = c.trace
+        if periods is not None and tr.z.shape[0]:  # the whole curve by the same turns: it stays continuous
+            tr.z = tr.z - periodic_offset(periods, tr.z[0] - z_home)
         coords = [form.coordinates(z) for z in tr.z]
         u = np.array([x[0] for x in coords])
         v = np.array([x[1] for x in coords])
