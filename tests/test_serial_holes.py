@@ -112,6 +112,9 @@ def test_full_first_joint_gives_an_annulus_or_a_refusal():
     r = [math.sqrt(5.0 + 4.0 * math.cos(t)) for t in (0.6, 2.4)]
     if not wmap.status:
         assert wmap.area() == pytest.approx(math.pi * (r[0] ** 2 - r[1] ** 2), rel=REL)
+    # the joint turns fully (docs/method.md, joints that turn fully): the map closes, it is not refused
+    assert wmap.status == ""
+    assert [role for role, _ in wmap.cycle_roles()] == ["outer", "hole"]
 
 
 def _random_2r(seed: int) -> tuple[list[float], list[float], list[float]]:

@@ -41,7 +41,7 @@ from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
 
 __all__ = ["angle_violation", "serial2r_member", "serial3r_member", "serial2r_area", "annulus_radii",
-           "annulus_area", "serial_box"]
+           "annulus_area", "serial_box", "HOLE_ARMS", "FULL_TURN_ARMS"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -245,6 +245,12 @@ HOLE_ARMS = {
     "wide-3r": ([3.0, 2.0, 1.5], [-2.8, -2.2, -2.0], [2.8, 2.2, 2.0]),
 }
 
+#: Serial arms whose first joint turns fully (an annulus about the base); their column-integrated areas are in
+#: the same file (``annulus_area`` is a second, independent reference).
+FULL_TURN_ARMS = {
+    "full-turn-3r": ([2.0, 1.0, 0.5], [-math.pi, -2.5, -2.5], [math.pi, 2.5, 2.5]),
+}
+
 
 def main() -> None:  # pragma: no cover - run by hand
     import json
@@ -253,7 +259,7 @@ def main() -> None:  # pragma: no cover - run by hand
     from oracles.column_area import column_area
 
     out = {}
-    for name, (links, lo, hi) in HOLE_ARMS.items():
+    for name, (links, lo, hi) in (HOLE_ARMS | FULL_TURN_ARMS).items():
         area = column_area(lambda x, y: serial3r_member(links, lo, hi, x, y), serial_box(links))
         out[name] = {"links": links, "lo": lo, "hi": hi, "area": area}
         print(name, area, flush=True)
