@@ -18,7 +18,7 @@ from tracer.core.standard_form import StandardForm
 from tracer.tasks.dedup import Deduplicated
 from tracer.tasks.slices import PlaneSection
 
-__all__ = ["DrawSpace", "checkable", "draw_box", "draw"]
+__all__ = ["DrawSpace", "checkable", "draw_box", "draw_box_of", "draw"]
 
 
 class DrawSpace:
@@ -139,8 +139,13 @@ def checkable(form: StandardForm) -> str:
 def draw_box(space: DrawSpace, wmap: WorkspaceMap, rng_box: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A box in z: outputs over ``rng_box`` (parallel, without a section), inputs over their limits (serial),
     bounded intermediates over their limits, angles over a full turn, others over their traced range widened."""
-    form = space.form
     zs = np.vstack([c.z for c in wmap.curves if c.n_points] + [p.z[None] for p in wmap.points])
+    return draw_box_of(space, zs, rng_box)
+
+
+def draw_box_of(space: DrawSpace, zs: np.ndarray, rng_box: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`draw_box` around the traced configurations ``zs`` (rows); a periodic variable over one turn."""
+    form = space.form
     zlo, zhi = zs.min(axis=0), zs.max(axis=0)
     width = np.maximum(zhi - zlo, 1e-3 * (1.0 + np.abs(zs).max(axis=0)))
     lo, hi = zlo - width, zhi + width  # unknown coordinates: the traced range widened on both sides
@@ -162,6 +167,14 @@ def draw_box(space: DrawSpace, wmap: WorkspaceMap, rng_box: np.ndarray) -> tuple
         elif mech.intermediate_names[j] in mech.angle_names:
             mid = 0.5 * (zlo[i] + zhi[i])
             lo[i], hi[i] = mid - math.pi, mid + math.pi
+    per = getattr(form, "periods", None)
+    if per is not None and not space.parallel:
+        # a joint that turns fully (no limit in the task): one turn about the mechanism's range
+        per = np.asarray(per, float)
+        il = mech.input_limits
+        mid = np.concatenate([0.5 * (il.lo + il.hi), np.zeros(lo.size - nz)])[: lo.size]
+        lo = np.where(per > 0.0, mid - 0.5 * per, lo)
+        hi = np.where(per > 0.0, mid + 0.5 * per, hi)
     return lo, hi
 
 

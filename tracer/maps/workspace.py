@@ -25,6 +25,7 @@ from tracer.core.standard_form import periodic_offset, periods_of
 from tracer.geometry.regions import faces, even_odd_region
 from tracer.topology.probe import nearest_reachable
 from tracer.maps.selfcheck import checkable, map_region, self_check
+from tracer.maps.check_draws import DrawSpace, draw, draw_box_of
 from tracer.maps.all_modes import map_all_modes, union_applies
 from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
@@ -254,7 +255,7 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
     extra = [np.asarray(z, float) for z in corners]
     corners = all_corners(form, rad.z, mode) if options.interior else []
     r_seed = form.evaluate(seed.z).r
-    known = np.array([form.evaluate(z).r for _, z in corners] + [r_seed, rad.r])
+    known = np.array([form.evaluate(z).r for _, z in corners] + [r_seed, rad.r] + _turned(form, seed.z))
     size = max(float(np.max(np.linalg.norm(known[:, None, :] - known[None, :, :], axis=2))),
                2.0 * float(np.linalg.norm(r_seed - rad.r)))
     if size <= 1e-9:  # the radiating point is on the boundary (the stretched serial arm): use the outputs' scale
@@ -359,6 +360,26 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
     return wmap, probes, options
 
 
+def _turned(form: StandardForm, z: np.ndarray) -> list[np.ndarray]:
+    """Outputs of ``z`` with each periodic variable turned by a third of its period either way.
+
+    A periodic variable has no limit, so these are configurations of the
+    workspace too: they spread the known points over it (the workspace's size
+    sets the chord tolerance; without corners the seed and the radiating point
+    may lie close together).
+    """
+    per = periods_of(form)
+    if per is None:
+        return []
+    out = []
+    for j in np.flatnonzero(per > 0.0):
+        for sign in (1.0, -1.0):
+            zt = np.array(z, float)
+            zt[j] += sign * per[j] / 3.0
+            out.append(form.evaluate(zt).r)
+    return out
+
+
 def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint],
           crossings: bool = False):
     """The boundary walk from ``first`` (again with crossings toggled when it fails or misses probe points)."""
@@ -441,7 +462,7 @@ def _seed_probes(explorer: Explorer, probes: list[SeedPoint], tol: float, rounds
 
 
 def _seed_unreached(explorer: Explorer, tol: float, options: MapOptions, rounds: int = 3,
-                    per_face: int = 8) -> int:
+                    per_face: int = 8, n_draws: int = 4096) -> int:
     """Seed the boundary curves around unreached parts of the walked region; the number of curves seeded.
 
     A curve that closes on itself without any corner or event (possible when
@@ -449,8 +470,9 @@ def _seed_unreached(explorer: Explorer, tol: float, options: MapOptions, rounds:
     fully) is met by no exploration from known points.  Points inside each face
     of the traced curves' arrangement within the walked boundary (one deep
     inside, ``per_face`` at random) are tested by a feasibility solve; from each
-    unreachable one the nearest reachable output (:func:`nearest_reachable`)
-    lies on a boundary curve, which is seeded there and explored.  The holes
+    unreachable one the nearest reachable output (:func:`nearest_reachable`, from
+    the nearest traced configurations and the nearest of ``n_draws`` feasible
+    ones drawn over the self-check's box) lies on a boundary curve, which is seeded there and explored.  The holes
     are then found among the faces as usual (:func:`tracer.maps.holes.add_holes`).
     """
     form = explorer.form
@@ -462,9 +484,19 @@ def _seed_unreached(explorer: Explorer, tol: float, options: MapOptions, rounds:
     depth = max(20.0 * tol, 1e-4 * max(x1 - x0, y1 - y0))
     rng = np.random.default_rng(options.check_seed)
     seeded = 0
+    space = DrawSpace(form) if not checkable(form) else None
     for _ in range(rounds):
         traced = [c.trace for c in explorer.curves if c.trace.r.shape[0] >= 2]
         zs, rs = np.vstack([t.z for t in traced]), np.vstack([t.r for t in traced])
+        # feasible configurations drawn over the whole box: starts near the global optimum of each
+        # nearest-point problem (its distance has local minima on the joints' limits)
+        z_drawn, r_drawn = np.zeros((0, form.N)), np.zeros((0, 2))
+        if space is not None:
+            size = max(x1 - x0, y1 - y0)
+            zlo, zhi = draw_box_of(space, zs, np.array([[x0 - size, y0 - size], [x1 + size, y1 + size]]))
+            z_drawn = draw(space, rng, n_draws, np.array([[x0, y0], [x1, y1]]), zlo, zhi)
+            ok, r_drawn = space.feasible(z_drawn)
+            z_drawn, r_drawn = z_drawn[ok], r_drawn[ok]
         points = []
         grid = max(1e-4 * tol, 1e-12 * max(x1 - x0, y1 - y0))
         noded = shapely.set_precision(shapely.union_all([shapely.LineString(t.r) for t in traced]), grid)
@@ -485,7 +517,8 @@ def _seed_unreached(explorer: Explorer, tol: float, options: MapOptions, rounds:
             starts = starts_near(form, q, zs, rs, rng)
             if reachable(form, q, starts, least_squares_starts=2) is not None:
                 continue
-            near = nearest_reachable(form, q, starts[:8])
+            best = np.argsort(np.linalg.norm(r_drawn - q, axis=1))[:8] if r_drawn.shape[0] else []
+            near = nearest_reachable(form, q, starts[:4] + [z_drawn[k] for k in best])
             if near is None or near[1] <= tol:
                 continue
             z, _ = near
