@@ -23,7 +23,8 @@ import pytest
 
 import tracer
 from graphs.build import build_graph
-from oracles.serial_image import FULL_TURN_ARMS, annulus_area, serial3r_member
+from oracles.column_area import column_area
+from oracles.serial_image import FULL_TURN_ARMS, annulus_area, serial2r_member, serial3r_member, serial_box
 from tracer.core.standard_form import periodic_offset, periods_of
 from tracer.mechanisms import load_mechanism
 from tracer.mechanisms.planar_serial import PlanarSerial
@@ -150,3 +151,46 @@ def test_the_file_maps_on_the_command_line(tmp_path):
     graph = json.loads(out.read_text())["graph"]
     assert graph["status"] == "" and [c["role"] for c in graph["cycles"]] == ["outer", "hole"]
     assert graph["limits"]["min"][0] == pytest.approx(-math.pi) and graph["periodic_inputs"] == ["t1"]
+
+
+def _random_arm(seed: int) -> tuple[list[float], list[float], list[float]]:
+    """A 2R (even seeds) or 3R arm whose first joint turns fully, the others asymmetric (seeded)."""
+    rng = np.random.default_rng(100 + seed)
+    n = 2 if seed % 2 == 0 else 3
+    links = [float(x) for x in rng.uniform(0.5, 2.5, n)]
+    lo = [-math.pi] + [-float(rng.uniform(0.3, 3.1)) for _ in range(n - 1)]
+    hi = [math.pi] + [float(rng.uniform(0.3, 3.1)) for _ in range(n - 1)]
+    if seed % 4 == 1:  # more than a full turn
+        lo[0], hi[0] = -5.0, 6.0
+    return links, lo, hi
+
+
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s >= 6 else s for s in range(12)])
+def test_random_full_turn_arms_close_at_the_annulus(seed):
+    # the hole's circle may be a fold or an edge, and the reach's minimum may lie in a small basin
+    # of the other joints' box (seed 5: a local minimum on the limits is 0.0165 farther out)
+    links, lo, hi = _random_arm(seed)
+    wmap = tracer.map_workspace(PlanarSerial(links, lo, hi))
+    assert wmap.status == ""
+    assert wmap.area() == pytest.approx(annulus_area(links, [-math.pi] + lo[1:], [math.pi] + hi[1:]), rel=REL)
+    assert wmap.stats["check"]["outside"] == 0 and wmap.stats["check"]["infeasible"] == 0
+
+
+def test_3r_with_a_middle_joint_that_turns_fully_closes_at_the_column_integral():
+    # no rotational symmetry: the elbow's circles about the first link's end sweep a region without a hole
+    links, lo, hi = FULL_TURN_ARMS["middle-turn-3r"]
+    wmap = tracer.map_workspace(PlanarSerial(links, lo, hi))
+    assert wmap.status == "" and [r for r, _ in wmap.cycle_roles()] == ["outer"]
+    assert wmap.area() == pytest.approx(REFERENCES["middle-turn-3r"]["area"], rel=REL)
+
+
+@pytest.mark.parametrize("lo, hi", [([-math.pi, -math.pi], [math.pi, math.pi]), ([-1.0, -math.pi], [1.0, math.pi])])
+def test_2r_with_an_elbow_that_turns_fully_closes_at_the_column_integral(lo, hi):
+    # both joints free: the annulus 1 <= r <= 3 between the fold circles; a limited shoulder: no hole
+    links = [2.0, 1.0]
+    wmap = tracer.map_workspace(PlanarSerial(links, lo, hi))
+    assert wmap.status == ""
+    ref = column_area(lambda x, y: serial2r_member(links, lo, hi, x, y), serial_box(links), ny=201, tol=1e-6)
+    if lo[0] == -math.pi:
+        assert ref == pytest.approx(8.0 * math.pi, rel=1e-6)
+    assert wmap.area() == pytest.approx(ref, rel=REL)

@@ -245,10 +245,11 @@ HOLE_ARMS = {
     "wide-3r": ([3.0, 2.0, 1.5], [-2.8, -2.2, -2.0], [2.8, 2.2, 2.0]),
 }
 
-#: Serial arms whose first joint turns fully (an annulus about the base); their column-integrated areas are in
-#: the same file (``annulus_area`` is a second, independent reference).
+#: Serial arms with a joint that turns fully; their column-integrated areas are in the same file (for a first
+#: joint that turns fully the image is an annulus about the base: ``annulus_area`` is a second reference).
 FULL_TURN_ARMS = {
     "full-turn-3r": ([2.0, 1.0, 0.5], [-math.pi, -2.5, -2.5], [math.pi, 2.5, 2.5]),
+    "middle-turn-3r": ([2.0, 1.0, 0.5], [-1.0, -math.pi, -1.0], [1.0, math.pi, 1.0]),
 }
 
 
