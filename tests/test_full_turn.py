@@ -194,3 +194,16 @@ def test_2r_with_an_elbow_that_turns_fully_closes_at_the_column_integral(lo, hi)
     if lo[0] == -math.pi:
         assert ref == pytest.approx(8.0 * math.pi, rel=1e-6)
     assert wmap.area() == pytest.approx(ref, rel=REL)
+
+
+@pytest.mark.parametrize("links, lo, hi", [
+    ([2.0, 1.0], [0.0, 0.6], [2 * math.pi, 2.4]),  # home at pi: the seed ray crosses the hole
+    ([1.0, 1.0], [-math.pi, -math.pi], [math.pi, math.pi]),  # a disc: the hole shrinks to the base
+    ([1.0, 1.0, 1.0], [-math.pi, -2.5, -2.5], [math.pi, 2.5, 2.5]),  # a disc again
+    ([2.0, 1.0, 0.5], [-math.pi] * 3, [math.pi] * 3),  # every joint turns fully
+    ([3.0, 2.0, 1.0, 0.5], [-math.pi, -2.5, -2.5, -2.5], [math.pi, 2.5, 2.5, 2.5]),  # 4R
+])
+def test_more_full_turn_arms_close_at_the_annulus(links, lo, hi):
+    wmap = tracer.map_workspace(PlanarSerial(links, lo, hi))
+    assert wmap.status == ""
+    assert wmap.area() == pytest.approx(annulus_area(links, lo, hi), rel=REL)

@@ -251,6 +251,14 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
                                 options.seed_direction)
         if probes and float(probes[0].direction @ seed.direction) > 1 - 1e-12 and probes[0].distance > seed.distance + 1e-9:
             seed = probes[0]
+    if not probes and periods_of(form) is not None:
+        # a joint that turns fully may leave a hole on the seed ray: its optimum from the radiating
+        # configuration can be a local one on the hole's boundary; the ray from more starts
+        best = probe_boundary(form, rad, 1, 8, options.probe_seed, options.seed_direction)
+        if best and best[0].distance > seed.distance + 1e-9:
+            logger.info("seed ray: a farther optimum from another start (%.6g instead of %.6g)",
+                        best[0].distance, seed.distance)
+            seed = best[0]
     logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
     extra = [np.asarray(z, float) for z in corners]
     corners = all_corners(form, rad.z, mode) if options.interior else []

@@ -28,7 +28,7 @@ from scipy.optimize import minimize
 from tracer.base.errors import InvalidInputError
 from tracer.geometry.polygons import inside, polyline_distance
 from tracer.topology.seed import Radiating, SeedPoint, _limit_constraints, _polish, active_set_of
-from tracer.core.standard_form import StandardForm
+from tracer.core.standard_form import StandardForm, periods_of
 from tracer.base.reading import DEFAULT_PROBE_RAYS
 
 __all__ = ["random_starts", "probe_boundary", "push_out", "probe_gaps", "nearest_reachable"]
@@ -49,16 +49,22 @@ def random_starts(form: StandardForm, z_ref: np.ndarray, n: int, rng: np.random.
 
     Variables that are not angles keep their values (the ray equality moves
     them); a form without angle variables gets small relative perturbations.
+    A periodic variable (a joint that turns fully) is drawn over one period
+    about its value in ``z_ref``.
     """
     z_ref = np.asarray(z_ref, float)
     mask = _angle_mask(form)
+    per = periods_of(form, z_ref.size)
+    turning = np.zeros(z_ref.size, bool) if per is None else per > 0.0
     out = []
     for _ in range(n):
         z = z_ref.copy()
         if mask.any():
             z[mask] = rng.uniform(-math.pi, math.pi, int(mask.sum()))
-        else:
+        elif not turning.any():
             z = z + rng.normal(0.0, 0.1, z.size) * (1.0 + np.abs(z))
+        if turning.any():  # a variable that turns fully: anywhere in a turn about its reference value
+            z[turning] = z_ref[turning] + per[turning] * rng.uniform(-0.5, 0.5, int(turning.sum()))
         out.append(z)
     return out
 
