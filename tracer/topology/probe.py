@@ -28,8 +28,9 @@ from scipy.optimize import minimize
 from tracer.base.errors import InvalidInputError
 from tracer.geometry.polygons import inside, polyline_distance
 from tracer.topology.seed import Radiating, SeedPoint, _limit_constraints, _polish, active_set_of
-from tracer.core.standard_form import StandardForm, periods_of
+from tracer.core.standard_form import StandardForm
 from tracer.base.reading import DEFAULT_PROBE_RAYS
+from tracer.core.standard_form import periods_of
 
 __all__ = ["random_starts", "probe_boundary", "push_out", "probe_gaps", "nearest_reachable"]
 
