@@ -41,7 +41,7 @@ from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
 
 __all__ = ["angle_violation", "serial2r_member", "serial3r_member", "serial2r_area", "annulus_radii",
-           "annulus_area", "serial_box"]
+           "annulus_area", "serial_box", "HOLE_ARMS", "FULL_TURN_ARMS"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -245,6 +245,13 @@ HOLE_ARMS = {
     "wide-3r": ([3.0, 2.0, 1.5], [-2.8, -2.2, -2.0], [2.8, 2.2, 2.0]),
 }
 
+#: Serial arms with a joint that turns fully; their column-integrated areas are in the same file (for a first
+#: joint that turns fully the image is an annulus about the base: ``annulus_area`` is a second reference).
+FULL_TURN_ARMS = {
+    "full-turn-3r": ([2.0, 1.0, 0.5], [-math.pi, -2.5, -2.5], [math.pi, 2.5, 2.5]),
+    "middle-turn-3r": ([2.0, 1.0, 0.5], [-1.0, -math.pi, -1.0], [1.0, math.pi, 1.0]),
+}
+
 
 def main() -> None:  # pragma: no cover - run by hand
     import json
@@ -253,7 +260,7 @@ def main() -> None:  # pragma: no cover - run by hand
     from oracles.column_area import column_area
 
     out = {}
-    for name, (links, lo, hi) in HOLE_ARMS.items():
+    for name, (links, lo, hi) in (HOLE_ARMS | FULL_TURN_ARMS).items():
         area = column_area(lambda x, y: serial3r_member(links, lo, hi, x, y), serial_box(links))
         out[name] = {"links": links, "lo": lo, "hi": hi, "area": area}
         print(name, area, flush=True)

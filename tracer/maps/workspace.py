@@ -8,6 +8,7 @@ from dataclasses import replace
 from typing import Sequence
 
 import numpy as np
+import shapely
 
 from tracer.topology.corners import all_corners
 from tracer.base.errors import InvalidInputError
@@ -19,8 +20,12 @@ from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.base.errors import TracerError
-from tracer.maps.holes import add_holes
+from tracer.maps.holes import add_holes, reachable, starts_near
+from tracer.core.standard_form import periodic_offset, periods_of
+from tracer.geometry.regions import faces, even_odd_region
+from tracer.topology.probe import nearest_reachable
 from tracer.maps.selfcheck import checkable, map_region, self_check
+from tracer.maps.check_draws import DrawSpace, draw, draw_box_of
 from tracer.maps.all_modes import map_all_modes, union_applies
 from tracer.topology.seed import Radiating, SeedPoint, active_set_of, locate_point, radiating_point, seed_boundary
 from tracer.core.standard_form import StandardForm
@@ -249,11 +254,19 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
                                 options.seed_direction)
         if probes and float(probes[0].direction @ seed.direction) > 1 - 1e-12 and probes[0].distance > seed.distance + 1e-9:
             seed = probes[0]
+    if not probes and periods_of(form) is not None:
+        # a joint that turns fully may leave a hole on the seed ray: its optimum from the radiating
+        # configuration can be a local one on the hole's boundary; the ray from more starts
+        best = probe_boundary(form, rad, 1, 8, options.probe_seed, options.seed_direction)
+        if best and best[0].distance > seed.distance + 1e-9:
+            logger.info("seed ray: a farther optimum from another start (%.6g instead of %.6g)",
+                        best[0].distance, seed.distance)
+            seed = best[0]
     logger.info("seed on [%s] at r = %s", seed.active.key(), form.evaluate(seed.z).r)
     extra = [np.asarray(z, float) for z in corners]
     corners = all_corners(form, rad.z, mode) if options.interior else []
     r_seed = form.evaluate(seed.z).r
-    known = np.array([form.evaluate(z).r for _, z in corners] + [r_seed, rad.r])
+    known = np.array([form.evaluate(z).r for _, z in corners] + [r_seed, rad.r] + _turned(form, seed.z))
     size = max(float(np.max(np.linalg.norm(known[:, None, :] - known[None, :, :], axis=2))),
                2.0 * float(np.linalg.norm(r_seed - rad.r)))
     if size <= 1e-9:  # the radiating point is on the boundary (the stretched serial arm): use the outputs' scale
@@ -302,6 +315,7 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
     if first is not None:
         if d_in is None and explorer.curves and explorer.curves[-1].start == first and explorer.curves[-1].end == first:
             explorer.boundary = [(len(explorer.curves) - 1, 0, explorer.curves[-1].trace.z.shape[0] - 1)]
+            explorer.points[first].on_boundary = True
         else:
             tol = 10.0 * options.trace.chord_tolerance + 1e-9
             start_dir = d_in if d_in is not None else np.zeros(2)
@@ -329,6 +343,10 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
             _mark_points_on_boundary(explorer, tol)
             if all_components:
                 explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
+        if explorer.boundary and not explorer.boundary_status and periods_of(form) is not None:
+            # a joint that turns fully: a boundary curve may close on itself without any corner
+            # (the inner circle of an annulus), so no event leads to it; unreached faces seed it
+            _seed_unreached(explorer, 10.0 * options.trace.chord_tolerance + 1e-9, options)
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
     if tightened is not None:
@@ -351,6 +369,26 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
     return wmap, probes, options
+
+
+def _turned(form: StandardForm, z: np.ndarray) -> list[np.ndarray]:
+    """Outputs of ``z`` with each periodic variable turned by a third of its period either way.
+
+    A periodic variable has no limit, so these are configurations of the
+    workspace too: they spread the known points over it (the workspace's size
+    sets the chord tolerance; without corners the seed and the radiating point
+    may lie close together).
+    """
+    per = periods_of(form)
+    if per is None:
+        return []
+    out = []
+    for j in np.flatnonzero(per > 0.0):
+        for sign in (1.0, -1.0):
+            zt = np.array(z, float)
+            zt[j] += sign * per[j] / 3.0
+            out.append(form.evaluate(zt).r)
+    return out
 
 
 def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint],
@@ -434,6 +472,81 @@ def _seed_probes(explorer: Explorer, probes: list[SeedPoint], tol: float, rounds
             return
 
 
+def _seed_unreached(explorer: Explorer, tol: float, options: MapOptions, rounds: int = 3,
+                    per_face: int = 8, n_draws: int = 4096) -> int:
+    """Seed the boundary curves around unreached parts of the walked region; the number of curves seeded.
+
+    A curve that closes on itself without any corner or event (possible when
+    a variable is periodic: the inner circle of an arm whose first joint turns
+    fully) is met by no exploration from known points.  Points inside each face
+    of the traced curves' arrangement within the walked boundary (one deep
+    inside, ``per_face`` at random) are tested by a feasibility solve; from each
+    unreachable one the nearest reachable output (:func:`nearest_reachable`, from
+    the nearest traced configurations and the nearest of ``n_draws`` feasible
+    ones drawn over the self-check's box) lies on a boundary curve, which is seeded there and explored.  The holes
+    are then found among the faces as usual (:func:`tracer.maps.holes.add_holes`).
+    """
+    form = explorer.form
+    ring = np.vstack(_polyline_of(explorer, explorer.boundary))
+    region = even_odd_region([ring])
+    if region.is_empty:
+        return 0
+    x0, y0, x1, y1 = region.bounds
+    depth = max(20.0 * tol, 1e-4 * max(x1 - x0, y1 - y0))
+    rng = np.random.default_rng(options.check_seed)
+    seeded = 0
+    space = DrawSpace(form) if not checkable(form) else None
+    for _ in range(rounds):
+        traced = [c.trace for c in explorer.curves if c.trace.r.shape[0] >= 2]
+        zs, rs = np.vstack([t.z for t in traced]), np.vstack([t.r for t in traced])
+        # feasible configurations drawn over the whole box: starts near the global optimum of each
+        # nearest-point problem (its distance has local minima on the joints' limits)
+        z_drawn, r_drawn = np.zeros((0, form.N)), np.zeros((0, 2))
+        if space is not None:
+            size = max(x1 - x0, y1 - y0)
+            zlo, zhi = draw_box_of(space, zs, np.array([[x0 - size, y0 - size], [x1 + size, y1 + size]]))
+            z_drawn = draw(space, rng, n_draws, np.array([[x0, y0], [x1, y1]]), zlo, zhi)
+            ok, r_drawn = space.feasible(z_drawn)
+            z_drawn, r_drawn = z_drawn[ok], r_drawn[ok]
+        points = []
+        grid = max(1e-4 * tol, 1e-12 * max(x1 - x0, y1 - y0))
+        noded = shapely.set_precision(shapely.union_all([shapely.LineString(t.r) for t in traced]), grid)
+        rings = [np.asarray(r.coords) for poly in getattr(region, "geoms", [region])
+                 for r in [poly.exterior, *poly.interiors]]
+        for face in faces([np.asarray(g.coords) for g in getattr(noded, "geoms", [noded])] + rings):
+            core = face.buffer(-depth) if face.area >= depth * depth else None
+            if core is None or core.is_empty or not region.contains(core.representative_point()):
+                continue
+            p = core.representative_point()
+            points.append(np.array([p.x, p.y]))
+            fx0, fy0, fx1, fy1 = core.bounds
+            tries = rng.random((16 * per_face, 2)) * [fx1 - fx0, fy1 - fy0] + [fx0, fy0]
+            inside = tries[shapely.contains_xy(core, tries[:, 0], tries[:, 1])][:per_face]
+            points.extend(inside)
+        new = 0
+        for q in points:
+            starts = starts_near(form, q, zs, rs, rng)
+            if reachable(form, q, starts, least_squares_starts=2) is not None:
+                continue
+            best = np.argsort(np.linalg.norm(r_drawn - q, axis=1))[:8] if r_drawn.shape[0] else []
+            near = nearest_reachable(form, q, starts[:4] + [z_drawn[k] for k in best])
+            if near is None or near[1] <= tol:
+                continue
+            z, _ = near
+            ev = form.evaluate(z)
+            if min(polyline_distance(ev.r, t.r) for t in traced) <= tol:
+                continue  # a traced curve bounds this unreached part already (a hole)
+            logger.info("unreached point %s: seeding the boundary at %s", q, ev.r)
+            if explorer.add_probe(z, active_set_of(form, ev.g), q - ev.r) is not None:
+                new += 1
+                explorer.trace_interior(boundary_only=not explorer.options.interior)
+                traced = [c.trace for c in explorer.curves if c.trace.r.shape[0] >= 2]
+        seeded += new
+        if not new:
+            break
+    return seeded
+
+
 def _mark_points_on_boundary(ex: Explorer, tol: float) -> None:
     """Points whose outputs lie on the walked boundary (e.g. a corner of a coinciding curve)."""
     parts = []
@@ -454,8 +567,16 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
     mech = getattr(form, "mechanism", None)
     n_lim = form.p - len(form.mode_indices)  # the map's g, lo, hi: the limited functions, not the mode functions
     mode_set = set(form.mode_indices)
+    periods = periods_of(form)
+    z_home = form.initial_guess() if periods is not None else None
+
+    def near_home(z: np.ndarray) -> np.ndarray:
+        """Whole turns of the periodic variables off ``z``: within half a turn of the home configuration."""
+        return z if periods is None else z - periodic_offset(periods, z - z_home)
+
     points = []
     for i, p in enumerate(ex.points):
+        p.z = near_home(p.z)
         ev = form.evaluate(p.z)
         u, v, w = form.coordinates(p.z)
         idx = list(p.active.indices)
@@ -465,6 +586,8 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
     curves = []
     for i, c in enumerate(ex.curves):
         tr = c.trace
+        if periods is not None and tr.z.shape[0]:  # the whole curve by the same turns: it stays continuous
+            tr.z = tr.z - periodic_offset(periods, tr.z[0] - z_home)
         coords = [form.coordinates(z) for z in tr.z]
         u = np.array([x[0] for x in coords])
         v = np.array([x[1] for x in coords])
