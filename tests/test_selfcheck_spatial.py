@@ -67,13 +67,14 @@ def test_a_component_beyond_the_z_range_is_refused(hexapod_case, monkeypatch):
     # a map whose z range is cut short (as if the tracer had missed the top of the set): the samples find it
     g, sm, c = hexapod_case
     import tracer.maps.spatial as spatial
+    import tracer.maps.spatial_check as spatial_check
 
     cut = spatial.SpatialMap(**{k: getattr(sm, k) for k in ("mechanism", "workspace", "task", "input_names",
                                                              "label_indices", "lo", "hi", "radiating_point", "mode",
                                                              "label_suffix")})
     cut.points, cut.lines = sm.points, sm.lines
     cut.z_min, cut.z_max = sm.z_min, sm.z_min + 0.5 * (sm.z_max - sm.z_min)
-    spatial._check_volume(FixedIntermediate(GoughStewart(**g), [0.0, 0.0, 0.0]), cut, [], MapOptions())
+    spatial_check.check_volume(FixedIntermediate(GoughStewart(**g), [0.0, 0.0, 0.0]), cut, [], MapOptions())
     assert cut.status.startswith("not verified:") and "outside the z range" in cut.status
 
 
