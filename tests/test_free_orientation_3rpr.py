@@ -57,9 +57,10 @@ def maps():
     return {name: tracer.map_workspace(PlanarParallel(**g)) for name, g in GEOMETRIES.items()}
 
 
-#: 'tri' closes with 2 components but misses a sliver along its lower boundary (1.8 % of the area); the
-#: self-check catches it (corners solved from random starts lie outside) and refuses the map.
-REFUSED = {"tri"}
+#: Geometries whose map is refused (none since the seed is the ray problem's farthest optimum and corners the
+#: self-check finds outside the map are traced into it; before, 'tri' missed a sliver of another sheet along its
+#: lower boundary and 'wide' was seeded at a local optimum inside the workspace).
+REFUSED: set[str] = set()
 
 
 @pytest.mark.parametrize("name", sorted(GEOMETRIES))
@@ -71,6 +72,17 @@ def test_free_orientation_right_or_refused(maps, name):
         return  # refused: allowed, never silently wrong
     if name not in REFERENCES:
         pytest.skip(f"no stored reference for {name!r} (python -m oracles.rpr_free computes it)")
+    assert wmap.area() == pytest.approx(REFERENCES[name]["area"], rel=REL)
+
+
+@pytest.mark.parametrize("name", ["tri", "wide"])
+def test_other_sheets_close(maps, name):
+    # 'wide': the seed ray's optimum from the radiating configuration is a local one inside the workspace (its
+    # curve fails the boundary test at the first vertex); the boundary changes sheet where two curves cross.
+    # 'tri': a sheet along the lower boundary joins no traced curve; its corners come from the self-check.
+    # Both close with two components ('tri') or one ('wide') and the exact reference's area
+    wmap = maps[name]
+    assert wmap.status == ""
     assert wmap.area() == pytest.approx(REFERENCES[name]["area"], rel=REL)
 
 

@@ -139,6 +139,12 @@ class MapOptions:
         Random-angle starts per probe ray.
     probe_seed : int
         Seed of those starts.
+    seed_starts : int
+        Random-angle starts of the seeding ray problem besides the radiating
+        configuration: the ray problem is not convex (at free orientation a
+        point of the ray may be reached on several sheets), and a local optimum
+        is no point of the outer boundary.  The farthest optimum seeds the map
+        (starts ``probe_seed``); 0 solves from the radiating configuration only.
     mode : str
         ``"home"`` (default): the home configuration's assembly mode, bounded by
         the mechanism's mode functions (singularity curves); ``"all"``: the
@@ -163,6 +169,7 @@ class MapOptions:
     probe_rays: int = 0
     probe_starts: int = 8
     probe_seed: int = 0
+    seed_starts: int = 8
     #: The finest chord tolerance accepted, relative to the workspace size (0: no bound). Finer ones only
     #: make huge polylines (1e-13 of the size takes minutes and writes 100 MB); the CLI sets 1e-9.
     finest_relative: float = 0.0
@@ -182,6 +189,7 @@ class MapOptions:
         _count("MapOptions.probe_rays", self.probe_rays, 0)
         _count("MapOptions.probe_starts", self.probe_starts, 0)
         _count("MapOptions.probe_seed", self.probe_seed, 0)
+        _count("MapOptions.seed_starts", self.seed_starts, 0)
         _count("MapOptions.check_samples", self.check_samples, 0)
         _count("MapOptions.check_seed", self.check_seed, 0)
         _count("MapOptions.max_reseeds", self.max_reseeds, 0)

@@ -71,6 +71,8 @@ class CheckReport:
     failing: list[np.ndarray] = field(default_factory=list)
     #: Face points no configuration reaches.
     infeasible_points: list[np.ndarray] = field(default_factory=list)
+    #: Corners of (d) outside the region (z), farthest first: points of sheets the map did not explore.
+    failing_corners: list[np.ndarray] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, object]:
         return {"samples": self.samples, "drawn": self.drawn, "seed": self.seed, "outside": self.outside,
@@ -210,12 +212,14 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             if d > tol:
                 rep.corners_outside += 1
                 far.append((d, z_c))
+                rep.failing_corners.append((d, z_c))
     t_d = time.perf_counter()
     phases["d"] = t_d - t_a2
     rep.outside = len(far)
     far.sort(key=lambda t: -t[0])
     rep.largest_distance = far[0][0] if far else 0.0
     rep.failing = [z for _, z in far]
+    rep.failing_corners = [z for _, z in sorted(rep.failing_corners, key=lambda t: -t[0])]
     # (b) a point in every face inside the region
     lines = [c.r for c in wmap.curves if c.n_points >= 2]
     rs_all = np.vstack([c.r for c in wmap.curves if c.n_points])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -17,7 +17,8 @@ from tracer.base.mechanism import Mechanism
 from tracer.base.options import MapOptions
 from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.geometry.polygons import polyline_distance
-from tracer.topology.probe import probe_boundary, probe_gaps, push_out
+from tracer.topology.probe import angle_mask, farthest_seed, probe_boundary, probe_gaps, push_out
+from tracer.core.newton import newton
 from tracer.base.errors import TracerError
 from tracer.maps.holes import add_holes
 from tracer.maps.selfcheck import checkable, map_region, self_check
@@ -29,6 +30,9 @@ from tracer.tasks.task import Accessible
 from tracer.base.checks import check_options
 
 __all__ = ["map_workspace", "MAX_RELATIVE_CHORD"]
+
+#: Key of a map's exploration in its ``stats`` while it is being checked (popped before the map is returned).
+_EXPLORATION = "_exploration"
 
 #: Coarsest chord tolerance, relative to the workspace's size; a coarser one is tightened (and said so).
 MAX_RELATIVE_CHORD = 1e-3
@@ -93,6 +97,7 @@ def map_workspace(
             if options.check_samples and not wmap.boundary_status:
                 _check_and_reseed(mode_form, wmap, probes, options, options_r, True)
             wmap.stats.pop("radiating", None)
+            wmap.stats.pop(_EXPLORATION, None)
             return wmap
 
         return map_all_modes(form, options, radiating_point_at, corners, t0, map_mode=map_mode, merge=_merge)
@@ -110,6 +115,7 @@ def map_workspace(
         else:
             wmap.notes.append(f"not self-checked: {checkable(form)}")
     wmap.stats.pop("radiating", None)
+    wmap.stats.pop(_EXPLORATION, None)
     wmap.stats["seconds"] = time.perf_counter() - t0
     return wmap
 
@@ -136,14 +142,20 @@ def _check_and_reseed(form: StandardForm, wmap: WorkspaceMap, probes, options: M
         # the boundary of an image may change sheet where two curves cross (a serial arm's arcs,
         # whose joint box folds over itself): walk again, leaving curves at outward crossings
         rep = _remap_if_better(form, wmap, rep, options_r, all_components, kw, crossings=True)
+    if rep.failing_corners:
+        # corners outside the region lie on sheets of configurations the exploration never reached
+        # (no traced curve joins them to the seed's): trace their curves too and walk again
+        rep = _add_corners_if_better(form, wmap, rep, all_components, kw)
     if rep.infeasible and not all_components:
         # a face of the region no configuration reaches (a hole, an extra face): walk every component's cycles
-        try:
-            again, _, _ = _map_once(form, radiating_point(form) if wmap.stats.get("radiating") is None else
-                                    wmap.stats["radiating"], options_r, (), True, time.perf_counter())
-        except TracerError as exc:
-            again = None
-            logger.info("remap with every component failed: %s", exc)
+        again = _rewalk(wmap, True, False)
+        if again is None:
+            try:
+                again, _, _ = _map_once(form, radiating_point(form) if wmap.stats.get("radiating") is None else
+                                        wmap.stats["radiating"], options_r, (), True, time.perf_counter())
+            except TracerError as exc:
+                again = None
+                logger.info("remap with every component failed: %s", exc)
         if again is not None and not again.boundary_status:
             rep_again = self_check(form, again, **kw)
             if not rep_again.status or (rep_again.infeasible < rep.infeasible and not rep_again.outside):
@@ -186,31 +198,114 @@ def _failures(rep) -> int:
 def _remap_if_better(form: StandardForm, wmap: WorkspaceMap, rep, options_r: MapOptions, all_components: bool,
                      kw: dict, crossings: bool):
     """Map again (walk with ``crossings``); keep the new map when its self-check fails fewer tests."""
-    rad = wmap.stats.get("radiating")
-    try:
-        again, _, _ = _map_once(form, radiating_point(form) if rad is None else rad, options_r, (), all_components,
-                                time.perf_counter(), crossings=crossings)
-    except TracerError as exc:
-        logger.info("remap (crossings %s) failed: %s", crossings, exc)
-        return rep
+    again = _rewalk(wmap, all_components, crossings)
+    if again is None:
+        rad = wmap.stats.get("radiating")
+        try:
+            again, _, _ = _map_once(form, radiating_point(form) if rad is None else rad, options_r, (), all_components,
+                                    time.perf_counter(), crossings=crossings)
+        except TracerError as exc:
+            logger.info("remap (crossings %s) failed: %s", crossings, exc)
+            return rep
+    return _keep_if_better(form, wmap, rep, again, kw, f"walked with crossings {crossings}")
+
+
+def _rewalk(wmap: WorkspaceMap, all_components: bool, crossings: bool) -> WorkspaceMap | None:
+    """The map's exploration walked again (no curve traced again); None without an exploration."""
+    ex = wmap.stats.get(_EXPLORATION)
+    if ex is None:
+        return None
+    return _walked_map(ex, all_components, crossings)
+
+
+def _keep_if_better(form: StandardForm, wmap: WorkspaceMap, rep, again: WorkspaceMap, kw: dict, what: str):
+    """Replace ``wmap`` by ``again`` (holes added) when its self-check fails fewer tests; the report kept."""
     if again.boundary_status:
-        logger.info("remap (crossings %s) did not close: %s", crossings, again.boundary_status)
+        logger.info("map %s did not close: %s", what, again.boundary_status)
         return rep
     if _mechanism_task(form):
-        add_holes(form, again, 10.0 * options_r.trace.chord_tolerance + 1e-9, seed=kw["seed"])
+        add_holes(form, again, kw["tol"], seed=kw["seed"])
     rep_again = self_check(form, again, **kw)
     if _failures(rep_again) >= _failures(rep):
-        logger.info("remap (crossings %s) fails %d tests, the map %d: kept the map", crossings,
-                    _failures(rep_again), _failures(rep))
+        logger.info("map %s fails %d tests, the map %d: kept the map", what, _failures(rep_again), _failures(rep))
         return rep
-    logger.info("self-check: remapped with crossings %s (%d failures instead of %d)", crossings,
-                _failures(rep_again), _failures(rep))
+    logger.info("self-check: map %s (%d failures instead of %d)", what, _failures(rep_again), _failures(rep))
     stats = {k: wmap.stats[k] for k in ("radiating",) if k in wmap.stats}
     notes = wmap.notes
     wmap.__dict__.update(again.__dict__)
     wmap.stats.update(stats)
     wmap.notes = notes + [n for n in again.notes if n not in notes]
     return rep_again
+
+
+def _add_corners_if_better(form: StandardForm, wmap: WorkspaceMap, rep, all_components: bool, kw: dict,
+                           rounds: int = 3):
+    """Trace the curves through the self-check's corners outside the region, walk again; keep what fails less.
+
+    The corners are polished on their active limits and, for angle variables,
+    brought within half a turn of the radiating configuration; a corner the
+    exploration already holds (up to whole turns) is not added again.  Each
+    round walks without and with crossings (the boundary may change sheet
+    where curves of the new sheet cross the old ones).
+    """
+    ex = wmap.stats.get(_EXPLORATION)
+    if ex is None:
+        return rep
+    explorer = ex.explorer
+    turns = angle_mask(form)
+    for _ in range(rounds):
+        added = 0
+        for z in rep.failing_corners:
+            z = _polished_corner(form, np.asarray(z, float))
+            if z is None:
+                continue
+            if turns.any():
+                z[turns] = ex.rad.z[turns] + np.remainder(z[turns] - ex.rad.z[turns] + np.pi, 2 * np.pi) - np.pi
+            if any(_same_configuration(z, p.z, turns) for p in explorer.points):
+                continue
+            n_before = len(explorer.points)
+            explorer.add_point(z, active_set_of(form, form.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
+            added += len(explorer.points) - n_before
+        if not added:
+            return rep
+        logger.info("self-check: %d corners outside the map added to its exploration", added)
+        explorer.trace_interior(boundary_only=not ex.options.interior)
+        best = rep
+        for crossings in (False, True):
+            best = _keep_if_better(form, wmap, best, _walked_map(ex, all_components, crossings), kw,
+                                   f"with {added} more corners, crossings {crossings}")
+        if best is rep:
+            return rep
+        rep = best
+        if not rep.failing_corners:
+            return rep
+    return rep
+
+
+def _polished_corner(form: StandardForm, z: np.ndarray) -> np.ndarray | None:
+    """A corner (``N - m`` limits at their bounds) solved to full accuracy from ``z``; None if Newton fails."""
+    active = active_set_of(form, form.evaluate(z).g, 1e-6)
+    idx = list(active.indices)
+    if len(idx) + form.m < form.N:
+        return None
+    targets = active.targets(form.lo, form.hi)
+
+    def at_limits(ev, _z):
+        return np.concatenate([ev.g[idx] - targets, ev.h]), np.vstack([ev.dg[idx], ev.dh])
+
+    out = newton(form, at_limits, z)
+    if not out.converged or form.violation(form.evaluate(out.z).g) > 1e-9:
+        return None
+    return out.z.copy()
+
+
+def _same_configuration(a: np.ndarray, b: np.ndarray, turns: np.ndarray) -> bool:
+    """Whether two configurations agree (angle variables up to whole turns), relative to 1e-7."""
+    d = a - b
+    if turns.any():
+        d = d.copy()
+        d[turns] = np.remainder(d[turns] + np.pi, 2 * np.pi) - np.pi
+    return float(np.linalg.norm(d)) < 1e-7 * (1.0 + float(np.linalg.norm(a)))
 
 
 def _merge(wmap: WorkspaceMap, sub: WorkspaceMap) -> None:
@@ -231,15 +326,47 @@ def _merge(wmap: WorkspaceMap, sub: WorkspaceMap) -> None:
     wmap.extra_cycles.extend([shift(sub.boundary)] + [shift(c) for c in sub.extra_cycles])
 
 
+@dataclass
+class _Exploration:
+    """One map's exploration before its walk: the traced curves and points, the seed's first vertex.
+
+    The walk (:func:`_walked_map`) may run again on it (with crossings, or after
+    more points were added) without tracing the curves again.
+    """
+
+    form: StandardForm
+    rad: Radiating
+    options: MapOptions  #: resolved (absolute chord tolerance)
+    explorer: Explorer
+    first: int | None
+    d_in: np.ndarray | None
+    probes: list
+    mode: str
+    size: float
+    tightened: tuple[float, float] | None
+    t0: float
+    t_boundary: float
+
+
 def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, all_components: bool,
               t0: float, crossings: bool = False) -> tuple[WorkspaceMap, list, MapOptions]:
     """One map from one radiating configuration (the seed, the walk, the interior curves).
 
     With ``crossings`` the walk leaves a curve where another crosses it outward
     first (the boundary of an image changes sheet there), not only as a fallback.
+    The exploration is kept in ``wmap.stats["exploration"]`` (removed before the map is returned to the user).
     """
+    ex = _explore(form, rad, options, corners, t0)
+    wmap = _walked_map(ex, all_components, crossings)
+    return wmap, ex.probes, ex.options
+
+
+def _explore(form: StandardForm, rad: Radiating, options: MapOptions, corners, t0: float) -> _Exploration:
+    """The seed, the corners and every curve through them (the map before its walk)."""
     mode = form.mode(rad.z) if form.mode_selection == "home" else "all"
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
+    # the ray problem is not convex: the farthest optimum from random-angle starts is the boundary point
+    seed = farthest_seed(form, rad, seed, options.seed_starts, options.probe_seed)
     probes: list[SeedPoint] = []
     if options.probe_rays:
         probes = probe_boundary(form, rad, options.probe_rays, options.probe_starts, options.probe_seed,
@@ -273,6 +400,7 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
         c, s_ = np.cos(np.radians(turn)), np.sin(np.radians(turn))
         d0 = np.asarray(options.seed_direction, dtype=float)
         again = seed_boundary(form, rad, np.array([c * d0[0] - s_ * d0[1], s_ * d0[0] + c * d0[1]]))
+        again = farthest_seed(form, rad, again, options.seed_starts, options.probe_seed)
         explorer.boundary_status = ""
         first, d_in = explorer.trace_seed(again.z, again.active, again.direction)
         if first is not None:
@@ -293,10 +421,22 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
     explorer.trace_interior(boundary_only=not options.interior)
     if probes:
         _seed_probes(explorer, probes, 10.0 * options.trace.chord_tolerance + 1e-9)
-    t_boundary = time.perf_counter()
+    return _Exploration(form, rad, options, explorer, first, d_in, probes, mode, size, tightened, t0,
+                        time.perf_counter())
+
+
+def _walked_map(ex: _Exploration, all_components: bool, crossings: bool) -> WorkspaceMap:
+    """Walk an exploration's boundary (again: earlier walks' marks are cleared) and make its map."""
+    explorer, form, options, first, d_in, probes = ex.explorer, ex.form, ex.options, ex.first, ex.d_in, ex.probes
+    t_walk = time.perf_counter()
     probe_gap = None
     n_pushed = 0
     if first is not None:
+        for p in explorer.points:
+            p.on_boundary = False
+        for c in explorer.curves:
+            c.on_boundary = False
+        explorer.boundary, explorer.extra_cycles, explorer.boundary_status = [], [], ""
         if d_in is None and explorer.curves and explorer.curves[-1].start == first and explorer.curves[-1].end == first:
             explorer.boundary = [(len(explorer.curves) - 1, 0, explorer.curves[-1].trace.z.shape[0] - 1)]
         else:
@@ -306,7 +446,7 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
             if probes and not walk.status:
                 # push the walk's vertices out along their outward bisectors (multi-start); a sheet
                 # beyond one (no probe ray reached it) is seeded there and the boundary walked again
-                pushed = _push_vertices(explorer, walk, options, 0.05 * size)
+                pushed = _push_vertices(explorer, walk, options, 0.05 * ex.size)
                 for z_out, direction in pushed:
                     if explorer.add_probe(z_out, active_set_of(form, form.evaluate(z_out).g), direction) is not None:
                         explorer.trace_interior(boundary_only=not options.interior)
@@ -327,10 +467,10 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
             if all_components:
                 explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
     t_end = time.perf_counter()
-    wmap = _to_map(form, explorer, rad.r, mode)
-    if tightened is not None:
-        wmap.stats["tolerance_tightened"] = {"given": tightened[0], "used": tightened[1]}
-        wmap.notes.append(f"chord tolerance {tightened[0]:.3g} tightened to {tightened[1]:.3g} "
+    wmap = _to_map(form, explorer, ex.rad.r, ex.mode)
+    if ex.tightened is not None:
+        wmap.stats["tolerance_tightened"] = {"given": ex.tightened[0], "used": ex.tightened[1]}
+        wmap.notes.append(f"chord tolerance {ex.tightened[0]:.3g} tightened to {ex.tightened[1]:.3g} "
                           f"({MAX_RELATIVE_CHORD:g} of the workspace size)")
     if probes:
         wmap.stats["probe_rays"] = len(probes)
@@ -338,16 +478,18 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
         wmap.stats["pushed_vertices"] = n_pushed
     wmap.stats.update(
         {
-            "seconds": t_end - t0,
-            "boundary_seconds": t_boundary - t0,
+            "seconds": (ex.t_boundary - ex.t0) + (t_end - t_walk),
+            "boundary_seconds": ex.t_boundary - ex.t0,
             "curves": len(wmap.curves),
             "points_traced": int(sum(c.n_points for c in wmap.curves)),
             "chord_tolerance": options.trace.chord_tolerance,
             "qp_calls": int(sum(c.trace.stats.get("qp_calls", 0) for c in explorer.curves)),
         }
     )
-    logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
-    return wmap, probes, options
+    wmap.stats[_EXPLORATION] = ex
+    logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, wmap.stats["seconds"], len(wmap.points),
+                len(wmap.curves))
+    return wmap
 
 
 def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint],

@@ -142,13 +142,17 @@ def _segment_crossings(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, flo
     return [(int(i), int(j), float(t[i, j])) for i, j in zip(ii, jj)]
 
 
-def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set, tol: float = 0.0) -> tuple | None:
+def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set, tol: float = 0.0,
+                        exact_tol: float | None = None) -> tuple | None:
     """The first crossing along curve ``ci`` (from ``start`` in direction ``step``) where another
     boundary-consistent curve turns further right (outward); ``None`` if there is none.
 
     A curve that runs along this one (both ends of its crossing segment within
-    ``tol`` of it: the same output curve traced in another configuration) does
-    not cross it: the polylines only weave about each other."""
+    ``tol`` of it, and, given ``exact_tol``, within ``exact_tol`` of its cubic
+    Hermite curve: the same output curve traced in another configuration) does
+    not cross it: the polylines only weave about each other.  A curve of another
+    sheet that leaves a vertex close to this one at a small angle stays within
+    ``tol`` for a segment or two but is not on its Hermite curve: it crosses."""
     res: TraceResult = curves[ci].trace
     n_pts = res.r.shape[0]
     order = np.arange(start, n_pts) if step > 0 else np.arange(start, -1, -1)
@@ -162,10 +166,8 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
     for _, k, oc, j, t in sorted(hits):
         if k == 0 and t < 1e-6:
             continue
-        if tol > 0.0:
-            other_r = curves[oc].trace.r
-            if float(np.max(segment_distances(other_r[j : j + 2], res.r[:-1], res.r[1:]).min(axis=1))) <= tol:
-                continue
+        if tol > 0.0 and _weaves(res, curves[oc].trace.r[j : j + 2], tol, exact_tol):
+            continue
         point = path[k] + t * (path[k + 1] - path[k])
         other: TraceResult = curves[oc].trace
         if tol > 0.0 and _near_vertex(point, path, other, curves[oc], tol):
@@ -183,6 +185,17 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
         if best is not None:
             return int(order[k]), oc, best[1], best[2], best[3], point
     return None
+
+
+def _weaves(res: TraceResult, seg: np.ndarray, tol: float, exact_tol: float | None) -> bool:
+    """Whether both ends of another curve's segment ``seg`` lie on the output curve of ``res`` (see
+    :func:`_switch_at_crossing`): within ``tol`` of its polyline and within ``exact_tol`` of its Hermite curve."""
+    dist = segment_distances(seg, res.r[:-1], res.r[1:])
+    if float(np.max(dist.min(axis=1))) > tol:
+        return False
+    if exact_tol is None:
+        return True
+    return all(_hermite_distance(res, int(np.argmin(row)), point) <= exact_tol for row, point in zip(dist, seg))
 
 
 def _near_vertex(point: np.ndarray, path: np.ndarray, other: TraceResult, other_curve, tol: float) -> bool:
@@ -295,7 +308,8 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
         n_pts = c.trace.z.shape[0]
         last = n_pts - 1 if chosen.step > 0 else 0
         begin = chosen.index if not chosen.coincident else chosen.index - chosen.step
-        switch = _switch_at_crossing(curves, chosen.curve, begin, chosen.step, taken, tol) if crossings else None
+        switch = (_switch_at_crossing(curves, chosen.curve, begin, chosen.step, taken, tol, 10.0 * exact_tol)
+                  if crossings else None)
         while switch is not None:
             i_cross, oc, j_start, way, d_new, _ = switch
             pieces.append((chosen.curve, begin, i_cross))
@@ -313,7 +327,7 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
             n_pts = c.trace.z.shape[0]
             last = n_pts - 1 if way > 0 else 0
             begin = j_start
-            switch = _switch_at_crossing(curves, oc, begin, way, taken, tol)
+            switch = _switch_at_crossing(curves, oc, begin, way, taken, tol, 10.0 * exact_tol)
             if len(pieces) > budget:
                 return BoundaryWalk(pieces, vertices, "the boundary did not close within the curve budget")
         if d_first is None and pieces:

@@ -31,14 +31,15 @@ from tracer.topology.seed import Radiating, SeedPoint, _limit_constraints, _poli
 from tracer.core.standard_form import StandardForm
 from tracer.base.reading import DEFAULT_PROBE_RAYS
 
-__all__ = ["random_starts", "probe_boundary", "push_out", "probe_gaps"]
+__all__ = ["angle_mask", "random_starts", "farthest_seed", "probe_boundary", "push_out", "probe_gaps"]
 
 logger = logging.getLogger(__name__)
 
 _FEASIBLE = 1e-7
 
 
-def _angle_mask(form: StandardForm) -> np.ndarray:
+def angle_mask(form: StandardForm) -> np.ndarray:
+    """Which variables of ``z`` are angles (the mechanism's ``angle_names``), a boolean array."""
     mech = getattr(form, "mechanism", None)
     names = set(getattr(mech, "angle_names", ()) or ())
     return np.array([n in names for n in form.z_names], dtype=bool)
@@ -51,7 +52,7 @@ def random_starts(form: StandardForm, z_ref: np.ndarray, n: int, rng: np.random.
     them); a form without angle variables gets small relative perturbations.
     """
     z_ref = np.asarray(z_ref, float)
-    mask = _angle_mask(form)
+    mask = angle_mask(form)
     out = []
     for _ in range(n):
         z = z_ref.copy()
@@ -91,6 +92,93 @@ def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.nd
     if float(np.max(np.abs(ev.r - r0 - t * d))) > _FEASIBLE:
         return None
     return z, t
+
+
+def farthest_seed(form: StandardForm, rad: Radiating, seed: SeedPoint, n_starts: int = 8,
+                  rng_seed: int = 0) -> SeedPoint:
+    """The seed's ray problem solved again from ``n_starts`` random-angle starts: its farthest optimum.
+
+    The ray problem is not convex: at free orientation a point of the ray may be
+    reached on several sheets of configurations, and the optimum found from the
+    radiating configuration may be a local one, inside the workspace (its curve
+    then fails the boundary-sign test at the first vertex, or bounds no face).
+    An optimum farther along the ray than ``seed`` (by more than ``1e-7`` of the
+    distance) replaces it; optima in another assembly mode (a task that does not
+    bound its mode functions) are not taken.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tracer.mechanisms import PlanarStewart
+    >>> from tracer.tasks.task import Accessible
+    >>> from tracer.topology.seed import radiating_point, seed_boundary
+    >>> form = Accessible(PlanarStewart())
+    >>> rad = radiating_point(form)
+    >>> seed = seed_boundary(form, rad, np.array([1.0, 0.0]))
+    >>> bool(abs(farthest_seed(form, rad, seed).distance - seed.distance) < 1e-9)
+    True
+    """
+    if n_starts <= 0 or form.k != 2:
+        return seed
+    rng = np.random.default_rng(rng_seed)
+    d = np.asarray(seed.direction, float)
+    home_mode = form.mode(rad.z) if (not form.mode_indices and form.mode_selection == "home") else None
+    best: tuple[np.ndarray, float] | None = None
+    for z0 in random_starts(form, rad.z, int(n_starts), rng):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sol = _ray_problem(form, rad.r, d, z0, 0.0)
+        if sol is None or (home_mode is not None and form.mode(sol[0]) != home_mode):
+            continue
+        if best is None or sol[1] > best[1]:
+            best = sol
+    if best is None or best[1] <= seed.distance + 1e-7 * max(1.0, abs(seed.distance)):
+        return seed
+    z, t = best
+    with np.errstate(invalid="ignore", divide="ignore"):
+        reached = _segment_reached(form, rad.r, d, seed.distance, t, z, rng)
+    if not reached:
+        # the farther optimum lies beyond a gap of the ray: another component's boundary, not this one's
+        logger.info("seed: a start at random angles reaches %.6g along the ray, beyond a gap (another component)", t)
+        return seed
+    active = active_set_of(form, form.evaluate(z).g)
+    z_p, t_p = _polish(form, z, t, active, rad.r, d)
+    ev = form.evaluate(z_p)
+    if form.violation(ev.g) > _FEASIBLE or t_p <= seed.distance:
+        z_p, t_p = z, t
+        ev = form.evaluate(z_p)
+    logger.info("seed: a start at random angles reaches %.6g along the ray (the radiating configuration's optimum "
+                "%.6g is a local one)", t_p, seed.distance)
+    return SeedPoint(z_p, ev.r.copy(), active_set_of(form, ev.g, 1e-9) or active, t_p, d)
+
+
+def _segment_reached(form: StandardForm, r0: np.ndarray, d: np.ndarray, t_near: float, t_far: float,
+                     z_far: np.ndarray, rng: np.random.Generator, n: int = 16, n_starts: int = 4) -> bool:
+    """Whether the outputs ``r0 + t d`` for ``t`` from ``t_far`` down to ``t_near`` (``n`` points) are all reached.
+
+    Each point is solved from the previous point's configuration (continuation
+    down the ray), then from ``n_starts`` random-angle starts.
+    """
+    cons_of = _limit_constraints(form, offset=0)
+    z_prev = np.asarray(z_far, float)
+    for t in np.linspace(t_far, t_near, n + 1)[1:]:
+        r = r0 + t * d
+        cons = cons_of + [{"type": "eq", "fun": lambda z, r=r: form.evaluate(z).r - r,
+                           "jac": lambda z: form.evaluate(z).dr}]
+        found = None
+        for z0 in [z_prev] + random_starts(form, z_prev, n_starts, rng):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                res = minimize(lambda z, z0=z0: 0.5 * float((z - z0) @ (z - z0)), z0, jac=lambda z, z0=z0: z - z0,
+                               constraints=cons, method="SLSQP", options={"maxiter": 200, "ftol": 1e-12})
+            ev = form.evaluate(res.x)
+            if np.all(np.isfinite(res.x)) and form.violation(ev.g) <= _FEASIBLE and \
+                    float(np.max(np.abs(ev.r - r))) <= _FEASIBLE and (not ev.h.size or float(np.max(np.abs(ev.h))) <= _FEASIBLE):
+                found = res.x
+                break
+        if found is None:
+            return False
+        z_prev = found
+    return True
 
 
 def probe_boundary(form: StandardForm, rad: Radiating, n_rays: int = DEFAULT_PROBE_RAYS, n_starts: int = 8, seed: int = 0,
