@@ -18,9 +18,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 import tracer
-from oracles.rpr_free import GEOMETRIES, det_rows, members, mode_sign
+from oracles.rpr_free import GEOMETRIES, box_of, det_rows, members, mode_sign
 from tracer.mechanisms.planar_parallel import PlanarParallel
 
 #: End-to-end maps of tens of seconds: outside the README's quick run, run by CI (`-m slow`).
@@ -80,10 +81,18 @@ def test_other_sheets_close(maps, name):
     # 'wide': the seed ray's optimum from the radiating configuration is a local one inside the workspace (its
     # curve fails the boundary test at the first vertex); the boundary changes sheet where two curves cross.
     # 'tri': a sheet along the lower boundary joins no traced curve; its corners come from the self-check.
-    # Both close with two components ('tri') or one ('wide') and the exact reference's area
+    # Both close with the exact reference's area and as many components as the oracle's membership grid has
+    # (8-connected; 'tri' has a small second component, about 16 cells of 181 x 181)
     wmap = maps[name]
     assert wmap.status == ""
     assert wmap.area() == pytest.approx(REFERENCES[name]["area"], rel=REL)
+    g = GEOMETRIES[name]
+    x0, x1, y0, y1 = box_of(g)
+    gx, gy = np.meshgrid(np.linspace(x0, x1, 181), np.linspace(y0, y1, 181))
+    inside = members(g["base"], g["platform"], g["lo"], g["hi"], gx.ravel(), gy.ravel(),
+                     REFERENCES[name]["home_sign"]).reshape(gx.shape)
+    _, n_components = ndimage.label(inside, structure=np.ones((3, 3)))
+    assert sum(role == "outer" for role, _ in wmap.cycle_roles()) == n_components
 
 
 def test_seed_on_an_orientation_free_leg_closes(maps):

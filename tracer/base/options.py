@@ -145,6 +145,8 @@ class MapOptions:
         point of the ray may be reached on several sheets), and a local optimum
         is no point of the outer boundary.  The farthest optimum seeds the map
         (starts ``probe_seed``); 0 solves from the radiating configuration only.
+        With ``probe_rays`` the probe on the seed's ray does this (from
+        ``probe_starts`` starts) instead.
     mode : str
         ``"home"`` (default): the home configuration's assembly mode, bounded by
         the mechanism's mode functions (singularity curves); ``"all"``: the

@@ -365,8 +365,10 @@ def _explore(form: StandardForm, rad: Radiating, options: MapOptions, corners, t
     """The seed, the corners and every curve through them (the map before its walk)."""
     mode = form.mode(rad.z) if form.mode_selection == "home" else "all"
     seed = seed_boundary(form, rad, np.asarray(options.seed_direction, dtype=float))
-    # the ray problem is not convex: the farthest optimum from random-angle starts is the boundary point
-    seed = farthest_seed(form, rad, seed, options.seed_starts, options.probe_seed)
+    if not options.probe_rays:
+        # the ray problem is not convex: the farthest optimum from random-angle starts is the boundary point
+        # (with probes, the probe on the seed's ray solves it from as many starts and replaces the seed)
+        seed = farthest_seed(form, rad, seed, options.seed_starts, options.probe_seed)
     probes: list[SeedPoint] = []
     if options.probe_rays:
         probes = probe_boundary(form, rad, options.probe_rays, options.probe_starts, options.probe_seed,
@@ -400,7 +402,8 @@ def _explore(form: StandardForm, rad: Radiating, options: MapOptions, corners, t
         c, s_ = np.cos(np.radians(turn)), np.sin(np.radians(turn))
         d0 = np.asarray(options.seed_direction, dtype=float)
         again = seed_boundary(form, rad, np.array([c * d0[0] - s_ * d0[1], s_ * d0[0] + c * d0[1]]))
-        again = farthest_seed(form, rad, again, options.seed_starts, options.probe_seed)
+        if not options.probe_rays:
+            again = farthest_seed(form, rad, again, options.seed_starts, options.probe_seed)
         explorer.boundary_status = ""
         first, d_in = explorer.trace_seed(again.z, again.active, again.direction)
         if first is not None:

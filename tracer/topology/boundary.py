@@ -143,7 +143,7 @@ def _segment_crossings(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, flo
 
 
 def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set, tol: float = 0.0,
-                        exact_tol: float | None = None) -> tuple | None:
+                        exact_tol: float | None = None, cache: dict | None = None) -> tuple | None:
     """The first crossing along curve ``ci`` (from ``start`` in direction ``step``) where another
     boundary-consistent curve turns further right (outward); ``None`` if there is none.
 
@@ -155,6 +155,14 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
     ``tol`` for a segment or two but is not on its Hermite curve: it crosses."""
     res: TraceResult = curves[ci].trace
     n_pts = res.r.shape[0]
+    dense = None
+    if exact_tol is not None and n_pts >= 2:
+        if cache is None or ci not in cache:
+            dense = HermiteCurve(res.r, res.tangents).sample(_DENSE)
+            if cache is not None:
+                cache[ci] = dense
+        else:
+            dense = cache[ci]
     order = np.arange(start, n_pts) if step > 0 else np.arange(start, -1, -1)
     path = res.r[order]
     hits = []
@@ -166,7 +174,7 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
     for _, k, oc, j, t in sorted(hits):
         if k == 0 and t < 1e-6:
             continue
-        if tol > 0.0 and _weaves(res, curves[oc].trace.r[j : j + 2], tol, exact_tol):
+        if tol > 0.0 and _weaves(res, curves[oc].trace.r[j : j + 2], tol, exact_tol, dense):
             continue
         point = path[k] + t * (path[k + 1] - path[k])
         other: TraceResult = curves[oc].trace
@@ -187,15 +195,30 @@ def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set
     return None
 
 
-def _weaves(res: TraceResult, seg: np.ndarray, tol: float, exact_tol: float | None) -> bool:
+#: Parameter steps per segment of the sampled Hermite curves that :func:`_weaves` measures against (the sampled
+#: polyline is within ~chord_tol / 256 of the Hermite curve).
+_DENSE = 16
+
+
+def _weaves(res: TraceResult, seg: np.ndarray, tol: float, exact_tol: float | None,
+            dense: np.ndarray | None = None) -> bool:
     """Whether both ends of another curve's segment ``seg`` lie on the output curve of ``res`` (see
-    :func:`_switch_at_crossing`): within ``tol`` of its polyline and within ``exact_tol`` of its Hermite curve."""
+    :func:`_switch_at_crossing`): within ``tol`` of its polyline and within ``exact_tol`` of its Hermite curve
+    (``dense``: that curve sampled at ``_DENSE`` steps per segment, computed when not given)."""
     dist = segment_distances(seg, res.r[:-1], res.r[1:])
     if float(np.max(dist.min(axis=1))) > tol:
         return False
     if exact_tol is None:
         return True
-    return all(_hermite_distance(res, int(np.argmin(row)), point) <= exact_tol for row, point in zip(dist, seg))
+    if dense is None:
+        dense = HermiteCurve(res.r, res.tangents).sample(_DENSE)
+    n_seg = res.r.shape[0] - 1
+    for row, point in zip(dist, seg):
+        k = int(np.argmin(row))
+        a, b = max(k - 1, 0) * _DENSE, min(k + 2, n_seg) * _DENSE
+        if float(segment_distances(point, dense[a:b], dense[a + 1 : b + 1]).min()) > exact_tol:
+            return False
+    return True
 
 
 def _near_vertex(point: np.ndarray, path: np.ndarray, other: TraceResult, other_curve, tol: float) -> bool:
@@ -287,6 +310,7 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
     chord = tol / 10.0
     exact_tol = max(1e-7 * (1.0 + scale), chord * chord)
     taken: set[tuple[int, int, int]] = set()
+    dense: dict[int, np.ndarray] = {}  # sampled Hermite curves of the walked curves (crossings)
     n_vertices_at: list[int] = []  # per piece: how many vertices the walk had when the piece began
     d_first: np.ndarray | None = None  # direction in which the first piece leaves the first vertex
     for _ in range(budget):
@@ -308,7 +332,7 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
         n_pts = c.trace.z.shape[0]
         last = n_pts - 1 if chosen.step > 0 else 0
         begin = chosen.index if not chosen.coincident else chosen.index - chosen.step
-        switch = (_switch_at_crossing(curves, chosen.curve, begin, chosen.step, taken, tol, 10.0 * exact_tol)
+        switch = (_switch_at_crossing(curves, chosen.curve, begin, chosen.step, taken, tol, 10.0 * exact_tol, dense)
                   if crossings else None)
         while switch is not None:
             i_cross, oc, j_start, way, d_new, _ = switch
@@ -327,7 +351,7 @@ def walk_boundary(curves: list, points: list, first: int, d_in: np.ndarray, tol:
             n_pts = c.trace.z.shape[0]
             last = n_pts - 1 if way > 0 else 0
             begin = j_start
-            switch = _switch_at_crossing(curves, oc, begin, way, taken, tol, 10.0 * exact_tol)
+            switch = _switch_at_crossing(curves, oc, begin, way, taken, tol, 10.0 * exact_tol, dense)
             if len(pieces) > budget:
                 return BoundaryWalk(pieces, vertices, "the boundary did not close within the curve budget")
         if d_first is None and pieces:

@@ -152,7 +152,7 @@ def farthest_seed(form: StandardForm, rad: Radiating, seed: SeedPoint, n_starts:
 
 
 def _segment_reached(form: StandardForm, r0: np.ndarray, d: np.ndarray, t_near: float, t_far: float,
-                     z_far: np.ndarray, rng: np.random.Generator, n: int = 16, n_starts: int = 4) -> bool:
+                     z_far: np.ndarray, rng: np.random.Generator, n: int = 12, n_starts: int = 3) -> bool:
     """Whether the outputs ``r0 + t d`` for ``t`` from ``t_far`` down to ``t_near`` (``n`` points) are all reached.
 
     Each point is solved from the previous point's configuration (continuation
@@ -169,7 +169,7 @@ def _segment_reached(form: StandardForm, r0: np.ndarray, d: np.ndarray, t_near: 
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 res = minimize(lambda z, z0=z0: 0.5 * float((z - z0) @ (z - z0)), z0, jac=lambda z, z0=z0: z - z0,
-                               constraints=cons, method="SLSQP", options={"maxiter": 200, "ftol": 1e-12})
+                               constraints=cons, method="SLSQP", options={"maxiter": 100, "ftol": 1e-12})
             ev = form.evaluate(res.x)
             if np.all(np.isfinite(res.x)) and form.violation(ev.g) <= _FEASIBLE and \
                     float(np.max(np.abs(ev.r - r))) <= _FEASIBLE and (not ev.h.size or float(np.max(np.abs(ev.h))) <= _FEASIBLE):
