@@ -223,6 +223,9 @@ def _keep_if_better(form: StandardForm, wmap: WorkspaceMap, rep, again: Workspac
     if again.boundary_status:
         logger.info("map %s did not close: %s", what, again.boundary_status)
         return rep
+    if again.boundary == wmap.boundary and again.extra_cycles == wmap.extra_cycles:
+        logger.info("map %s walks the same cycles: kept the map", what)  # the same region: the same check
+        return rep
     if _mechanism_task(form):
         add_holes(form, again, kw["tol"], seed=kw["seed"])
     rep_again = self_check(form, again, **kw)
