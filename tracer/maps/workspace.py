@@ -444,7 +444,9 @@ def _walked_map(ex: _Exploration, all_components: bool, crossings: bool) -> Work
             c.on_boundary = False
         explorer.boundary, explorer.extra_cycles, explorer.boundary_status = [], [], ""
         if d_in is None and explorer.curves and explorer.curves[-1].start == first and explorer.curves[-1].end == first:
+            # a smooth closed boundary: the seed's closed curve is the whole cycle
             explorer.boundary = [(len(explorer.curves) - 1, 0, explorer.curves[-1].trace.z.shape[0] - 1)]
+            explorer.curves[-1].on_boundary = True
         else:
             tol = 10.0 * options.trace.chord_tolerance + 1e-9
             start_dir = d_in if d_in is not None else np.zeros(2)
