@@ -18,9 +18,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 import tracer
-from oracles.rpr_free import GEOMETRIES, det_rows, members, mode_sign
+from oracles.rpr_free import GEOMETRIES, box_of, det_rows, members, mode_sign
 from tracer.mechanisms.planar_parallel import PlanarParallel
 
 #: End-to-end maps of tens of seconds: outside the README's quick run, run by CI (`-m slow`).
@@ -57,9 +58,10 @@ def maps():
     return {name: tracer.map_workspace(PlanarParallel(**g)) for name, g in GEOMETRIES.items()}
 
 
-#: 'tri' closes with 2 components but misses a sliver along its lower boundary (1.8 % of the area); the
-#: self-check catches it (corners solved from random starts lie outside) and refuses the map.
-REFUSED = {"tri"}
+#: Geometries whose map is refused (none since the seed is the ray problem's farthest optimum and corners the
+#: self-check finds outside the map are traced into it; before, 'tri' missed a sliver of another sheet along its
+#: lower boundary and 'wide' was seeded at a local optimum inside the workspace).
+REFUSED: set[str] = set()
 
 
 @pytest.mark.parametrize("name", sorted(GEOMETRIES))
@@ -72,6 +74,25 @@ def test_free_orientation_right_or_refused(maps, name):
     if name not in REFERENCES:
         pytest.skip(f"no stored reference for {name!r} (python -m oracles.rpr_free computes it)")
     assert wmap.area() == pytest.approx(REFERENCES[name]["area"], rel=REL)
+
+
+@pytest.mark.parametrize("name", ["tri", "wide"])
+def test_other_sheets_close(maps, name):
+    # 'wide': the seed ray's optimum from the radiating configuration is a local one inside the workspace (its
+    # curve fails the boundary test at the first vertex); the boundary changes sheet where two curves cross.
+    # 'tri': a sheet along the lower boundary joins no traced curve; its corners come from the self-check.
+    # Both close with the exact reference's area and as many components as the oracle's membership grid has
+    # (8-connected; 'tri' has a small second component, about 16 cells of 181 x 181)
+    wmap = maps[name]
+    assert wmap.status == ""
+    assert wmap.area() == pytest.approx(REFERENCES[name]["area"], rel=REL)
+    g = GEOMETRIES[name]
+    x0, x1, y0, y1 = box_of(g)
+    gx, gy = np.meshgrid(np.linspace(x0, x1, 181), np.linspace(y0, y1, 181))
+    inside = members(g["base"], g["platform"], g["lo"], g["hi"], gx.ravel(), gy.ravel(),
+                     REFERENCES[name]["home_sign"]).reshape(gx.shape)
+    _, n_components = ndimage.label(inside, structure=np.ones((3, 3)))
+    assert sum(role == "outer" for role, _ in wmap.cycle_roles()) == n_components
 
 
 def test_seed_on_an_orientation_free_leg_closes(maps):
