@@ -32,6 +32,7 @@ later mode declaration overrides :meth:`GoughStewart.mode`.
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import Sequence
 
@@ -40,9 +41,12 @@ import numpy as np
 from tracer.base.errors import InvalidInputError
 from tracer.base.limits import Limits
 from tracer.base.mechanism import ParallelMechanism
-from tracer.mechanisms.pose import as_points, check_distinct_legs, leg_lengths_many, solve_pose
+from tracer.mechanisms.interior_pose import InteriorPose, most_interior
+from tracer.mechanisms.pose import as_points, check_distinct_legs, leg_lengths_many, rotations_many, solve_pose
 
 __all__ = ["GoughStewart", "rotation_and_derivatives", "circular_layout"]
+
+logger = logging.getLogger(__name__)
 
 
 def rotation_and_derivatives(w: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
@@ -196,6 +200,8 @@ class GoughStewart(ParallelMechanism):
         super().__init__(Limits(np.asarray(lo, float), np.asarray(hi, float), self.input_names, positive=True))
         self._cache: dict[tuple[float, float, float], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
         self._home = None if home is None else self._check_home(home)
+        #: the pose :meth:`home` found (searched once)
+        self._found: tuple[np.ndarray, np.ndarray] | None = None
 
     # --- kinematics ---------------------------------------------------------------------------
 
@@ -321,21 +327,46 @@ class GoughStewart(ParallelMechanism):
         return u, w
 
     def home(self) -> tuple[np.ndarray, np.ndarray]:
-        """A pose within the limits: the given ``home``, else every leg at mid-stroke.
+        """A pose within the limits: the given ``home``, else every leg at mid-stroke, else the most interior pose.
 
-        The mid-stroke pose is solved by Gauss-Newton from a level platform
-        above the base's centroid (z > 0, the up mode), then from slightly tilted
-        ones; if none converges (or the solution breaks a passive-joint limit),
-        the level platform on the vertical through the centroid whose legs are
-        closest to mid-stroke is used, if it lies within the limits.
+        Tried in this order (the first that lies within the limits, in the up
+        mode ``z > max(base z)``, is used; the result is kept):
+
+        1. every leg at mid-stroke, solved by Gauss-Newton from a level platform
+           above the base's centroid, then from slightly tilted ones;
+        2. the level platform on the vertical through the centroid whose legs are
+           closest to mid-stroke;
+        3. the most interior pose (:meth:`interior_pose`): the largest smallest
+           margin to the strokes (and passive-joint limits), by a bounded max-min
+           search from a grid of positions, heights, tilts and yaws.
+
+        Raises
+        ------
+        InvalidInputError
+            If none of them finds a pose within the limits; the message says what
+            was searched and how far the best pose is from the limits.
         """
         if self._home is not None:
             return self._home[0].copy(), self._home[1].copy()
+        if self._found is None:
+            self._found = self._search_home()
+        return self._found[0].copy(), self._found[1].copy()
+
+    def _up(self, x: np.ndarray) -> bool:
+        return bool(x[2] > float(np.max(self.base[:, 2])))
+
+    def _level_estimate(self) -> tuple[np.ndarray, float]:
+        """The offset of the centroids (x, y) and a height with legs near mid-stroke."""
         mid = self.input_limits.mid
         xy = self.base[:, :2].mean(axis=0) - self.platform[:, :2].mean(axis=0)
         h2 = np.sum((self.platform - self.base)[:, :2] ** 2 + 0.0, axis=1)
         dz = self.base[:, 2] - self.platform[:, 2]
         z0 = float(np.mean(dz + np.sqrt(np.maximum(mid**2 - h2, 0.25 * mid**2))))
+        return xy, z0
+
+    def _search_home(self) -> tuple[np.ndarray, np.ndarray]:
+        mid = self.input_limits.mid
+        xy, z0 = self._level_estimate()
 
         def residual(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             v, dv_du, dv_dw = self.inputs_with_jacobian(x[:3], x[3:])
@@ -343,20 +374,191 @@ class GoughStewart(ParallelMechanism):
 
         starts = [np.array([xy[0], xy[1], z0, a, b, 0.0]) for a, b in ((0, 0), (0.1, 0), (0, 0.1), (-0.1, -0.1))]
         x = solve_pose(residual, starts,
-                       accept=lambda x: x[2] > float(np.max(self.base[:, 2])) and bool(np.all(np.abs(x[3:]) < 1.5))
+                       accept=lambda x: self._up(x) and bool(np.all(np.abs(x[3:]) < 1.5))
                        and self._within(x[:3], x[3:]))
         if x is not None:
             return x[:3].copy(), x[3:].copy()
         w = np.zeros(3)
-        zs = np.linspace(float(np.max(self.base[:, 2])), z0 + float(np.max(self.input_limits.hi)), 2001)[1:]
+        top = z0 + float(np.max(self.input_limits.hi))
+        zs = np.linspace(float(np.max(self.base[:, 2])), top, 2001)[1:]
         best = min(zs, key=lambda z: float(np.sum((self.inputs(np.array([xy[0], xy[1], z]), w) - mid) ** 2)))
         u = np.array([xy[0], xy[1], best])
         if self._within(u, w):
             return u, w
+        found = self.interior_pose()
+        x = found.x
+        if found.margin >= 0.0 and self._up(x) and self._within(x[:3], x[3:]):
+            logger.info("%s: home by the max-min search, margin %.4g of the half-strokes", self.name, found.margin)
+            return x[:3].copy(), x[3:].copy()
         raise InvalidInputError(
             f"{self.name}: found no pose with every leg within the strokes {self.input_limits.lo.tolist()} - "
-            f"{self.input_limits.hi.tolist()}; check the limits or give home = (x, y, z, alpha, beta, gamma)"
+            f"{self.input_limits.hi.tolist()}"
+            + (" and every passive joint within its limit" if self.constraint_names else "")
+            + f". Tried: Gauss-Newton to mid-stroke from {len(starts)} level and tilted starts; the level platform "
+            f"on the vertical through the centroid for z in ({float(zs[0]):.4g}, {top:.4g}]; and a bounded max-min "
+            f"search of the margin to the limits ({found.runs} runs from the best of {found.screened} poses: "
+            f"{self._grid_text()}) in the up mode, every platform joint above z = {float(np.max(self.base[:, 2])):.4g}. "
+            f"The best pose {self._pose_text(x)} {self._worst_text(x)}. "
+            "Check the limits or give home = (x, y, z, alpha, beta, gamma)"
         )
+
+    # --- the most interior pose ---------------------------------------------------------------
+
+    #: The grid of the max-min search's starts: heights (fractions of the level mid-stroke height above the
+    #: base), tilts (alpha and beta, radians), yaws (gamma, radians) and shifts (fractions of the base's radius).
+    _GRID_HEIGHTS = (0.5, 0.75, 1.0, 1.25, 1.5)
+    _GRID_TILTS = (0.0, -0.25, 0.25)
+    _GRID_YAWS = (0.0, -0.3, 0.3, -0.6, 0.6)
+    _GRID_SHIFTS = ((0.0, 0.0), (0.25, 0.0), (-0.25, 0.0), (0.0, 0.25), (0.0, -0.25))
+    #: Bound of every angle in the search (radians): as the mid-stroke solve's acceptance, |angle| < 1.5.
+    _ANGLE_BOUND = 1.4
+    #: The search's preference for a level platform: ``_LEVEL_WEIGHT / 2`` of margin per rad^2 of rotation.
+    _LEVEL_WEIGHT = 1.0
+
+    def _scales(self) -> tuple[np.ndarray, np.ndarray]:
+        lim = self.input_limits
+        floor = 1e-6 * max(1.0, float(np.max(lim.hi)))
+        half = np.maximum(0.5 * (lim.hi - lim.lo), floor)
+        c_lo = self.constraint_limits()[0]
+        return half, np.maximum(1.0 - c_lo, 1e-6)
+
+    def margins(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Scaled margins to the limits and their Jacobian ``d/d(u, w)`` (analytic).
+
+        The margins are ``(l_i - lo_i) / s_i`` and ``(hi_i - l_i) / s_i`` with
+        the half-stroke ``s_i`` (both 1 at mid-stroke), then, for each limited
+        passive joint, ``(cos theta - cos theta_max) / (1 - cos theta_max)``
+        (1 with the leg along the joint's axis).  All are ``>= 0`` exactly
+        within the limits.
+
+        >>> m = GoughStewart(circular_layout(10.0, [-10, 10, 110, 130, 230, 250]),
+        ...                  circular_layout(5.0, [-50, 50, 70, 170, 190, 290]), [10] * 6, [16] * 6)
+        >>> u, w = m.home()
+        >>> val, jac = m.margins(u, w)
+        >>> val.round(9).tolist() == [1.0] * 12, jac.shape
+        (True, (12, 6))
+        """
+        lim = self.input_limits
+        half, c_scale = self._scales()
+        v, dv_du, dv_dw = self.inputs_with_jacobian(u, w)
+        jac = np.hstack([dv_du, dv_dw]) / half[:, None]
+        vals = [(v - lim.lo) / half, (lim.hi - v) / half]
+        jacs = [jac, -jac]
+        if self.constraint_names:
+            c, dc_du, dc_dw = self.constraints(u, w)
+            c_lo = self.constraint_limits()[0]
+            vals.append((c - c_lo) / c_scale)
+            jacs.append(np.hstack([dc_du, dc_dw]) / c_scale[:, None])
+        return np.concatenate(vals), np.vstack(jacs)
+
+    def _grid(self) -> np.ndarray:
+        xy, z0 = self._level_estimate()
+        zb = float(np.max(self.base[:, 2]))
+        rise = max(z0 - zb, 0.25 * float(np.min(self.input_limits.hi)))
+        radius = float(np.mean(np.linalg.norm(self.base[:, :2] - self.base[:, :2].mean(axis=0), axis=1)))
+        rows = []
+        for fz in self._GRID_HEIGHTS:
+            for sx, sy in self._GRID_SHIFTS:
+                for a in self._GRID_TILTS:
+                    for b in self._GRID_TILTS:
+                        for g in self._GRID_YAWS:
+                            rows.append((xy[0] + sx * radius, xy[1] + sy * radius, zb + fz * rise, a, b, g))
+        return np.array(rows)
+
+    def _grid_text(self) -> str:
+        _, z0 = self._level_estimate()
+        zb = float(np.max(self.base[:, 2]))
+        rise = max(z0 - zb, 0.25 * float(np.min(self.input_limits.hi)))
+        zs = [zb + f * rise for f in self._GRID_HEIGHTS]
+        return (f"heights z {min(zs):.4g} to {max(zs):.4g}, tilts up to {math.degrees(max(self._GRID_TILTS)):.3g} deg, "
+                f"yaws up to {math.degrees(max(self._GRID_YAWS)):.3g} deg, shifts up to "
+                f"{max(max(abs(a), abs(b)) for a, b in self._GRID_SHIFTS):.3g} of the base radius; "
+                f"angles bounded by {math.degrees(self._ANGLE_BOUND):.3g} deg")
+
+    def _grid_scores(self, grid: np.ndarray) -> np.ndarray:
+        lim = self.input_limits
+        half, c_scale = self._scales()
+        with np.errstate(all="ignore"):
+            v = self.inputs_many(grid[:, :3], grid[:, 3:])
+            score = np.min(np.minimum(v - lim.lo, lim.hi - v) / half, axis=1)
+            if self.constraint_names:
+                c = self.constraints_many(grid[:, :3], grid[:, 3:])
+                score = np.minimum(score, np.min((c - self.constraint_limits()[0]) / c_scale, axis=1))
+        return np.where(np.isfinite(score), score, -np.inf)
+
+    def interior_pose(self, keep: int = 8) -> InteriorPose:
+        """The most interior pose in the up mode: the largest smallest margin (:meth:`margins`).
+
+        A grid of starts (positions about the centroid, heights, tilts and yaws)
+        is scored by its smallest margin; a bounded max-min search (SLSQP, with
+        the analytic Jacobians) runs from the ``keep`` best, with ``z`` above
+        the base and every angle within 1.4 rad.  A margin ``>= 0`` is a pose
+        within every limit; 1 is every leg at mid-stroke.  Deterministic.
+
+        >>> m = GoughStewart(circular_layout(10.0, [-10, 10, 110, 130, 230, 250]),
+        ...                  circular_layout(5.0, [-50, 50, 70, 170, 190, 290]), [10] * 6, [16] * 6)
+        >>> best = m.interior_pose()
+        >>> round(best.margin, 6), bool(np.allclose(m.inputs(best.x[:3], best.x[3:]), 13.0, atol=1e-5))
+        (1.0, True)
+        """
+        grid = self._grid()
+        zb = float(np.max(self.base[:, 2]))
+        reach = float(np.max(self.input_limits.hi) + np.max(np.linalg.norm(self.platform, axis=1)))
+        lo_box = np.min(self.base, axis=0) - reach
+        hi_box = np.max(self.base, axis=0) + reach
+        gap = 1e-6 * max(1.0, reach)
+        bounds = np.array([[lo_box[0], hi_box[0]], [lo_box[1], hi_box[1]], [zb + gap, hi_box[2]]]
+                          + [[-self._ANGLE_BOUND, self._ANGLE_BOUND]] * 3)
+
+        def margins(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            return self.margins(x[:3], x[3:])
+
+        def up(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            # the up mode: every platform joint above the highest base joint (z of P + R p_i)
+            offs, dps, _, _ = self._frame(x[3:])
+            c = x[2] + offs[:, 2] + self.base[:, 2] - zb
+            jac = np.zeros((6, 6))
+            jac[:, 2] = 1.0
+            jac[:, 3:] = dps[:, :, 2].T
+            return c, jac
+
+        scores = np.where(self._grid_up(grid, zb), self._grid_scores(grid), -np.inf)
+        weights = np.array([0.0, 0.0, 0.0] + [self._LEVEL_WEIGHT] * 3)
+        found = most_interior(margins, grid, scores, bounds, keep=keep, target=1.0, weights=weights, hard=up)
+        if found.margin < 0.0:  # the preference for a level platform must not hide a pose within the limits
+            plain = most_interior(margins, grid, scores, bounds, keep=keep, target=1.0, hard=up)
+            if plain.margin > found.margin:
+                found = InteriorPose(plain.x, plain.margin, found.runs + plain.runs, found.screened)
+        return found
+
+    def _grid_up(self, grid: np.ndarray, zb: float) -> np.ndarray:
+        tops = grid[:, None, 2] + np.einsum("nab,ib->nia", rotations_many(grid[:, 3:]), self.platform)[:, :, 2]
+        return np.all(tops > zb, axis=1)
+
+    def _pose_text(self, x: np.ndarray) -> str:
+        return (f"(x, y, z) = {np.round(x[:3], 4).tolist()}, (alpha, beta, gamma) = "
+                f"{np.round(np.degrees(x[3:]), 3).tolist()} deg")
+
+    def _worst_text(self, x: np.ndarray) -> str:
+        lim = self.input_limits
+        v = self.inputs(x[:3], x[3:])
+        below, above = lim.lo - v, v - lim.hi
+        i = int(np.argmax(np.maximum(below, above)))
+        parts = []
+        if below[i] > 0:
+            parts.append(f"leaves leg l{i + 1} = {v[i]:.6g} short of its min {lim.lo[i]:.6g} by {below[i]:.4g}")
+        elif above[i] > 0:
+            parts.append(f"leaves leg l{i + 1} = {v[i]:.6g} past its max {lim.hi[i]:.6g} by {above[i]:.4g}")
+        if self.constraint_names:
+            c = self.constraints(x[:3], x[3:])[0]
+            gap = self.constraint_limits()[0] - c
+            j = int(np.argmax(gap))
+            if gap[j] > 0:
+                tb, tp = self.joint_angles_deg(x[:3], x[3:])
+                angle = np.concatenate([tb[self._base_rows], tp[self._platform_rows]])[j]
+                limit = np.concatenate([self.base_max_deg[self._base_rows], self.platform_max_deg[self._platform_rows]])[j]
+                parts.append(f"turns joint {self.constraint_names[j]} to {angle:.4g} deg past its limit {limit:.4g}")
+        return " and ".join(parts) if parts else "is on the limits"
 
     def normal(self, w: np.ndarray) -> np.ndarray:
         """Unit normal ``R e_z`` of the platform."""
