@@ -65,8 +65,11 @@ def shell_intervals(centres: np.ndarray, lo: Sequence[float], hi: Sequence[float
 
 
 def shell_volume_all(centres: np.ndarray, lo: Sequence[float], hi: Sequence[float], quad_segs: int = 256,
-                     epsrel: float = 1e-8, above: float = -np.inf) -> tuple[float, list[tuple[float, float]]]:
+                     epsrel: float = 1e-8, above: float = -np.inf,
+                     intervals: list[tuple[float, float]] | None = None) -> tuple[float, list[tuple[float, float]]]:
     """``(volume, z intervals)`` of the intersection of shells: every part of it, or the part above ``above``.
+
+    ``intervals`` (optional) are the z intervals of :func:`shell_intervals`, to integrate only those.
 
     Each interval's slice areas are integrated by adaptive Gauss-Kronrod
     (``scipy.integrate.quad``) with the spheres' poles as break points: the
@@ -77,7 +80,8 @@ def shell_volume_all(centres: np.ndarray, lo: Sequence[float], hi: Sequence[floa
 
     c = np.asarray(centres, float)
     total = 0.0
-    intervals = shell_intervals(c, lo, hi)
+    if intervals is None:
+        intervals = shell_intervals(c, lo, hi)
     for z0, z1 in intervals:
         z0 = max(z0, above)
         if z1 <= z0:

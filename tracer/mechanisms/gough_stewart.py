@@ -123,7 +123,8 @@ class GoughStewart(ParallelMechanism):
         Leg strokes, one ``(min, max)`` per leg, in length units; ``0 < lo <= hi``.
     home : sequence of float, optional
         ``(x, y, z, alpha, beta, gamma)``, angles in **radians**: a pose in the
-        working mode; by default every leg at mid-stroke (see :meth:`home`).
+        working mode; by default every leg at mid-stroke, else the most interior
+        pose (see :meth:`home`).
     base_max_deg, platform_max_deg : float or sequence of 6 floats, optional
         Passive-joint limits in **degrees**: the largest angle between a leg and
         its joint's axis.  A joint with 180 (or ``None``) has no limit.
