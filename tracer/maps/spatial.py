@@ -23,6 +23,7 @@ from tracer.base.active import ActiveSet
 from tracer.topology.corners import all_corners
 from tracer.base.errors import InvalidInputError
 from tracer.topology.explore import Explorer
+from tracer.topology.loops import trace_missing_loops
 from tracer.base.options import MapOptions, TraceOptions
 from tracer.base.parallel import Executor, run_all
 from tracer.base.result import MapCurve, MapPoint
@@ -94,17 +95,32 @@ class SpatialMap:
         return self.check_status
 
 
-def _extreme_z(form: StandardForm, starts: list[np.ndarray], sign: float) -> tuple[float, np.ndarray]:
-    """Minimize ``sign * z`` over the feasible set (SLSQP, several starts)."""
+def _limit_constraints(form: StandardForm) -> dict:
     lo_mask, hi_mask = np.isfinite(form.lo), np.isfinite(form.hi)
-    cons = [{
+    return {
         "type": "ineq",
         "fun": lambda z: np.concatenate([form.evaluate(z).g[lo_mask] - form.lo[lo_mask],
                                          form.hi[hi_mask] - form.evaluate(z).g[hi_mask]]),
         "jac": lambda z: np.vstack([form.evaluate(z).dg[lo_mask], -form.evaluate(z).dg[hi_mask]]),
-    }]
+    }
+
+
+def _extreme_z(form: StandardForm, starts: list[np.ndarray], sign: float,
+               side: tuple[float, float] | None = None) -> tuple[float, np.ndarray]:
+    """Minimize ``sign * z`` over the feasible set (SLSQP, several starts).
+
+    ``side = (s, z_b)`` keeps ``s * (z - z_b) >= 0`` (the home side of the base plane): an optimizer may
+    otherwise step over the gap to the mirror image, a separate component.
+    """
+    cons = [_limit_constraints(form)]
+    if side is not None:
+        s_side, z_b = side
+        cons.append({"type": "ineq", "fun": lambda z: np.array([s_side * (form.evaluate(z).r[2] - z_b)]),
+                     "jac": lambda z: s_side * form.evaluate(z).dr[2][None]})
     best_val, best_z = np.inf, starts[0]
     for z0 in starts:
+        if side is not None and side[0] * (form.evaluate(z0).r[2] - side[1]) < 0.0:
+            continue
         res = minimize(lambda z: sign * form.evaluate(z).r[2], z0, jac=lambda z: sign * form.evaluate(z).dr[2],
                        constraints=cons, method="SLSQP", options={"maxiter": 200, "ftol": 1e-14})
         ev = form.evaluate(res.x)
@@ -113,11 +129,130 @@ def _extreme_z(form: StandardForm, starts: list[np.ndarray], sign: float) -> tup
     return sign * best_val, best_z
 
 
-def z_range(form: StandardForm, starts: list[np.ndarray]) -> tuple[float, float, np.ndarray, np.ndarray]:
-    """Lowest and highest output z of the whole set (not only on the axis)."""
-    lo, z_lo = _extreme_z(form, starts, 1.0)
-    hi, z_hi = _extreme_z(form, starts, -1.0)
+def home_side(form: StandardForm, r0: np.ndarray) -> tuple[float, float] | None:
+    """``(s, z_b)``: the side of the base plane the point ``r0`` lies on (``s = 1`` above every base joint at
+    ``z_b``, ``-1`` below them), or ``None`` (no 3-D base joints, or ``r0`` between their heights)."""
+    joints = np.asarray(getattr(getattr(form, "mechanism", None), "base", np.zeros((0, 3))), float)
+    if joints.ndim != 2 or joints.shape[1] != 3 or not joints.shape[0]:
+        return None
+    if r0[2] > float(joints[:, 2].max()):
+        return 1.0, float(joints[:, 2].max())
+    if r0[2] < float(joints[:, 2].min()):
+        return -1.0, float(joints[:, 2].min())
+    return None
+
+
+def z_range(form: StandardForm, starts: list[np.ndarray],
+            side: tuple[float, float] | None = None) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """Lowest and highest output z of the whole set (not only on the axis).
+
+    With ``side`` (see :func:`home_side`) the extremes are those of the home side of the base plane; an extreme
+    on the plane itself means the set crosses it there (one component), and the search goes on beyond.
+    """
+    lo, z_lo = _extreme_z(form, starts, 1.0, side)
+    hi, z_hi = _extreme_z(form, starts, -1.0, side)
+    if side is not None and np.isfinite(lo) and np.isfinite(hi):
+        s_side, z_b = side
+        tol = 1e-7 * max(1.0, abs(z_b), hi - lo)
+        if s_side > 0 and lo - z_b <= tol:
+            # the set crosses the base plane (one component): its lowest point lies beyond it
+            val, arg = _extreme_z(form, [z_lo], 1.0)
+            if val < lo:
+                lo, z_lo = val, arg
+        elif s_side < 0 and z_b - hi <= tol:
+            val, arg = _extreme_z(form, [z_hi], -1.0)
+            if val > hi:
+                hi, z_hi = val, arg
     return lo, hi, z_lo, z_hi
+
+
+def _line_extremes(form: StandardForm, line: MapCurve) -> tuple[float, float]:
+    """The lowest and highest z of a line; an extreme between two traced points is solved exactly.
+
+    A slice's area has a singularity where it passes a line's top or bottom (two curves of the slice become
+    tangent and a pair of corners appears); the traced polyline's extreme lies below the true one by up to
+    the chord tolerance, and a break there leaves the singularity inside a quadrature interval.  SLSQP
+    maximizes (minimizes) z with the line's limits held at their bounds, from the traced extreme.
+    """
+    r = line.r
+    out = [float(r[:, 2].min()), float(r[:, 2].max())]
+    n = r.shape[0]
+    idx = list(line.active.indices)
+    if n < 3 or not idx:
+        return out[0], out[1]
+    targets = line.active.targets(form.lo, form.hi)
+    eq = {"type": "eq", "fun": lambda z: form.evaluate(z).g[idx] - targets,
+          "jac": lambda z: form.evaluate(z).dg[idx]}
+    cons = [_limit_constraints(form), eq] + ([{"type": "eq", "fun": lambda z: form.evaluate(z).h,
+                                               "jac": lambda z: form.evaluate(z).dh}] if form.m else [])
+    for j, (k, sign) in enumerate(((int(np.argmin(r[:, 2])), 1.0), (int(np.argmax(r[:, 2])), -1.0))):
+        if k in (0, n - 1):
+            continue  # at an end point (a corner): exact already
+        res = minimize(lambda z: sign * form.evaluate(z).r[2], line.z[k], jac=lambda z: sign * form.evaluate(z).dr[2],
+                       constraints=cons, method="SLSQP", options={"maxiter": 50, "ftol": 1e-14})
+        ev = form.evaluate(res.x)
+        zz = float(ev.r[2])
+        # the same piece of the line: near the traced extreme, every limit held, the line's at their bounds
+        near = float(np.linalg.norm(ev.r - r[k])) <= 4.0 * float(np.max(np.linalg.norm(np.diff(r, axis=0), axis=1)))
+        if (near and form.violation(ev.g) <= 1e-9 and float(np.max(np.abs(ev.g[idx] - targets))) <= 1e-9
+                and sign * (zz - out[j]) <= 0.0):
+            out[j] = zz
+    return out[0], out[1]
+
+
+def _surface_poles(form: StandardForm, lines: list[MapCurve], starts: list[np.ndarray], z_lo: float,
+                   z_hi: float) -> list[float]:
+    """The z extremes of limit surfaces that lie inside the set: where a slice's area has a kink.
+
+    At the top or bottom of a surface inside the set (a leg's inner sphere whose pole lies within every other
+    shell) a closed curve of the slice appears or vanishes, and the area's derivative jumps there.  For each
+    limit at each bound, SLSQP finds the highest and lowest point of its level set (the other limits free)
+    from points on it near the task's starts and the lines on it; an extreme that keeps every other limit
+    strictly within its bounds is a break.  (An extreme of the surface piece on its rim is a line's extreme,
+    a break already.)
+    """
+    from tracer.topology.loops import on_limit
+
+    out: list[float] = []
+    span = np.where(np.isfinite(form.hi - form.lo), form.hi - form.lo, 1.0)
+    for i in range(form.p):
+        for side in (0, 1):
+            bound = form.hi[i] if side else form.lo[i]
+            if not np.isfinite(bound):
+                continue
+            seeds = list(starts)
+            for c in lines:
+                if (i, side) in zip(c.active.indices, c.active.sides) and c.n_points:
+                    seeds.append(c.z[c.n_points // 2])
+            cons = [{"type": "eq", "fun": lambda z, i=i, b=bound: np.array([form.evaluate(z).g[i] - b]),
+                     "jac": lambda z, i=i: form.evaluate(z).dg[i][None]}]
+            if form.m:
+                cons.append({"type": "eq", "fun": lambda z: form.evaluate(z).h, "jac": lambda z: form.evaluate(z).dh})
+            on = []
+            for z0 in seeds[:4]:
+                z = on_limit(form, i, side, z0)
+                if z is not None:
+                    on.append(z)
+                if len(on) >= 2:
+                    break
+            for sign in (1.0, -1.0):
+                for z0 in on:
+                    with np.errstate(all="ignore"):
+                        res = minimize(lambda z: sign * form.evaluate(z).r[2], z0,
+                                       jac=lambda z: sign * form.evaluate(z).dr[2], constraints=cons,
+                                       method="SLSQP", options={"maxiter": 60, "ftol": 1e-13})
+                    if not np.all(np.isfinite(res.x)):
+                        continue
+                    ev = form.evaluate(res.x)
+                    if not np.all(np.isfinite(ev.g)) or abs(ev.g[i] - bound) > 1e-9 * (1.0 + abs(bound)):
+                        continue
+                    slack = np.minimum(ev.g - form.lo, form.hi - ev.g) / np.maximum(span, 1e-300)
+                    slack[i] = np.inf
+                    zz = float(ev.r[2])
+                    if float(np.min(slack)) > 1e-6 and z_lo < zz < z_hi:
+                        out.append(zz)
+                        break
+    return out
 
 
 def _gauss_nodes(breaks: list[float], nodes: int) -> list[tuple[float, float]]:
@@ -172,7 +307,8 @@ def map_spatial(
     say = progress or (lambda msg: None)
     rad = radiating_point(form)
     mode = form.mode(rad.z)
-    z_lo, z_hi, arg_lo, arg_hi = z_range(form, [rad.z])
+    side = home_side(form, rad.r)
+    z_lo, z_hi, arg_lo, arg_hi = z_range(form, [rad.z], side)
     size = 2.0 * max(float(np.linalg.norm(form.evaluate(z).r - rad.r)) for z in (arg_lo, arg_hi))
     options = options.resolved(size)
     ex = Explorer(form, options)
@@ -189,7 +325,7 @@ def map_spatial(
     points, lines = _points_and_lines(form, ex)
     surfaces = _surfaces(points, lines)
     starts = [rad.z, arg_lo, arg_hi] + [p.z for p in points]
-    z_lo, z_hi, arg_lo, arg_hi = z_range(form, starts)
+    z_lo, z_hi, arg_lo, arg_hi = z_range(form, starts, side)
     out = SpatialMap(
         mechanism=getattr(form, "mechanism").describe() if getattr(form, "mechanism", None) else {},
         workspace=form.workspace, task=form.describe(),
@@ -203,8 +339,8 @@ def map_spatial(
         out.volume, out.slices, out.contours, slice_checks = _volume(form, out, gauss_nodes, slice_tolerance, say,
                                                                      executor, options.check_samples, options.check_seed)
     t_volume = time.perf_counter()
-    out.stats = {"seconds": time.perf_counter() - t0, "topology_seconds": t_topology - t0,
-                 "points_traced": int(sum(c.n_points for c in lines)), "slices": len(out.slices)}
+    out.stats.update({"seconds": time.perf_counter() - t0, "topology_seconds": t_topology - t0,
+                      "points_traced": int(sum(c.n_points for c in lines)), "slices": len(out.slices)})
     if volume:
         _check_volume(form, out, slice_checks, options)
         # the z range's samples and every slice's own check (run where the slice was mapped)
@@ -435,7 +571,12 @@ def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptio
     for z in corners:
         ex.add_point(z, active_set_of(section, section.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
     ex.trace_interior()
-    cycles, failed = ex.walk_unvisited(10.0 * float(opts.trace.chord_tolerance) + 1e-9)
+    tol = 10.0 * float(opts.trace.chord_tolerance) + 1e-9
+    cycles, failed = ex.walk_unvisited(tol)
+    if not failed:
+        # closed curves of limits that no corner reaches (a leg's inner sphere inside the set: a hole)
+        loops, _ = trace_missing_loops(ex, tol)
+        cycles.extend(loops)
     if not cycles:
         return None, failed or "no cycle"
     ex.boundary, ex.extra_cycles = cycles[0], cycles[1:]
@@ -508,7 +649,11 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
     breaks = {smap.z_min, smap.z_max}
     breaks.update(float(p.r[2]) for p in smap.points)
     for c in smap.lines:
-        breaks.update((float(c.r[:, 2].min()), float(c.r[:, 2].max())))
+        breaks.update(_line_extremes(form, c))
+    starts = [z for z in (smap.z_argmin, smap.z_argmax) if z is not None]
+    poles = _surface_poles(form, smap.lines, starts, smap.z_min, smap.z_max) if starts else []
+    smap.stats["surface_poles"] = len(poles)
+    breaks.update(poles)
     zs = sorted(z for z in breaks if smap.z_min - 1e-12 <= z <= smap.z_max + 1e-12)
     merged = [zs[0]]
     for z in zs[1:]:

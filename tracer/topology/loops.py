@@ -1,0 +1,196 @@
+"""Closed boundary curves that no corner leads to: found by a feasibility solve per untraced limit, then traced.
+
+The exploration traces curves from corners (two limits at their bounds) and
+the seed.  A limit whose level set meets the feasible set of the other limits
+in a closed curve that no other limit crosses has no corner: the disc of a
+leg's minimum inside the other legs' annuli (a slice of a Gough-Stewart
+platform at fixed orientation, where the leg's inner sphere lies inside the
+workspace) is a hole that nothing traced reaches, and the map would count its
+area.
+
+For every limit side that no traced curve carries, :func:`trace_missing_loops`
+looks for a configuration with that limit at its bound and every other limit
+held (Gauss-Newton on the limit's residual and the others' violations, from
+the traced configurations where the limit is nearest its bound).  Any
+configuration found lies on the boundary of the set (one side of the bound is
+feasible, the other not), so the curve through it is traced, with
+:meth:`~tracer.topology.explore.Explorer.trace_seed`, as a new closed cycle
+(a hole when it lies inside another cycle, by the even-odd rule of
+:meth:`~tracer.base.result.WorkspaceMap.cycle_roles`).  A curve that does meet
+another limit gives corners no one knew: their curves are explored and their
+cycles walked.
+
+Each limit side is searched once: a second closed curve of the same limit is
+not looked for.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from tracer.base.active import ActiveSet
+from tracer.core.standard_form import StandardForm
+
+__all__ = ["on_limit", "trace_missing_loops"]
+
+logger = logging.getLogger(__name__)
+
+
+def on_limit(form: StandardForm, index: int, side: int, z0: np.ndarray, iters: int = 30,
+             tol: float = 1e-10) -> np.ndarray | None:
+    """A configuration near ``z0`` with limit ``index`` at its bound ``side`` (0: min, 1: max), every other held.
+
+    Damped Gauss-Newton on ``g_index - bound`` together with the other limits'
+    violations and the equalities ``h``; ``None`` when it does not converge.
+
+    Examples
+    --------
+    >>> from tracer.mechanisms import PlanarStewart
+    >>> from tracer.tasks.task import FixedIntermediate
+    >>> form = FixedIntermediate(PlanarStewart(), [0.0])
+    >>> z = on_limit(form, 0, 1, form.initial_guess())
+    >>> bool(abs(form.evaluate(z).g[0] - form.hi[0]) < 1e-9 and form.violation(form.evaluate(z).g) < 1e-9)
+    True
+    """
+    lo, hi = form.lo, form.hi
+    bound = hi[index] if side else lo[index]
+    others = np.ones(form.p, bool)
+    others[index] = False
+
+    def fun_jac(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        ev = form.evaluate(z)
+        below = (lo - ev.g > 0.0) & others
+        above = (ev.g - hi > 0.0) & others
+        f = np.concatenate([[ev.g[index] - bound], np.where(below, lo - ev.g, 0.0), np.where(above, ev.g - hi, 0.0),
+                            ev.h])
+        jac = np.vstack([ev.dg[index][None], -(below[:, None] * ev.dg), above[:, None] * ev.dg, ev.dh])
+        return f, jac
+
+    scale = 1.0 + abs(float(bound))
+    z = np.asarray(z0, float).copy()
+    with np.errstate(all="ignore"):
+        f, jac = fun_jac(z)
+        if not np.all(np.isfinite(f)):
+            return None
+        nf = float(f @ f)
+        for _ in range(iters):
+            if float(np.max(np.abs(f))) <= tol * scale:
+                return z
+            dz = np.linalg.lstsq(jac, -f, rcond=None)[0]
+            for _ in range(8):
+                f_new, jac_new = fun_jac(z + dz)
+                if np.all(np.isfinite(f_new)) and float(f_new @ f_new) < nf:
+                    break
+                dz = 0.5 * dz
+            else:
+                return None
+            z, f, jac, nf = z + dz, f_new, jac_new, float(f_new @ f_new)
+    return z if float(np.max(np.abs(f))) <= tol * scale else None
+
+
+def _traced_sides(explorer) -> set[tuple[int, int]]:
+    sides: set[tuple[int, int]] = set()
+    for c in explorer.curves:
+        for act in (c.trace.active, c.label_active):
+            if act is not None:
+                sides.update(zip(act.indices, act.sides))
+    for p in explorer.points:
+        sides.update(zip(p.active.indices, p.active.sides))
+    return sides
+
+
+def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | None = None,
+                        n_starts: int = 3) -> tuple[list[list[tuple[int, int, int]]], int]:
+    """Trace the boundary curves of limits no traced curve carries; ``(new cycles, limit sides searched)``.
+
+    Parameters
+    ----------
+    explorer : Explorer
+        The exploration of a map, after its walk (its curves and points are used as starts and extended).
+    tol : float
+        The walk's tolerance: a configuration found within it of a traced curve is not new.
+    extra_starts : list of arrays, optional
+        Further starting configurations (e.g. the task's initial guess when nothing is traced).
+    n_starts : int
+        Starts per limit side: the traced configurations where the limit is nearest its bound.
+
+    Returns
+    -------
+    cycles, searched
+        Each new closed cycle as ``(curve, first, last)`` pieces (the walk's form), and how many limit sides
+        were searched.
+    """
+    form = explorer.form
+    traced = _traced_sides(explorer)
+    zs = [c.trace.z for c in explorer.curves if c.trace.z.shape[0]]
+    gs = [c.trace.g for c in explorer.curves if c.trace.z.shape[0]]
+    pool_z = np.vstack(zs) if zs else np.zeros((0, form.N))
+    pool_g = np.vstack(gs) if gs else np.zeros((0, form.p))
+    extra = [np.asarray(z, float) for z in (extra_starts or [])]
+    cycles: list[list[tuple[int, int, int]]] = []
+    searched = 0
+    for i in range(form.p):
+        for side in (0, 1):
+            bound = form.hi[i] if side else form.lo[i]
+            if not np.isfinite(bound) or (i, side) in traced:
+                continue
+            searched += 1
+            starts = list(extra)
+            if pool_z.shape[0]:
+                order = np.argsort(np.abs(pool_g[:, i] - bound), kind="stable")[:n_starts]
+                starts = [pool_z[k] for k in order] + starts
+            found = None
+            for z0 in starts:
+                z = on_limit(form, i, side, z0)
+                if z is not None and _new_point(explorer, form, z, tol):
+                    found = z
+                    break
+            if found is None:
+                continue
+            cycle = _trace_loop(explorer, form, found, i, side, tol)
+            traced = _traced_sides(explorer)
+            if cycle:
+                cycles.extend(cycle)
+    return cycles, searched
+
+
+def _new_point(explorer, form: StandardForm, z: np.ndarray, tol: float) -> bool:
+    """``z`` is off every traced curve and strictly within the other limits (not a touching point)."""
+    ev = form.evaluate(z)
+    if form.violation(ev.g) > 1e-9:
+        return False
+    r = ev.r
+    for c in explorer.curves:
+        if c.trace.r.shape[0] and float(np.min(np.linalg.norm(c.trace.r - r, axis=1))) <= tol:
+            return False
+    return True
+
+
+def _trace_loop(explorer, form: StandardForm, z: np.ndarray, i: int, side: int,
+                tol: float) -> list[list[tuple[int, int, int]]]:
+    """Trace the curve of limit ``(i, side)`` through ``z``: its closed cycle, or the cycles of the corners it meets."""
+    ev = form.evaluate(z)
+    ray = ev.dr @ ev.dg[i] * (1.0 if side else -1.0)  # outward: towards the infeasible side of the bound
+    norm = float(np.linalg.norm(ray))
+    if norm < 1e-12:
+        return []
+    status = explorer.boundary_status
+    n_curves = len(explorer.curves)
+    start, arrival = explorer.trace_seed(z, ActiveSet.of({i: side}), ray / norm)
+    explorer.boundary_status = status
+    if start is None:
+        logger.info("limit %d at side %d: the curve through %s did not trace", i, side, ev.r)
+        return []
+    if arrival is None and len(explorer.curves) > n_curves:
+        curve = explorer.curves[-1]
+        if curve.start == start and curve.end == start:
+            logger.info("a closed curve of limit %d (side %d) that no corner reaches, through %s", i, side, ev.r)
+            return [[(len(explorer.curves) - 1, 0, curve.trace.z.shape[0] - 1)]]
+    # the curve meets other limits at corners no one knew: explore them and walk their cycles
+    logger.info("limit %d (side %d): the curve through %s meets other limits; exploring from there", i, side, ev.r)
+    explorer.trace_interior()
+    found, _ = explorer.walk_unvisited(tol)
+    return found
+
