@@ -126,12 +126,30 @@ def test_level_slice_is_right_or_refused(family, seed):
     assert wmap.area() == pytest.approx(ref, rel=REL)
 
 
+def test_a_hole_no_corner_reaches_is_traced():
+    # paired seed 12 at z = 8.7365: leg 1's inner sphere cuts a disc (area 2.19) inside the slice that no other
+    # leg's circle meets, so no corner leads to it; it was counted in the area (57.584 against 55.395)
+    g, z = paired_6_6(12), 8.736529435003657
+    c = shell_centres(g["base"], g["platform"], np.eye(3))
+    wmap = tracer.map_workspace(horizontal_slice(tracer.FixedIntermediate(GoughStewart(**g), [0.0, 0.0, 0.0]), z))
+    assert wmap.status == ""
+    assert wmap.area() == pytest.approx(shell_slice_area(c, g["lo"], g["hi"], z), rel=1e-6)
+    roles = [role for role, _ in wmap.cycle_roles()]
+    assert roles.count("hole") == 1 and roles.count("outer") == 1
+
+
+#: The volume cases: geometries whose home only the max-min search finds, and three that were wrong with an
+#: empty status before (paired 2: the z range stepped over to the mirror image, twice the volume; paired 12 and
+#: irregular 6: a hole that no corner reaches, +5e-4 and +4e-4).
+VOLUME_CASES = [("paired", 2), ("paired", 5), ("paired", 6), ("paired", 10), ("paired", 12), ("irregular", 1),
+                ("irregular", 2), ("irregular", 6), ("irregular", 7)]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("family, seed", [("paired", 5), ("paired", 6), ("paired", 10), ("paired", 11),
-                                          ("irregular", 1), ("irregular", 2), ("irregular", 6), ("irregular", 7)])
+@pytest.mark.parametrize("family, seed", VOLUME_CASES)
 def test_level_volume_is_right_or_refused(family, seed):
-    """The volume at the level orientation of geometries whose home only the max-min search finds, against the
-    shells above the base (stored in oracles/data/gough_random.json; one is recomputed below)."""
+    """The volume at the level orientation against the shells on the home side (stored in
+    oracles/data/gough_random.json; one is recomputed below): within 1e-4 relative, or a non-empty status."""
     g = FAMILIES[family](seed)
     sm = tracer.map_spatial(tracer.FixedIntermediate(GoughStewart(**g), [0.0, 0.0, 0.0]))
     ref = load_table()[f"{family}-{seed}"]["volume"]

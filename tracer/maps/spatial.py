@@ -575,8 +575,9 @@ def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptio
     cycles, failed = ex.walk_unvisited(tol)
     if not failed:
         # closed curves of limits that no corner reaches (a leg's inner sphere inside the set: a hole)
-        loops, _ = trace_missing_loops(ex, tol)
+        loops, problems = trace_missing_loops(ex, tol)
         cycles.extend(loops)
+        failed = "; ".join(problems)
     if not cycles:
         return None, failed or "no cycle"
     ex.boundary, ex.extra_cycles = cycles[0], cycles[1:]

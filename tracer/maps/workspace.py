@@ -16,6 +16,8 @@ from tracer.topology.explore import Explorer
 from tracer.base.mechanism import Mechanism
 from tracer.base.options import MapOptions
 from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
+from tracer.base.rings import inside
+from tracer.topology.loops import trace_missing_loops
 from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import probe_boundary, probe_gaps, push_out
 from tracer.base.errors import TracerError
@@ -326,6 +328,8 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
             _mark_points_on_boundary(explorer, tol)
             if all_components:
                 explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
+            if not walk.status:
+                _add_missing_loops(explorer, walk.pieces, tol, rad.z, all_components)
     t_end = time.perf_counter()
     wmap = _to_map(form, explorer, rad.r, mode)
     if tightened is not None:
@@ -348,6 +352,25 @@ def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, 
     )
     logger.info("mapped %s in %.3f s: %d points, %d curves", form.workspace, t_end - t0, len(wmap.points), len(wmap.curves))
     return wmap, probes, options
+
+
+def _add_missing_loops(explorer: Explorer, pieces, tol: float, z_rad: np.ndarray, all_components: bool) -> None:
+    """Closed curves of limits that no corner reaches (:mod:`tracer.topology.loops`): holes of the walked region
+    (or, with ``all_components``, any); a curve found but not closed makes the boundary fail, with the reason."""
+    n_cycles = len(explorer.extra_cycles)
+    loops, problems = trace_missing_loops(explorer, tol, extra_starts=[z_rad], explore=all_components)
+    ring = np.vstack(_polyline_of(explorer, pieces)) if pieces else np.zeros((0, 2))
+    for cycle in loops:
+        ci, a, b = cycle[0]
+        r = explorer.curves[ci].trace.r
+        if all_components or (ring.shape[0] >= 3 and inside(r[r.shape[0] // 2], ring)):
+            explorer.extra_cycles.append(cycle)
+            for c, _, _ in cycle:
+                explorer.curves[c].on_boundary = True
+    if len(explorer.extra_cycles) > n_cycles:
+        logger.info("%d closed curves no corner reaches: holes of the region", len(explorer.extra_cycles) - n_cycles)
+    if problems:
+        explorer.boundary_status = "; ".join(problems)
 
 
 def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint],

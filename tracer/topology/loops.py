@@ -102,7 +102,7 @@ def _traced_sides(explorer) -> set[tuple[int, int]]:
 
 
 def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | None = None,
-                        n_starts: int = 3) -> tuple[list[list[tuple[int, int, int]]], int]:
+                        n_starts: int = 3, explore: bool = True) -> tuple[list[list[tuple[int, int, int]]], list[str]]:
     """Trace the boundary curves of limits no traced curve carries; ``(new cycles, limit sides searched)``.
 
     Parameters
@@ -115,12 +115,15 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
         Further starting configurations (e.g. the task's initial guess when nothing is traced).
     n_starts : int
         Starts per limit side: the traced configurations where the limit is nearest its bound.
+    explore : bool
+        When the curve found meets other limits, explore from the corners it reaches and walk their cycles
+        (else that curve is reported as a problem).
 
     Returns
     -------
-    cycles, searched
-        Each new closed cycle as ``(curve, first, last)`` pieces (the walk's form), and how many limit sides
-        were searched.
+    cycles, problems
+        Each new closed cycle as ``(curve, first, last)`` pieces (the walk's form), and a sentence for each
+        boundary curve found but not closed into a cycle.
     """
     form = explorer.form
     traced = _traced_sides(explorer)
@@ -130,13 +133,12 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
     pool_g = np.vstack(gs) if gs else np.zeros((0, form.p))
     extra = [np.asarray(z, float) for z in (extra_starts or [])]
     cycles: list[list[tuple[int, int, int]]] = []
-    searched = 0
+    problems: list[str] = []
     for i in range(form.p):
         for side in (0, 1):
             bound = form.hi[i] if side else form.lo[i]
             if not np.isfinite(bound) or (i, side) in traced:
                 continue
-            searched += 1
             starts = list(extra)
             if pool_z.shape[0]:
                 order = np.argsort(np.abs(pool_g[:, i] - bound), kind="stable")[:n_starts]
@@ -149,11 +151,15 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
                     break
             if found is None:
                 continue
-            cycle = _trace_loop(explorer, form, found, i, side, tol)
+            cycle = _trace_loop(explorer, form, found, i, side, tol, explore)
             traced = _traced_sides(explorer)
             if cycle:
                 cycles.extend(cycle)
-    return cycles, searched
+            else:
+                name = form.g_names[i] if i < len(form.g_names) else f"limit {i}"
+                problems.append(f"{name} at its {'max' if side else 'min'} bounds the set at "
+                                f"{np.round(form.evaluate(found).r, 6).tolist()}, but its curve there was not closed")
+    return cycles, problems
 
 
 def _new_point(explorer, form: StandardForm, z: np.ndarray, tol: float) -> bool:
@@ -169,7 +175,7 @@ def _new_point(explorer, form: StandardForm, z: np.ndarray, tol: float) -> bool:
 
 
 def _trace_loop(explorer, form: StandardForm, z: np.ndarray, i: int, side: int,
-                tol: float) -> list[list[tuple[int, int, int]]]:
+                tol: float, explore: bool = True) -> list[list[tuple[int, int, int]]]:
     """Trace the curve of limit ``(i, side)`` through ``z``: its closed cycle, or the cycles of the corners it meets."""
     ev = form.evaluate(z)
     ray = ev.dr @ ev.dg[i] * (1.0 if side else -1.0)  # outward: towards the infeasible side of the bound
@@ -189,6 +195,8 @@ def _trace_loop(explorer, form: StandardForm, z: np.ndarray, i: int, side: int,
             logger.info("a closed curve of limit %d (side %d) that no corner reaches, through %s", i, side, ev.r)
             return [[(len(explorer.curves) - 1, 0, curve.trace.z.shape[0] - 1)]]
     # the curve meets other limits at corners no one knew: explore them and walk their cycles
+    if not explore:
+        return []
     logger.info("limit %d (side %d): the curve through %s meets other limits; exploring from there", i, side, ev.r)
     explorer.trace_interior()
     found, _ = explorer.walk_unvisited(tol)
