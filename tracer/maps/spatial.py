@@ -644,6 +644,31 @@ def _empty_slice_check(section: StandardForm, lines: list[MapCurve], samples: in
     return {"samples": n, "outside": int(np.sum(ok))}
 
 
+#: An interval between breaks longer than this share of the z range is split near both ends.
+LONG_INTERVAL = 0.125
+#: Where a long interval is split: this share of its length from each end.
+GRADE = 0.1
+
+
+def _graded(breaks: list[float], height: float) -> list[float]:
+    """Breaks with every long interval split at :data:`GRADE` of its length from both ends.
+
+    A slice's area may have an algebraic singularity at a break (its derivative grows like the inverse square
+    root of the distance where a curve of the slice appears), which Gauss-Legendre over a long interval resolves
+    poorly: measured on a 6-6 at fixed orientation whose set crosses the base plane, 6 nodes over an interval of
+    0.3 of the z range were 8e-5 of the volume off; with the split, 7e-6.
+
+    >>> _graded([0.0, 1.0, 10.0], 10.0)
+    [0.0, 1.0, 1.9, 9.1, 10.0]
+    """
+    out = [breaks[0]]
+    for a, b in zip(breaks[:-1], breaks[1:]):
+        if b - a > LONG_INTERVAL * height:
+            out += [a + GRADE * (b - a), b - GRADE * (b - a)]
+        out.append(b)
+    return out
+
+
 def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, say: Callable[[str], None],
             executor: Executor | None = None, check_samples: int = 0, check_seed: int = 0):
     """Integrate slice areas between the z values where the slice topology can change."""
@@ -660,6 +685,7 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
     for z in zs[1:]:
         if z - merged[-1] > 1e-3 * (smap.z_max - smap.z_min):
             merged.append(z)
+    merged = _graded(merged, smap.z_max - smap.z_min)
     size = 2.0 * max(float(np.linalg.norm(p.r[:2])) for p in smap.points) if smap.points else 1.0
     opts = MapOptions(trace=TraceOptions(), interior=False, relative_tolerance=rel_tol).resolved(size)
     contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = []

@@ -72,16 +72,19 @@ def on_limit(form: StandardForm, index: int, side: int, z0: np.ndarray, iters: i
     z = np.asarray(z0, float).copy()
     with np.errstate(all="ignore"):
         f, jac = fun_jac(z)
-        if not np.all(np.isfinite(f)):
+        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(jac))):
             return None
         nf = float(f @ f)
         for _ in range(iters):
             if float(np.max(np.abs(f))) <= tol * scale:
                 return z
-            dz = np.linalg.lstsq(jac, -f, rcond=None)[0]
+            try:
+                dz = np.linalg.lstsq(jac, -f, rcond=None)[0]
+            except np.linalg.LinAlgError:
+                return None
             for _ in range(8):
                 f_new, jac_new = fun_jac(z + dz)
-                if np.all(np.isfinite(f_new)) and float(f_new @ f_new) < nf:
+                if np.all(np.isfinite(f_new)) and np.all(np.isfinite(jac_new)) and float(f_new @ f_new) < nf:
                     break
                 dz = 0.5 * dz
             else:
