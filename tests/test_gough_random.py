@@ -138,9 +138,10 @@ def test_a_hole_no_corner_reaches_is_traced():
     assert roles.count("hole") == 1 and roles.count("outer") == 1
 
 
-#: The volume cases: geometries whose home only the max-min search finds, and three that were wrong with an
-#: empty status before (paired 2: the z range stepped over to the mirror image, twice the volume; paired 12 and
-#: irregular 6: a hole that no corner reaches, +5e-4 and +4e-4).
+#: The volume cases: geometries whose home only the max-min search finds; four of them were wrong with an
+#: empty status before (paired 2: the z range stepped over to the mirror image, twice the volume; paired 12,
+#: irregular 1 and irregular 6: a hole of the slices that no corner reaches, +5e-4, +5e-4 and +4e-4).
+#: Measured now (benchmarks/gough_random.py): every one within 4e-7.
 VOLUME_CASES = [("paired", 2), ("paired", 5), ("paired", 6), ("paired", 10), ("paired", 12), ("irregular", 1),
                 ("irregular", 2), ("irregular", 6), ("irregular", 7)]
 

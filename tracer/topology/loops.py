@@ -12,7 +12,8 @@ For every limit side that no traced curve carries, :func:`trace_missing_loops`
 looks for a configuration with that limit at its bound and every other limit
 held (Gauss-Newton on the limit's residual and the others' violations, from
 the traced configurations where the limit is nearest its bound).  Any
-configuration found lies on the boundary of the set (one side of the bound is
+configuration found (every other limit strictly within its bounds) lies on
+the boundary of the set (one side of the bound is
 feasible, the other not), so the curve through it is traced, with
 :meth:`~tracer.topology.explore.Explorer.trace_seed`, as a new closed cycle
 (a hole when it lies inside another cycle, by the even-odd rule of
@@ -113,7 +114,7 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
     explorer : Explorer
         The exploration of a map, after its walk (its curves and points are used as starts and extended).
     tol : float
-        The walk's tolerance: a configuration found within it of a traced curve is not new.
+        The walk's tolerance (for the cycles of corners a curve found may reach).
     extra_starts : list of arrays, optional
         Further starting configurations (e.g. the task's initial guess when nothing is traced).
     n_starts : int
@@ -149,7 +150,7 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
             found = None
             for z0 in starts:
                 z = on_limit(form, i, side, z0)
-                if z is not None and _new_point(explorer, form, z, tol):
+                if z is not None and _new_point(form, z, i):
                     found = z
                     break
             if found is None:
@@ -165,16 +166,19 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
     return cycles, problems
 
 
-def _new_point(explorer, form: StandardForm, z: np.ndarray, tol: float) -> bool:
-    """``z`` is off every traced curve and strictly within the other limits (not a touching point)."""
+def _new_point(form: StandardForm, z: np.ndarray, index: int) -> bool:
+    """``z`` holds every other limit strictly (not at a corner with another limit).
+
+    No traced curve or point carries the limit, so any such configuration lies on an untraced curve, however
+    near a traced one it lies (a hole about to close touches the outer boundary).
+    """
     ev = form.evaluate(z)
-    if form.violation(ev.g) > 1e-9:
+    if not np.all(np.isfinite(ev.g)) or form.violation(ev.g) > 1e-9:
         return False
-    r = ev.r
-    for c in explorer.curves:
-        if c.trace.r.shape[0] and float(np.min(np.linalg.norm(c.trace.r - r, axis=1))) <= tol:
-            return False
-    return True
+    span = np.where(np.isfinite(form.hi - form.lo), form.hi - form.lo, 1.0)
+    slack = np.minimum(ev.g - form.lo, form.hi - ev.g) / np.maximum(span, 1e-300)
+    slack[index] = np.inf
+    return bool(np.min(slack) > 1e-9)
 
 
 def _trace_loop(explorer, form: StandardForm, z: np.ndarray, i: int, side: int,
