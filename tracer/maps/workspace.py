@@ -17,6 +17,8 @@ from tracer.topology.explore import Explorer
 from tracer.base.mechanism import Mechanism
 from tracer.base.options import MapOptions
 from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
+from tracer.base.rings import inside
+from tracer.topology.loops import trace_missing_loops
 from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import angle_mask, farthest_seed, probe_boundary, probe_gaps, push_out
 from tracer.core.newton import newton
@@ -490,6 +492,9 @@ def _walked_map(ex: _Exploration, all_components: bool, crossings: bool) -> Work
             _mark_points_on_boundary(explorer, tol)
             if all_components:
                 explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
+            if not walk.status and periods_of(form) is None:
+                # closed curves of limits no corner reaches (a periodic joint's are seeded below)
+                _add_missing_loops(explorer, walk.pieces, tol, ex.rad.z, all_components)
         if explorer.boundary and not explorer.boundary_status and periods_of(form) is not None:
             # a joint that turns fully: a boundary curve may close on itself without any corner
             # (the inner circle of an annulus), so no event leads to it; unreached faces seed it
@@ -538,6 +543,28 @@ def _turned(form: StandardForm, z: np.ndarray) -> list[np.ndarray]:
             zt[j] += sign * per[j] / 3.0
             out.append(form.evaluate(zt).r)
     return out
+
+
+def _add_missing_loops(explorer: Explorer, pieces, tol: float, z_rad: np.ndarray, all_components: bool) -> None:
+    """Closed curves of limits that no corner reaches (:mod:`tracer.topology.loops`): holes of the walked region
+    (or, with ``all_components``, any); a curve found but not closed makes the boundary fail, with the reason."""
+    n_cycles = len(explorer.extra_cycles)
+    found, problems = trace_missing_loops(explorer, tol, extra_starts=[z_rad], explore=all_components)
+    # a walk again (the fallbacks) finds the loops traced before carried: they are kept on the explorer
+    explorer.missing_loops.extend(found)
+    loops = explorer.missing_loops
+    ring = np.vstack(_polyline_of(explorer, pieces)) if pieces else np.zeros((0, 2))
+    for cycle in loops:
+        ci, a, b = cycle[0]
+        r = explorer.curves[ci].trace.r
+        if all_components or (ring.shape[0] >= 3 and inside(r[r.shape[0] // 2], ring)):
+            explorer.extra_cycles.append(cycle)
+            for c, _, _ in cycle:
+                explorer.curves[c].on_boundary = True
+    if len(explorer.extra_cycles) > n_cycles:
+        logger.info("%d closed curves no corner reaches: holes of the region", len(explorer.extra_cycles) - n_cycles)
+    if problems:
+        explorer.boundary_status = "; ".join(problems)
 
 
 def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint],

@@ -89,6 +89,8 @@ class Explorer:
     boundary: list[tuple[int, int, int]] = field(default_factory=list)
     boundary_status: str = ""
     extra_cycles: list[list[tuple[int, int, int]]] = field(default_factory=list)
+    #: Closed curves of limits no corner reaches, traced after a walk (kept for the walks after it).
+    missing_loops: list[list[tuple[int, int, int]]] = field(default_factory=list)
 
     # -- points ----------------------------------------------------------------------
     def add_point(self, z: np.ndarray, active: ActiveSet, kind: PointKind, reason: str = "",
