@@ -242,11 +242,7 @@ def _keep_if_better(form: StandardForm, wmap: WorkspaceMap, rep, again: Workspac
         logger.info("map %s fails %d tests, the map %d: kept the map", what, _failures(rep_again), _failures(rep))
         return rep
     logger.info("self-check: map %s (%d failures instead of %d)", what, _failures(rep_again), _failures(rep))
-    stats = {k: wmap.stats[k] for k in ("radiating",) if k in wmap.stats}
-    notes = wmap.notes
-    wmap.__dict__.update(again.__dict__)
-    wmap.stats.update(stats)
-    wmap.notes = notes + [n for n in again.notes if n not in notes]
+    _replace(wmap, again)
     return rep_again
 
 
@@ -318,6 +314,15 @@ def _same_configuration(a: np.ndarray, b: np.ndarray, turns: np.ndarray) -> bool
         d = d.copy()
         d[turns] = np.remainder(d[turns] + np.pi, 2 * np.pi) - np.pi
     return float(np.linalg.norm(d)) < 1e-7 * (1.0 + float(np.linalg.norm(a)))
+
+
+def _replace(wmap: WorkspaceMap, other: WorkspaceMap) -> None:
+    """Make ``wmap`` the map ``other``, keeping ``wmap``'s radiating configuration and notes."""
+    stats = {k: wmap.stats[k] for k in ("radiating",) if k in wmap.stats}
+    notes = wmap.notes
+    wmap.__dict__.update(other.__dict__)
+    wmap.stats.update(stats)
+    wmap.notes = notes + [n for n in other.notes if n not in notes]
 
 
 def _merge(wmap: WorkspaceMap, sub: WorkspaceMap) -> None:
@@ -492,8 +497,8 @@ def _walked_map(ex: _Exploration, all_components: bool, crossings: bool) -> Work
             _mark_points_on_boundary(explorer, tol)
             if all_components:
                 explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
-            if not walk.status and periods_of(form) is None:
-                # closed curves of limits no corner reaches (a periodic joint's are seeded below)
+            if not walk.status and periods_of(form) is None and not _mechanism_task(form):
+                # a plane section's closed curves of limits no corner reaches (a periodic joint's: below)
                 _add_missing_loops(explorer, walk.pieces, tol, ex.rad.z, all_components)
         if explorer.boundary and not explorer.boundary_status and periods_of(form) is not None:
             # a joint that turns fully: a boundary curve may close on itself without any corner
@@ -547,7 +552,12 @@ def _turned(form: StandardForm, z: np.ndarray) -> list[np.ndarray]:
 
 def _add_missing_loops(explorer: Explorer, pieces, tol: float, z_rad: np.ndarray, all_components: bool) -> None:
     """Closed curves of limits that no corner reaches (:mod:`tracer.topology.loops`): holes of the walked region
-    (or, with ``all_components``, any); a curve found but not closed makes the boundary fail, with the reason."""
+    (or, with ``all_components``, any); a curve found but not closed makes the boundary fail, with the reason.
+
+    Run on plane sections (a slice's hole cut by a leg's inner sphere).  On tasks built on a mechanism the
+    holes search and the self-check's reseeds do this: there a closed curve of a limit inside the region may
+    be a fold between two sheets, no hole, and tracing it misled the walks of free-orientation 3-RPR maps.
+    """
     n_cycles = len(explorer.extra_cycles)
     found, problems = trace_missing_loops(explorer, tol, extra_starts=[z_rad], explore=all_components)
     # a walk again (the fallbacks) finds the loops traced before carried: they are kept on the explorer
