@@ -42,9 +42,10 @@ from tracer.base.errors import InvalidInputError
 from tracer.base.limits import Limits
 from tracer.base.mechanism import ParallelMechanism
 from tracer.mechanisms.interior_pose import InteriorPose, most_interior
+from tracer.mechanisms.stewart63 import rotation_second_derivatives  # the same R = Ry Rx Rz
 from tracer.mechanisms.pose import as_points, check_distinct_legs, leg_lengths_many, rotations_many, solve_pose
 
-__all__ = ["GoughStewart", "rotation_and_derivatives", "rotation_second_derivatives", "circular_layout"]
+__all__ = ["GoughStewart", "rotation_and_derivatives", "circular_layout"]
 
 logger = logging.getLogger(__name__)
 
@@ -67,36 +68,6 @@ def rotation_and_derivatives(w: Sequence[float]) -> tuple[np.ndarray, np.ndarray
     drz = np.array([[-sg, -cg, 0.0], [cg, -sg, 0.0], [0.0, 0.0, 0.0]])
     ryx = ry @ rx
     return ryx @ rz, np.stack([ry @ drx @ rz, dry @ rx @ rz, ryx @ drz])
-
-
-def rotation_second_derivatives(w: Sequence[float]) -> np.ndarray:
-    """``d^2 R / dw_j dw_k`` for ``R = Ry(beta) Rx(alpha) Rz(gamma)``, shape (3, 3, 3, 3); radians.
-
-    >>> w, eps = np.array([0.1, -0.2, 0.3]), 1e-6
-    >>> fd = (rotation_and_derivatives(w + [eps, 0, 0])[1][1] - rotation_and_derivatives(w - [eps, 0, 0])[1][1]) / (2 * eps)
-    >>> bool(np.allclose(rotation_second_derivatives(w)[1, 0], fd, atol=1e-8))
-    True
-    """
-    ca, sa = math.cos(w[0]), math.sin(w[0])
-    cb, sb = math.cos(w[1]), math.sin(w[1])
-    cg, sg = math.cos(w[2]), math.sin(w[2])
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, ca, -sa], [0.0, sa, ca]])
-    drx = np.array([[0.0, 0.0, 0.0], [0.0, -sa, -ca], [0.0, ca, -sa]])
-    ddx = np.array([[0.0, 0.0, 0.0], [0.0, -ca, sa], [0.0, -sa, -ca]])
-    ry = np.array([[cb, 0.0, sb], [0.0, 1.0, 0.0], [-sb, 0.0, cb]])
-    dry = np.array([[-sb, 0.0, cb], [0.0, 0.0, 0.0], [-cb, 0.0, -sb]])
-    ddy = np.array([[-cb, 0.0, -sb], [0.0, 0.0, 0.0], [sb, 0.0, -cb]])
-    rz = np.array([[cg, -sg, 0.0], [sg, cg, 0.0], [0.0, 0.0, 1.0]])
-    drz = np.array([[-sg, -cg, 0.0], [cg, -sg, 0.0], [0.0, 0.0, 0.0]])
-    ddz = np.array([[-cg, sg, 0.0], [-sg, -cg, 0.0], [0.0, 0.0, 0.0]])
-    out = np.empty((3, 3, 3, 3))
-    out[0, 0] = ry @ ddx @ rz
-    out[1, 1] = ddy @ rx @ rz
-    out[2, 2] = ry @ rx @ ddz
-    out[0, 1] = out[1, 0] = dry @ drx @ rz
-    out[0, 2] = out[2, 0] = ry @ drx @ drz
-    out[1, 2] = out[2, 1] = dry @ rx @ drz
-    return out
 
 
 def circular_layout(radius: float, angles_deg: Sequence[float], z: float = 0.0) -> np.ndarray:

@@ -40,7 +40,7 @@ from tracer.base.mechanism import ParallelMechanism
 from tracer.base.reading import PlaneReading
 from tracer.mechanisms.pose import leg_lengths_many, rotations_many
 
-__all__ = ["Stewart63", "STEWART63_GEOMETRY", "STEWART63_LIMITS", "LEG_ENDS", "THREE_FOLD", "rotation"]
+__all__ = ["Stewart63", "STEWART63_GEOMETRY", "STEWART63_LIMITS", "LEG_ENDS", "THREE_FOLD", "rotation", "rotation_second_derivatives"]
 
 #: Section 3.2 (Liu et al.): a = 10, b = 15, d = 1.
 STEWART63_GEOMETRY = {"a": 10.0, "b": 15.0, "d": 1.0}
@@ -82,7 +82,7 @@ def _second(t: float, axis: str) -> np.ndarray:
     return np.array([[-c, s, 0.0], [-s, -c, 0.0], [0.0, 0.0, 0.0]])
 
 
-def _rotation_second_derivatives(w: Sequence[float]) -> np.ndarray:
+def rotation_second_derivatives(w: Sequence[float]) -> np.ndarray:
     """``d^2 R / dw_j dw_k`` for ``R = Ry(beta) Rx(alpha) Rz(gamma)``, shape (3, 3, 3, 3)."""
     (rx, drx), (ry, dry), (rz, drz) = _rx(w[0]), _ry(w[1]), _rz(w[2])
     ddx, ddy, ddz = _second(w[0], "x"), _second(w[1], "y"), _second(w[2], "z")
@@ -288,7 +288,7 @@ class Stewart63(ParallelMechanism):
         wts = np.asarray(weights, float) / length
         out = np.einsum("i,icp,icq->pq", wts, jac, jac) - np.einsum("i,ip,iq->pq", wts, grad, grad)
         p = self.platform[_PLATFORM_OF_LEG]
-        second = _rotation_second_derivatives(w)  # (j, k, 3, 3)
+        second = rotation_second_derivatives(w)  # (j, k, 3, 3)
         out[3:, 3:] += np.einsum("i,ic,jkcd,id->jk", np.asarray(weights, float), unit, second, p)
         return out
 
@@ -298,7 +298,7 @@ class Stewart63(ParallelMechanism):
         weights = np.asarray(weights, float)
         k = 0
         if self.mechanical:
-            second = _rotation_second_derivatives(w)
+            second = rotation_second_derivatives(w)
             tops = self.platform  # T1, T2, T3 in platform coordinates
             out[3:, 3:] += np.einsum("i,jkd,id->jk", weights[:3], second[:, :, 2, :], tops)
             k = 3
