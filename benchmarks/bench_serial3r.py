@@ -61,6 +61,7 @@ if __package__ in (None, ""):  # run as a script: make the repository importable
 import tracer  # noqa: E402
 from benchmarks.baselines import serial_baselines as sb  # noqa: E402
 from tracer.mechanisms import Serial3R  # noqa: E402
+from oracles import serial3r_exact  # noqa: E402
 
 SEARCH = 0.05  # smallest half-length of the normal search (accuracy.py's)
 N_T1 = 128  # t1 grid of the oracle (points near the boundary are refined by golden section anyway)

@@ -219,6 +219,36 @@ class ParallelMechanism(Mechanism):
         dv_du, dv_dw = self.inputs_jacobian(u, w)
         return self.inputs(u, w), dv_du, dv_dw
 
+    def rows_with_jacobian(self, u: np.ndarray, w: np.ndarray, modes: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Every bounded function of a task that frees all intermediates, and its Jacobian, in one call.
+
+        The values are the inputs, then the :meth:`constraints`, then (with
+        ``modes``) the :meth:`mode_functions`; the Jacobian is with respect to
+        ``(u, w)``, shape ``(rows, nu + nw)``.  By default assembled from those
+        three methods; a mechanism may override it to share work between them
+        (the tracer evaluates it twice per traced point).
+
+        >>> from tracer.mechanisms import PlanarStewart
+        >>> m = PlanarStewart()
+        >>> g, dg = ParallelMechanism.rows_with_jacobian(m, *m.home(), modes=True)
+        >>> g2, dg2 = m.rows_with_jacobian(*m.home(), modes=True)
+        >>> g.shape, dg.shape, bool(np.allclose(g, g2) and np.allclose(dg, dg2))
+        ((5,), (5, 3), True)
+        """
+        v, dv_du, dv_dw = self.inputs_with_jacobian(u, w)
+        vals = [np.asarray(v, float).reshape(-1)]
+        jacs = [np.hstack([np.asarray(dv_du, float), np.asarray(dv_dw, float).reshape(len(vals[0]), -1)])]
+        blocks = [self.constraints(u, w)] if self.constraint_names else []
+        if modes:
+            blocks.append(self.mode_functions(u, w))
+        for val, d_u, d_w in blocks:
+            val = np.asarray(val, float).reshape(-1)
+            vals.append(val)
+            jacs.append(np.hstack([np.asarray(d_u, float).reshape(val.size, -1), np.asarray(d_w, float).reshape(val.size, -1)]))
+        if len(vals) == 1:
+            return vals[0], jacs[0]
+        return np.concatenate(vals), np.concatenate(jacs)
+
     def inputs_many(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """:meth:`inputs` of many configurations: rows of ``u`` ``(n, nu)`` and ``w`` ``(n, nw)``; ``(n, nv)``.
 

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-__all__ = ["max_abs", "norm"]
+__all__ = ["dist", "max_abs", "norm"]
 
 
 def max_abs(v: np.ndarray) -> float:
@@ -39,3 +39,12 @@ def norm(v: np.ndarray) -> float:
     5.0
     """
     return math.sqrt(float(v @ v))
+
+
+def dist(a: np.ndarray, b: np.ndarray) -> float:
+    """``|a - b|`` of two small 1-D vectors, in plain floats.
+
+    >>> dist(np.array([1.0, 2.0]), np.array([4.0, 6.0]))
+    5.0
+    """
+    return math.dist(a.tolist(), b.tolist())

@@ -156,6 +156,29 @@ class QPCorrector:
                 return QPStep(np.zeros(self.n), False, reason=f"{self.backend} residual {err:.1e}")
         return step
 
+    def solve_at(self, jac: np.ndarray, res: np.ndarray, dg_inactive: np.ndarray, g_inactive: list[float],
+                 lo: list[float], hi: list[float]) -> QPStep:
+        """:meth:`solve` with the limits given as values and bounds: ``lo <= g + dg dz <= hi``.
+
+        The tracer's form: when the minimum-norm step keeps every linearized
+        limit (the common case) no array of bounds is formed at all.
+        """
+        dz0 = min_norm_step(jac, res)
+        if self.mi == 0:
+            self.fast_calls += 1
+            return QPStep(dz0, True)
+        ok = True
+        for x, g, a, b in zip((dg_inactive @ dz0).tolist(), g_inactive, lo, hi):
+            slack = 1e-14 + 1e-12 * abs(x)
+            if not (x >= a - g - slack and x <= b - g + slack):
+                ok = False
+                break
+        if ok:
+            self.fast_calls += 1
+            return QPStep(dz0, True)
+        g_arr = np.array(g_inactive)
+        return self.solve(jac, res, dg_inactive, np.array(lo) - g_arr, np.array(hi) - g_arr)
+
     def _solve_qp(self, jac: np.ndarray, res: np.ndarray, dg_inactive: np.ndarray, low: np.ndarray,
                   high: np.ndarray) -> QPStep:
         raise NotImplementedError

@@ -19,7 +19,7 @@ import numpy as np
 
 from tracer.base.active import ActiveSet
 from tracer.base.hermite import HermiteCurve
-from tracer.base.smallvec import max_abs, norm
+from tracer.base.smallvec import dist as _dist, max_abs, norm
 from tracer.core.corrector import make_corrector
 from tracer.core.curves import CurveSystem, Multipliers, curve_system, null_vector
 from tracer.core.events import locate_bound, locate_sign_change
@@ -103,6 +103,8 @@ class _State:
     bend: np.ndarray | None = None
     #: The inactive functions' values as floats (read by the limit tests; filled on first use).
     g_in: list[float] | None = None
+    #: Length in X of the step that led here.
+    length: float = 0.0
 
 
 class _Polyline:
@@ -119,14 +121,16 @@ class _Polyline:
         self.tx: list[np.ndarray] = []
 
     def add(self, ev: Evaluation, mult: Multipliers, t_out: np.ndarray, x: np.ndarray, tx: np.ndarray) -> None:
-        self.x.append(np.asarray(x, float).copy())
-        self.tx.append(np.asarray(tx, float).copy())
-        self.t.append(np.asarray(t_out, float).copy())
-        self.z.append(ev.z.copy())
-        self.r.append(ev.r.copy())
-        self.g.append(ev.g.copy())
-        self.n.append(mult.normal.copy())
-        self.lam.append(mult.lam.copy())
+        # references, not copies: the tracer makes new arrays for every point and changes none in place,
+        # and the result stacks these lists into new arrays before it leaves the tracer
+        self.x.append(x)
+        self.tx.append(tx)
+        self.t.append(t_out)
+        self.z.append(ev.z)
+        self.r.append(ev.r)
+        self.g.append(ev.g)
+        self.n.append(mult.normal)
+        self.lam.append(mult.lam)
 
 
 class CurveTracer:
@@ -165,6 +169,8 @@ class CurveTracer:
         self._hi_i = form.hi[inactive]
         self._inactive_list = [int(i) for i in inactive]
         self._lo_list, self._hi_list = self._lo_i.tolist(), self._hi_i.tolist()
+        #: X is z (an edge): no slicing of X into z in the inner loop
+        self._edge_vars = self.system.n_vars == form.N
         #: periods of the curve's variables X (its z first), None when none is periodic
         self._periods = periods_of(form, self.system.n_vars)
 
@@ -184,24 +190,27 @@ class CurveTracer:
         x = x_pred
         moved = 0.0
         iters = opts.max_newton + 1 if frozen is None else 2 * opts.max_newton + 1
-        lo_i, hi_i = self._lo_i, self._hi_i
+        lo_i, hi_i = self._lo_list, self._hi_list
         if released is not None and released.any():
-            lo_i, hi_i = np.where(released, -np.inf, lo_i), np.where(released, np.inf, hi_i)
+            lo_i = [-math.inf if r else b for r, b in zip(released.tolist(), lo_i)]
+            hi_i = [math.inf if r else b for r, b in zip(released.tolist(), hi_i)]
+        tol, limit = opts.newton_tolerance, 0.5 * h + 1e-10
+        padded = system.n_vars != form.N
         for _ in range(iters):
-            ev = form.evaluate(system.z_of(x))
+            ev = form.evaluate(system.z_of(x) if padded else x)
             if frozen is None:
                 res, jac = system.equations(ev, x)
             else:
                 res, jac = system.residual(ev, x), frozen
-            if max_abs(res) <= opts.newton_tolerance:
+            if max_abs(res) <= tol:
                 return Corrected(x, ev, True, jac=jac if frozen is None else None)
-            g_i = ev.g[inactive]
-            step = self.qp.solve(jac, res, system.pad(ev.dg[inactive]), lo_i - g_i, hi_i - g_i)
+            dg_i = ev.dg[inactive]
+            step = self.qp.solve_at(jac, res, system.pad(dg_i) if padded else dg_i, ev.g[inactive].tolist(), lo_i, hi_i)
             if not step.ok:
                 return Corrected(x, None, False, reason=step.reason)
             x = x + step.dz
             moved += _norm(step.dz)
-            if moved > 0.5 * h + 1e-10:
+            if moved > limit:
                 return Corrected(x, None, False, reason="corrector moved farther than half the step")
         return Corrected(x, None, False, reason="corrector did not converge")
 
@@ -256,7 +265,7 @@ class CurveTracer:
         if self.system.inactive.size == 0:
             return math.inf, []
         g = self._g_in(state)
-        rate = (state.ev.dg[self.system.inactive_sel] @ self.system.z_of(state.t)).tolist()
+        rate = (state.ev.dg[self.system.inactive_sel] @ (state.t if self._edge_vars else self.system.z_of(state.t))).tolist()
         dist = []
         for gi, ri, lo, hi in zip(g, rate, self._lo_list, self._hi_list):
             tol = 1e-10 * (1.0 + abs(gi))
@@ -298,8 +307,8 @@ class CurveTracer:
                 h *= 0.5
                 continue
             t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, state.t, corr.jac)
-            chord = _norm(corr.ev.r - state.ev.r)
-            turn = _norm(t_out - state.t_out) if speed > 0 else 0.0
+            chord = _dist(corr.ev.r, state.ev.r)
+            turn = _dist(t_out, state.t_out) if speed > 0 else 0.0
             err = chord * turn / 8.0
             if err > self._step_tol or turn > 0.35:
                 if (self.system.kind == "edge" and speed > 0 and float(t_out @ state.t_out) < -0.5
@@ -312,9 +321,9 @@ class CurveTracer:
                 continue
             factor = 2.0 if err <= 0 else min(2.0, max(0.25, math.sqrt(0.5 * self._step_tol / err)))
             mult = self._mult(corr.ev, corr.x, state.mult.normal if state.mult.ok else None)
-            length = _norm(corr.x - state.x)
-            bend = (t - state.t) / length if length > 0 else None
-            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac, bend), ""
+            length = _dist(corr.x, state.x)
+            bend = (t - state.t) * (1.0 / length) if length > 0 else None
+            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac, bend, length=length), ""
         return None, "step size fell below min_step without a converged corrector"
 
     # -- layer 3: iterate --------------------------------------------------------------
@@ -357,12 +366,12 @@ class CurveTracer:
             # a periodic variable (a joint that turns fully) closes the curve modulo its period
             turns = periodic_offset(self._periods, new.x - x0) if self._periods is not None else None
             x_new = new.x if turns is None else new.x - turns
-            from_start = _norm(x_new - x0)
+            from_start = _dist(x_new, x0)
             far = max(far, from_start)
             close = 0.25 * max(new.h, opts.initial_step)
             # the segment's distance to x0 is at least |new - x0| - |new - old|: skip the exact test when that is far
             if (n_step >= 2 and far > 4.0 * opts.initial_step
-                    and from_start - _norm(new.x - state.x) < 1.01 * close + 1e-12
+                    and from_start - new.length < 1.01 * close + 1e-12
                     and segment_distance(x0, state.x if turns is None else state.x - turns, x_new) < close):
                 if turns is None or not np.any(turns):
                     line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)

@@ -99,6 +99,32 @@ class PlanarStewart(ParallelMechanism):
         flat = np.array(lengths + unit + dphi)
         return flat[:3], flat[3:9].reshape(3, 2), flat[9:].reshape(3, 1)
 
+    def rows_with_jacobian(self, u: np.ndarray, w: np.ndarray, modes: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The three legs and (with ``modes``) the two mode functions with their Jacobian, in plain floats.
+
+        >>> m = PlanarStewart()
+        >>> g, dg = m.rows_with_jacobian(np.array([1.0, 1.2]), np.array([0.0]), modes=True)
+        >>> g.round(4).tolist(), dg.shape
+        ([1.562, 1.562, 1.2, 1.2, -2.4], (5, 3))
+        """
+        x, y, phi = float(u[0]), float(u[1]), float(w[0])
+        c, s = math.cos(phi), math.sin(phi)
+        vals, rows = [], []
+        for (bx, by), a in _LEGS:
+            dx, dy = x + a * c - bx, y + a * s - by
+            length = math.sqrt(dx * dx + dy * dy)
+            vals.append(length)
+            if length == 0.0:  # a zero-length leg (continuation through it): no direction
+                rows += (math.nan, math.nan, math.nan)
+                continue
+            rows += (dx / length, dy / length, (a * (dy * c - dx * s)) / length)
+        if modes:
+            vals += (y - s, 2.0 * (s * (x - 2.0) - y * c))
+            rows += (0.0, 1.0, -c, 2.0 * s, -2.0 * c, 2.0 * (c * (x - 2.0) + y * s))
+        flat = np.array(vals + rows)
+        n = len(vals)
+        return flat[:n], flat[n:].reshape(n, 3)
+
     def inputs_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """``sum_i weights_i d^2 l_i / d(x, y, phi)^2`` (3, 3).
 

@@ -127,6 +127,9 @@ class _MechanismTask(StandardForm):
         self._w_fixed = np.zeros(nw)
         for j, val in fixed.items():
             self._w_fixed[j] = val
+        #: the parallel evaluation's fast path: one :meth:`rows_with_jacobian` call gives g and dg
+        self._packed = self._parallel and self._all_free and not self.bounded_w
+        self._with_modes = bool(self.mode_indices)
 
     def _w(self, z: np.ndarray) -> np.ndarray:
         if not self.fixed:
@@ -143,6 +146,10 @@ class _MechanismTask(StandardForm):
         zm = z[:nzm]
         nv = mech.n_inputs
         plain = not self.bounded_w and not self.n_extra and not self.mode_indices
+        if self._parallel and self._packed:
+            # every intermediate free, none bounded: g = (inputs, constraints, modes) in one call
+            g, dg = mech.rows_with_jacobian(zm, w, self._with_modes)
+            return Evaluation(z, zm.copy(), self._dr_parallel, g, dg, _NO_H, self._no_dh)
         if self._parallel:
             r = zm.copy()
             dr = self._dr_parallel
