@@ -103,7 +103,15 @@ def insert_point(poly: np.ndarray, w: np.ndarray, p: np.ndarray, w_p: float) -> 
 
 def faces(polylines: list[np.ndarray]) -> list[Polygon]:
     """The faces of the arrangement of ``polylines`` (noded at every crossing)."""
-    lines = [LineString(p) for p in polylines if len(p) >= 2]
+    return faces_of([LineString(p) for p in polylines if len(p) >= 2])
+
+
+def faces_of(lines: list[BaseGeometry]) -> list[Polygon]:
+    """The faces of the arrangement of line geometries (noded at every crossing).
+
+    Give already-noded linework as one geometry: it is united as it is,
+    without being split into a line per piece first.
+    """
     if not lines:
         return []
     return [f for f in polygonize(unary_union(lines)) if f.area > 0.0]

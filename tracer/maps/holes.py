@@ -36,7 +36,7 @@ from shapely.ops import unary_union
 from tracer.base.result import BoundaryPiece, WorkspaceMap
 from tracer.core.standard_form import StandardForm
 from tracer.geometry.cycles import cycle_polyline
-from tracer.geometry.regions import even_odd_region, faces, polygonal
+from tracer.geometry.regions import even_odd_region, faces_of, polygonal
 
 __all__ = ["HoleReport", "find_holes", "add_holes", "reachable", "starts_near"]
 
@@ -273,12 +273,15 @@ def find_holes(form: StandardForm, wmap: WorkspaceMap, tol: float, seed: int = 0
     zs = np.vstack([c.z for c in wmap.curves if c.n_points])
     rs = np.vstack([c.r for c in wmap.curves if c.n_points])
     grid = max(1e-4 * tol, 1e-12 * size)
-    noded = shapely.set_precision(unary_union([LineString(x) for x in lines]), grid)
     rings = [np.asarray(r.coords) for poly in getattr(region, "geoms", [region]) for r in [poly.exterior, *poly.interiors]]
+    # the curves and the region's rings snapped to one grid together: a ring runs along curves, and snapped
+    # apart the two would leave a sliver face between every pair of their segments; the lines simplified
+    # within a tenth of tol (faces are tested 20 tol inside) have fewer vertices to node
+    noded = shapely.set_precision(unary_union([LineString(x).simplify(0.1 * tol) for x in lines + rings]), grid)
     depth = max(20.0 * tol, 1e-4 * size)
     rng = np.random.default_rng(seed)
     lost = []
-    for face in faces([np.asarray(g.coords) for g in getattr(noded, "geoms", [noded])] + rings):
+    for face in faces_of([noded]):
         if face.area < depth * depth:
             continue  # holds no disc of radius depth: a sliver between coincident polylines
         core = face.buffer(-depth)

@@ -122,14 +122,41 @@ def _least_turn(exits: list[Exit], d_in: np.ndarray) -> Exit:
     return min(tied, key=lambda e: (e.curve, e.index, e.step))
 
 
+#: Segments per chunk of :func:`_segment_crossings` (chunks whose boxes are apart are not compared).
+_CHUNK = 24
+
+
 def _segment_crossings(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, float]]:
-    """Proper crossings of polylines ``a`` and ``b``: (segment of a, segment of b, parameter on a's segment)."""
+    """Proper crossings of polylines ``a`` and ``b``: (segment of a, segment of b, parameter on a's segment).
+
+    The polylines are cut into chunks of :data:`_CHUNK` segments; only chunks
+    whose bounding boxes meet are compared segment by segment, so long curves
+    far apart or meeting once cost little.  Sorted by (segment of a, segment of b).
+    """
     if a.shape[0] < 2 or b.shape[0] < 2:
         return []
     lo_a, hi_a = a.min(axis=0), a.max(axis=0)
     lo_b, hi_b = b.min(axis=0), b.max(axis=0)
     if np.any(hi_a < lo_b) or np.any(hi_b < lo_a):
         return []
+    na, nb = a.shape[0] - 1, b.shape[0] - 1
+    if na <= _CHUNK and nb <= _CHUNK:
+        return _crossings_dense(a, b, 0, 0)
+    starts_a, starts_b = range(0, na, _CHUNK), range(0, nb, _CHUNK)
+    box_a = np.array([np.concatenate([a[i:i + _CHUNK + 1].min(axis=0), a[i:i + _CHUNK + 1].max(axis=0)]) for i in starts_a])
+    box_b = np.array([np.concatenate([b[j:j + _CHUNK + 1].min(axis=0), b[j:j + _CHUNK + 1].max(axis=0)]) for j in starts_b])
+    apart = ((box_a[:, None, 2] < box_b[None, :, 0]) | (box_b[None, :, 2] < box_a[:, None, 0])
+             | (box_a[:, None, 3] < box_b[None, :, 1]) | (box_b[None, :, 3] < box_a[:, None, 1]))
+    out: list[tuple[int, int, float]] = []
+    for ia, ib in zip(*np.nonzero(~apart)):
+        i0, j0 = int(ia) * _CHUNK, int(ib) * _CHUNK
+        out += _crossings_dense(a[i0:i0 + _CHUNK + 1], b[j0:j0 + _CHUNK + 1], i0, j0)
+    out.sort(key=lambda h: (h[0], h[1]))
+    return out
+
+
+def _crossings_dense(a: np.ndarray, b: np.ndarray, off_a: int, off_b: int) -> list[tuple[int, int, float]]:
+    """:func:`_segment_crossings` of two short polylines, every segment pair at once (indices offset)."""
     p, r = a[:-1], a[1:] - a[:-1]
     q, sv = b[:-1], b[1:] - b[:-1]
     cross = r[:, None, 0] * sv[None, :, 1] - r[:, None, 1] * sv[None, :, 0]
@@ -139,7 +166,7 @@ def _segment_crossings(a: np.ndarray, b: np.ndarray) -> list[tuple[int, int, flo
         u = (qp[..., 0] * r[:, None, 1] - qp[..., 1] * r[:, None, 0]) / cross
     hit = (np.abs(cross) > 1e-300) & (t > 1e-9) & (t < 1 - 1e-9) & (u > 1e-9) & (u < 1 - 1e-9)
     ii, jj = np.nonzero(hit)
-    return [(int(i), int(j), float(t[i, j])) for i, j in zip(ii, jj)]
+    return [(int(i) + off_a, int(j) + off_b, float(t[i, j])) for i, j in zip(ii, jj)]
 
 
 def _switch_at_crossing(curves: list, ci: int, start: int, step: int, taken: set, tol: float = 0.0,
