@@ -50,7 +50,6 @@ def newton(
     max_iter: int = 30,
     max_step: float | None = None,
     z_of: Callable[[np.ndarray], np.ndarray] | None = None,
-    contraction: float | None = None,
 ) -> NewtonResult:
     """Gauss-Newton / minimum-norm Newton on ``F(x) = 0``.
 
@@ -70,11 +69,6 @@ def newton(
         Steps longer than this are shortened to it.
     z_of : callable, optional
         The standard-form variables of ``x`` (identity by default).
-    contraction : float, optional
-        Give up (not converged) as soon as a step fails to shrink the
-        residual to this fraction of the last one: from a good start Newton
-        contracts fast, and a start it does not contract from is not worth
-        more iterations (a continuation step then halves instead).
 
     Square systems converge quadratically; underdetermined ones converge to a
     nearby point of the solution set.
@@ -108,9 +102,7 @@ def newton(
         x = x + dx
         ev = form.evaluate(z_of(x))
         res, jac = equations(ev, x)
-        last, err = err, max_abs(res)
-        if contraction is not None and not err <= contraction * last and err > tol:
-            return NewtonResult(x, ev, False, err, it)
+        err = max_abs(res)
     return NewtonResult(x, ev, err <= tol, err, max_iter)
 
 

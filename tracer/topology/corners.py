@@ -26,16 +26,13 @@ logger = logging.getLogger(__name__)
 
 #: Longest Euler prediction of a continuation step (half Newton's step cap).
 _MAX_PREDICTION = 0.25
-#: Newton iterations of an intermediate continuation step (from a prediction it needs one or two;
-#: one that needs more, or that does not halve the residual every iteration, is halved instead,
-#: which also gives up sooner where no corner exists).
-_MAX_ITER_ON_THE_WAY = 5
-#: Residual an intermediate step is solved to (it only has to keep the continuation on its branch).
-_TOL_ON_THE_WAY = 1e-6
+#: Newton iterations of an intermediate continuation step (from a prediction it needs two or three;
+#: one that needs more is halved instead, which also gives up sooner where no corner exists).
+_MAX_ITER_ON_THE_WAY = 6
 
 
 def solve_corner_by_continuation(
-    form: StandardForm, active: ActiveSet, z_start: np.ndarray, steps: int = 4, tol: float = 1e-13
+    form: StandardForm, active: ActiveSet, z_start: np.ndarray, steps: int = 8, tol: float = 1e-13
 ) -> np.ndarray | None:
     """Move the targets of ``active`` from their values at ``z_start`` to the bounds.
 
@@ -70,9 +67,8 @@ def solve_corner_by_continuation(
         size = float(np.sqrt(move @ move))
         # a long prediction (near a singular configuration) is not trusted: Newton starts from z there
         z_pred = z + move if size <= _MAX_PREDICTION else z
-        last = t == 1.0
-        out = newton(form, at_targets, z_pred, tol=tol if last else _TOL_ON_THE_WAY,
-                     max_iter=12 if last else _MAX_ITER_ON_THE_WAY, max_step=0.5, contraction=None if last else 0.5)
+        out = newton(form, at_targets, z_pred, tol=tol if t == 1.0 else 1e-8, max_iter=12 if t == 1.0 else _MAX_ITER_ON_THE_WAY,
+                     max_step=0.5)
         if out.converged:
             z = out.z
             t_done = t
