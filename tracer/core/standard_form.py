@@ -68,6 +68,17 @@ class StandardForm(ABC):
     def coordinates(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The mechanism coordinates ``(u, v, w)`` of z."""
 
+    def coordinates_many(self, zs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`coordinates` of the rows of ``zs``, stacked: ``(U, V, W)``, one row per point.
+
+        A loop by default; tasks built on a mechanism use its array methods.
+        """
+        zs = np.atleast_2d(np.asarray(zs, float))
+        parts = [self.coordinates(z) for z in zs]
+        if not parts:
+            return np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0))
+        return tuple(np.array([np.asarray(p[i], float) for p in parts]) for i in range(3))  # type: ignore[return-value]
+
     @abstractmethod
     def initial_guess(self) -> np.ndarray:
         """A point z in the working assembly mode (not necessarily feasible)."""

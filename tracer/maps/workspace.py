@@ -774,10 +774,7 @@ def _to_map(form: StandardForm, ex: Explorer, r0: np.ndarray, mode: str) -> Work
         tr = c.trace
         if periods is not None and tr.z.shape[0]:  # the whole curve by the same turns: it stays continuous
             tr.z = tr.z - periodic_offset(periods, tr.z[0] - z_home)
-        coords = [form.coordinates(z) for z in tr.z]
-        u = np.array([x[0] for x in coords])
-        v = np.array([x[1] for x in coords])
-        w = np.array([x[2] for x in coords])
+        u, v, w = form.coordinates_many(tr.z)
         signs = tr.active.signs()
         sl = tr.lam * signs if tr.lam.size else tr.lam
         normals, lam = tr.normals.copy(), tr.lam.copy()

@@ -104,6 +104,9 @@ class Deduplicated(StandardForm):
     def coordinates(self, z: np.ndarray):
         return self.base.coordinates(z)
 
+    def coordinates_many(self, zs: np.ndarray):
+        return self.base.coordinates_many(zs)
+
     def initial_guess(self) -> np.ndarray:
         return self.base.initial_guess()
 

@@ -97,6 +97,9 @@ class PlaneSection(StandardForm):
     def coordinates(self, z: np.ndarray):
         return self.base.coordinates(z)
 
+    def coordinates_many(self, zs: np.ndarray):
+        return self.base.coordinates_many(zs)
+
     def initial_guess(self) -> np.ndarray:
         z = self.base.initial_guess()
         # move the guess onto the plane along the normal (exact when R is the identity)

@@ -314,6 +314,29 @@ class _MechanismTask(StandardForm):
         assert isinstance(mech, SerialMechanism)
         return mech.outputs(zm, w), zm.copy(), w
 
+    def coordinates_many(self, zs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`coordinates` of many configurations (rows of ``zs``) with the mechanism's array methods.
+
+        >>> from tracer.mechanisms import PlanarStewart
+        >>> t = Accessible(PlanarStewart())
+        >>> zs = np.array([[1.0, 1.2, 0.0], [0.5, 1.0, 0.2]])
+        >>> u, v, w = t.coordinates_many(zs)
+        >>> bool(np.allclose(v[1], t.coordinates(zs[1])[1])), u.shape, w.shape
+        (True, (2, 2), (2, 1))
+        """
+        mech = self.mechanism
+        zs = np.atleast_2d(np.asarray(zs, float))
+        n = zs.shape[0]
+        if self.fixed:
+            w = np.tile(self._w_fixed, (n, 1))
+            w[:, self._free_list] = zs[:, self.nz_main :]
+        else:
+            w = zs[:, self.nz_main :].copy()
+        zm = zs[:, : self.nz_main].copy()
+        if isinstance(mech, ParallelMechanism):
+            return zm, np.asarray(mech.inputs_many(zm, w), float).reshape(n, mech.n_inputs), w
+        return np.asarray(mech.outputs_many(zm, w), float).reshape(n, mech.n_outputs), zm, w
+
     def initial_guess(self) -> np.ndarray:
         main, w = self.mechanism.home()
         return np.concatenate([np.asarray(main, float), np.asarray(w, float)[list(self.free_w)]])
