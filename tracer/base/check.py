@@ -189,6 +189,13 @@ def _check_parallel(c: _Checker, m: ParallelMechanism, u: np.ndarray, w: np.ndar
                   m.constraint_names, m.output_names, at)
         c.compare("constraints", "dc/dw", dcw, _fd(lambda x: m.constraints(u, x)[0], w, nc, c.step),
                   m.constraint_names, m.intermediate_names, at)
+    if type(m).rows_with_jacobian is not ParallelMechanism.rows_with_jacobian:
+        # an own one-pass evaluation (the tracer's hot path) must equal the separate calls it replaces
+        for modes in (False, True):
+            g, dg = m.rows_with_jacobian(u, w, modes)
+            g0, dg0 = ParallelMechanism.rows_with_jacobian(m, u, w, modes)
+            c.same("rows_with_jacobian", f"the values (modes={modes})", g, g0, at)
+            c.same("rows_with_jacobian", f"the Jacobian (modes={modes})", dg, dg0, at)
 
 
 def _check_serial(c: _Checker, m: SerialMechanism, v: np.ndarray, w: np.ndarray) -> None:

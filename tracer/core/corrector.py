@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import osqp
 import scipy.sparse as sp
+from scipy.linalg.lapack import dgesv as _dgesv, dposv as _dposv
 
 from tracer.base.options import parse_qp_backend
 
@@ -73,12 +74,17 @@ def min_norm_step(jac: np.ndarray, res: np.ndarray) -> np.ndarray:
         a = float(j0 @ j0)
         if a > 0.0:
             return (-float(res[0]) / a) * j0
-    try:
-        if rows == cols:
-            return np.linalg.solve(jac, -res)
-        return jac.T @ np.linalg.solve(jac @ jac.T, -res)
-    except np.linalg.LinAlgError:
-        return np.linalg.lstsq(jac, -res, rcond=None)[0]
+    # LAPACK directly (numpy.linalg.solve's checks cost more than the solve at these sizes):
+    # LU for a square system, Cholesky of J J^T otherwise; lstsq where either finds no full rank
+    if rows == cols:
+        _, _, x, info = _dgesv(jac, -res)
+        if info == 0 and np.all(np.isfinite(x)):
+            return x
+    else:
+        _, y, info = _dposv(jac @ jac.T, -res)
+        if info == 0 and np.all(np.isfinite(y)):
+            return jac.T @ y
+    return np.linalg.lstsq(jac, -res, rcond=None)[0]
 
 
 def _solve_3x3(jac: np.ndarray, res: np.ndarray) -> np.ndarray | None:

@@ -301,6 +301,8 @@ class FoldSystem(CurveSystem):
         self.n_vars = form.N + form.k + self.s + form.m
         #: None until known: whether the form gives analytic second derivatives.
         self._analytic: bool | None = None
+        #: The limits' weights in the Hessian (-lambda on the active ones), reused: zero off the active set.
+        self._g_weights = np.zeros(form.p)
         #: Variables frozen at their start value (columns on which no output, active limit or
         #: constraint depends: their stationarity rows vanish identically), and those values.
         self.frozen = np.zeros(0, dtype=int)
@@ -333,21 +335,25 @@ class FoldSystem(CurveSystem):
 
     def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         form = self.form
-        z, n, lam, nu = self._parts(x)
         big_n, k, s, m = form.N, form.k, self.s, form.m
-        res = np.concatenate([
-            ev.g[self.idx] - self.targets,
-            ev.h,
-            self._stationarity(ev, n, lam, nu),
-            [0.5 * (float(n @ n) - 1.0)],
-        ])
-        jac = np.zeros((self.n_equations, self.n_vars))
-        jac[:s, :big_n] = ev.dg[self.idx]
-        jac[s : s + m, :big_n] = ev.dh
+        z, n, lam, nu = x[:big_n], x[big_n : big_n + k], x[big_n + k : big_n + k + s], x[big_n + k + s :]
+        dg_s = ev.dg[self.idx_sel]
         row = s + m
+        res = np.empty(self.n_equations)
+        res[:s] = ev.g[self.idx_sel] - self.targets
+        stat = ev.dr.T @ n - dg_s.T @ lam
+        if m:
+            res[s:row] = ev.h
+            stat -= ev.dh.T @ nu
+        res[row : row + big_n] = stat
+        res[-1] = 0.5 * (float(n @ n) - 1.0)
+        jac = np.zeros((self.n_equations, self.n_vars))
+        jac[:s, :big_n] = dg_s
+        if m:
+            jac[s:row, :big_n] = ev.dh
         hess = None
         if self._analytic is not False:
-            g_weights = np.zeros(form.p)
+            g_weights = self._g_weights
             g_weights[self.idx] = -lam
             hess = form.weighted_hessian(z, n, g_weights, -nu)
             self._analytic = hess is not None
@@ -355,14 +361,15 @@ class FoldSystem(CurveSystem):
             jac[row : row + big_n, :big_n] = hess
         else:
             eps = 1e-7 * (1.0 + float(np.max(np.abs(z))))
-            base = res[row : row + big_n]
+            base = res[row : row + big_n].copy()
             for j in range(big_n):
                 zp = z.copy()
                 zp[j] += eps
                 jac[row : row + big_n, j] = (self._stationarity(form.evaluate(zp), n, lam, nu) - base) / eps
         jac[row : row + big_n, big_n : big_n + k] = ev.dr.T
-        jac[row : row + big_n, big_n + k : big_n + k + s] = -ev.dg[self.idx].T
-        jac[row : row + big_n, big_n + k + s :] = -ev.dh.T
+        jac[row : row + big_n, big_n + k : big_n + k + s] = -dg_s.T
+        if m:
+            jac[row : row + big_n, big_n + k + s :] = -ev.dh.T
         jac[-1, big_n : big_n + k] = n
         if self.frozen.size:
             # the stationarity rows of variables nothing active depends on are 0 = 0: hold them instead

@@ -1,0 +1,178 @@
+"""Benchmark: every speed goal of the tracer in one run, beside its baselines.
+
+One table, one core (BLAS limited to one thread), CPU seconds
+(``time.process_time``: the least of ``--repeat`` runs after a warm-up, so
+other work on a shared machine inflates it as little as possible):
+
+* planar Stewart platform, full topology at the default chord tolerance and
+  boundary only, with the ray sweep (PLANSTEW) at the ray count whose
+  accuracy first matches the tracer's (``err(robust)`` of
+  ``bench_planar_stewart``) and the ratio at equal accuracy;
+* the tracer's cost per traced point on that map (the corrector loop only);
+* the serial 3R arm;
+* the 6-3 platform's A[0°, 0°, 0°]: topology and volume, with the volume's
+  error against the exact 317.8772371;
+* the 6-3 platform's plane theta = 0, thesis reading and free reading;
+* the thesis-reading fan of 24 planes (left out with ``--quick``).
+
+Usage::
+
+    PYTHONPATH=. python benchmarks/goals.py [--quick] [--repeat N]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import math  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
+from typing import Any, Callable, Sequence  # noqa: E402
+
+if __package__ in (None, ""):  # run as a script: make the repository importable
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import benchmarks  # noqa: E402,F401  (puts tests/oracles on the path)
+import tracer  # noqa: E402
+from benchmarks.bench_planar_stewart import measure  # noqa: E402
+from benchmarks.baselines.ray_sweep import ray_sweep  # noqa: E402
+from tracer.base.options import MapOptions  # noqa: E402
+from tracer.core import trace as _trace  # noqa: E402
+from tracer.mechanisms import Serial3R, Stewart63  # noqa: E402
+from tracer.mechanisms.planar_stewart import STANDARD_LIMITS, PlanarStewart  # noqa: E402
+from tracer.tasks.dedup import Deduplicated  # noqa: E402
+from tracer.tasks.slices import vertical_plane  # noqa: E402
+from tracer.tasks.task import Accessible, FixedIntermediate  # noqa: E402
+
+#: Gosselin's exact volume of A[0°, 0°, 0°] (also ``tests/test_fan.py``).
+EXACT_VOLUME = 317.8772371
+
+
+@dataclass
+class Goal:
+    case: str
+    goal: float  #: seconds (or microseconds, or a ratio: see ``unit``)
+    value: float
+    unit: str = "s"
+    note: str = ""
+    #: True when a larger value is better (a speed ratio)
+    larger_is_better: bool = False
+
+    @property
+    def met(self) -> bool:
+        if math.isnan(self.value):
+            return False
+        return self.value >= self.goal if self.larger_is_better else self.value <= self.goal
+
+
+def cpu_time(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
+    """The least CPU time of ``repeat`` runs after one warm-up run, and the last result."""
+    result = fn()
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.process_time()
+        result = fn()
+        best = min(best, time.process_time() - t0)
+    return best, result
+
+
+def per_point(fn: Callable[[], Any]) -> tuple[float, int]:
+    """CPU seconds per traced point inside ``CurveTracer.trace`` during one run of ``fn``, and the points."""
+    acc = {"t": 0.0, "n": 0}
+    original = _trace.CurveTracer.trace
+
+    def timed(self, *args, **kwargs):
+        t0 = time.process_time()
+        out = original(self, *args, **kwargs)
+        acc["t"] += time.process_time() - t0
+        acc["n"] += int(out.stats.get("traced", 0))
+        return out
+
+    _trace.CurveTracer.trace = timed
+    try:
+        fn()
+    finally:
+        _trace.CurveTracer.trace = original
+    return acc["t"] / max(acc["n"], 1), acc["n"]
+
+
+def planar_goals(repeat: int) -> list[Goal]:
+    lo, hi = STANDARD_LIMITS
+    mech = PlanarStewart(lo, hi)
+    t_full, wmap = cpu_time(lambda: tracer.map_workspace(mech), repeat)
+    t_bdry, _ = cpu_time(lambda: tracer.map_workspace(mech, options=MapOptions(interior=False)), repeat)
+    err = measure(wmap.boundary_polyline(), lo, hi).robust
+    best_pt = min(per_point(lambda: tracer.map_workspace(mech))[0] for _ in range(max(repeat, 3)))
+    # the ray sweep at doubling ray counts until its accuracy matches the tracer's
+    rays, sweep_note, t_rays = 288, "", math.nan
+    while rays <= 4608:
+        t_rays, res = cpu_time(lambda n=rays: ray_sweep(lo, hi, n_rays=n), 1)
+        e_rays = measure(res.polygon, lo, hi).robust
+        if e_rays <= err:
+            sweep_note = f"{rays} rays reach {e_rays:.2e} in {t_rays:.3f} s"
+            break
+        rays *= 2
+    else:
+        sweep_note = f"not reached with {rays // 2} rays"
+    ratio = t_rays / t_full if sweep_note.startswith(str(rays)) else math.nan
+    return [
+        Goal("planar full topology (default, self-check on)", 0.050, t_full,
+             note=f"area {wmap.area():.9f}, boundary error {err:.2e}, status {wmap.status or 'closed'!r}"),
+        Goal("planar boundary only", 0.025, t_bdry),
+        Goal("planar: ray sweep at equal accuracy / tracer", 10.0, ratio, unit="x", larger_is_better=True,
+             note=sweep_note),
+        Goal("per traced point (pure Python, planar map)", 60.0, best_pt * 1e6, unit="us"),
+    ]
+
+
+def serial_goal(repeat: int) -> Goal:
+    t, wmap = cpu_time(lambda: tracer.map_workspace(Serial3R()), repeat)
+    exact = 37.0 * math.pi / 6.0 + 7.0 * math.sqrt(3.0)
+    return Goal("serial 3R (default)", 0.15, t, note=f"area error {wmap.area() - exact:+.1e}")
+
+
+def spatial_goals(repeat: int, fan: bool) -> list[Goal]:
+    from tracer.maps.fan import map_reading_fan
+    from tracer.maps.spatial import map_spatial
+
+    out = []
+    t, sm = cpu_time(lambda: map_spatial(FixedIntermediate(Stewart63(), [0.0, 0.0, 0.0])), max(1, repeat // 3))
+    out.append(Goal("6-3 A[0,0,0] topology + volume", 1.0, t,
+                    note=f"volume error {sm.volume / EXACT_VOLUME - 1:+.1e} (goal 1e-5), {len(sm.slices)} slices"))
+    thesis = Deduplicated(vertical_plane(FixedIntermediate(Stewart63(), [0.0, 0.0], indices=[0, 2]), 0.0))
+    t, w = cpu_time(lambda: tracer.map_workspace(thesis), 1)
+    out.append(Goal("6-3 plane theta = 0, thesis reading", 3.0, t, note=f"area {w.area():.4f}"))
+    free = Deduplicated(vertical_plane(Accessible(Stewart63()), 0.0))
+    t, w = cpu_time(lambda: tracer.map_workspace(free, options=MapOptions(interior=False, probe_rays=36)), 1)
+    out.append(Goal("6-3 plane theta = 0, free reading", 3.0, t, note=f"area {w.area():.3f}"))
+    if fan:
+        t0 = time.process_time()
+        res = map_reading_fan(Stewart63(), "thesis", n_planes=24)
+        out.append(Goal("thesis-reading fan of 24 planes", 10.0, time.process_time() - t0,
+                        note=f"volume {res.volume:.3f}, failed planes {res.failed}"))
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="leave out the 24-plane fan")
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args(argv)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"speed goals, one core; CPU seconds, least of {args.repeat} runs; load {load:.2f}")
+    goals = planar_goals(args.repeat) + [serial_goal(args.repeat)] + spatial_goals(args.repeat, not args.quick)
+    print(f"\n{'case':50s} {'goal':>9s} {'now':>10s} {'now/goal':>9s}  met  notes")
+    for g in goals:
+        ratio = g.value / g.goal if not math.isnan(g.value) else math.nan
+        print(f"{g.case:50s} {g.goal:>7.3g}{g.unit:<2s} {g.value:>8.4g}{g.unit:<2s} {ratio:>9.2f}  "
+              f"{'yes' if g.met else 'no ':3s}  {g.note}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
