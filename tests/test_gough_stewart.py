@@ -69,6 +69,7 @@ def test_thesis_6_3_kinematics_are_the_builtin():
             np.testing.assert_allclose(a, b, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_thesis_6_3_volume_at_level_orientation_is_the_builtin():
     """examples/stewart_6_3.toml gives the built-in's volume to 1e-6 (here the same 2-node quadrature on both,
     to keep the test short; the default 6-node volumes agree too: 317.87207989513 both, 1.7e-13 apart)."""
@@ -96,6 +97,7 @@ def test_fixed_orientation_slices_are_intersections_of_shells(name, w):
         assert area == pytest.approx(shell_slice_area(c, g["lo"], g["hi"], z), rel=1e-6, abs=1e-6), z
 
 
+@pytest.mark.slow
 def test_passive_joint_limits_shrink_a_slice_by_the_measured_amount():
     """At a level platform the cone ``angle(leg, z) <= theta`` cuts a horizontal slice in a disc of radius
     ``h tan(theta)`` about each shell centre: the limited slice is exact with shapely, and sampled poses agree."""

@@ -16,6 +16,7 @@ from tracer.tasks.readings import reading_plane
 from tracer_cli.main import main
 
 
+@pytest.mark.slow
 def test_plane_20_is_the_fans_plane_20(tmp_path):
     """Issue 10: ``--plane 20`` once fixed alpha = gamma = 0 about the base axes (area 92.72); the fan tilts in the plane."""
     out = tmp_path / "p20.json"

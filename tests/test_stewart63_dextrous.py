@@ -21,6 +21,7 @@ def dex():
     return map_spatial_dextrous(MECH, [0.0, 0.0, 0.0], 2, RANGE, volume=False, exact_heights=2)
 
 
+@pytest.mark.slow
 def test_topology_a_prime_c_prime_i_prime_to_n_prime(dex):
     smap = dex.result
     assert (len(smap.points), len(smap.lines), len(smap.surfaces)) == (8, 18, 12)
@@ -30,6 +31,7 @@ def test_topology_a_prime_c_prime_i_prime_to_n_prime(dex):
     assert np.allclose(top.r[:2], 0, atol=1e-9) and np.allclose(bottom.r[:2], 0, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_z_range_matches_both_members(dex):
     # the intersection's top is A[0,0,-30]'s top; its bottom the on-axis point C' (z = 6.535)
     lo30, hi30 = exact.z_extent(MECH, [0, 0, RANGE[0]], MECH.input_limits.lo, MECH.input_limits.hi)
@@ -37,6 +39,7 @@ def test_z_range_matches_both_members(dex):
     assert dex.result.z_min == pytest.approx(6.5352411, abs=1e-6) and dex.result.z_min > lo30
 
 
+@pytest.mark.slow
 def test_every_point_feasible_at_both_ends_and_the_mid_angle(dex):
     assert dex.mid_violation == 0.0  # check (2.31)
     for c in dex.result.lines:
@@ -45,12 +48,14 @@ def test_every_point_feasible_at_both_ends_and_the_mid_angle(dex):
                 assert exact.is_inside(MECH, [0, 0, gamma], u, tol=1e-9)
 
 
+@pytest.mark.slow
 def test_exact_set_equals_the_intersection_on_slices(dex):
     assert len(dex.exact_slices) == 2
     for z, a_int, a_exact, haus in dex.exact_slices:
         assert a_exact == pytest.approx(a_int, rel=1e-9) and haus < 1e-9
 
 
+@pytest.mark.slow
 def test_three_fold_symmetry(dex):
     pts = np.array([p.r for p in dex.result.points])
     c, s = math.cos(2 * math.pi / 3), math.sin(2 * math.pi / 3)

@@ -272,12 +272,17 @@ class EdgeSystem(CurveSystem):
         return np.concatenate((ev.dg[self.idx_sel], ev.dh))
 
     def equations(self, ev: Evaluation, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if not ev.h.size:
+            return ev.g[self.idx_sel] - self.targets, ev.dg[self.idx_sel]
         return self.residual(ev), self.jacobian(ev)
 
     def multipliers_at(self, ev: Evaluation, x: np.ndarray) -> Multipliers:
-        if self.form.k != 2:
+        form = self.form
+        if form.k != 2:
             # a line of a k >= 3 dimensional set has a cone of normals: not tracked
-            return Multipliers(np.zeros(self.form.k), np.zeros(len(self.active)), np.zeros(self.form.m), True, 1.0)
+            return Multipliers(np.zeros(form.k), np.zeros(len(self.active)), np.zeros(form.m), True, 1.0)
+        if form.N == 3 and len(self.idx) + form.m == 2:  # the planar curves: plain floats
+            return _multipliers_3x4(ev, self.idx_sel, 2, len(self.idx))
         return multipliers(ev, self.active, self.idx_sel)
 
 
