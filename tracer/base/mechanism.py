@@ -201,6 +201,10 @@ class Mechanism(ABC):
         }
 
 
+#: ``(class, owner)`` -> whether ``owner``'s own ``rows_with_jacobian`` holds for the class (see ``_own_rows_apply``).
+_OWN_ROWS: dict[tuple[type, type], bool] = {}
+
+
 class ParallelMechanism(Mechanism):
     """Case (i): inverse kinematics ``v = v(u, w)`` is explicit."""
 
@@ -218,6 +222,24 @@ class ParallelMechanism(Mechanism):
         """``(v, dv/du, dv/dw)`` in one call; override when sharing work is cheaper."""
         dv_du, dv_dw = self.inputs_jacobian(u, w)
         return self.inputs(u, w), dv_du, dv_dw
+
+    def _own_rows_apply(self, owner: type) -> bool:
+        """Whether ``owner``'s own :meth:`rows_with_jacobian` holds for this object.
+
+        It does unless a subclass below ``owner`` changed one of the functions
+        it evaluates in one pass (then the default assembly, from the
+        subclass's own methods, is used: one code path for every mechanism).
+        """
+        cls = type(self)
+        if cls is owner:
+            return True
+        key = (cls, owner)
+        known = _OWN_ROWS.get(key)
+        if known is None:
+            names = ("inputs", "inputs_jacobian", "inputs_with_jacobian", "constraints", "constraint_names",
+                     "mode_functions", "mode_function_names")
+            known = _OWN_ROWS[key] = all(getattr(cls, n) is getattr(owner, n) for n in names)
+        return known
 
     def rows_with_jacobian(self, u: np.ndarray, w: np.ndarray, modes: bool) -> tuple[np.ndarray, np.ndarray]:
         """Every bounded function of a task that frees all intermediates, and its Jacobian, in one call.

@@ -171,6 +171,103 @@ class PlanarParallel(ParallelMechanism):
         dv_dw = (np.einsum("ij,ij->i", d, drp) * inv)[:, None]
         return length, dv_du, dv_dw
 
+    def rows_with_jacobian(self, u: np.ndarray, w: np.ndarray, modes: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The legs and (with ``modes``) the mode functions with their Jacobian over ``(x, y, phi)``, in plain floats.
+
+        The same values as the separate calls (:meth:`inputs_with_jacobian`,
+        :meth:`mode_functions`): ``det J / prod |J_i|`` with its gradient from
+        the legs' second derivatives, or the dyad's two side indicators.
+
+        >>> m = PlanarParallel([[0, 0], [4, 0], [1, 3]], [[-1, 0], [1, 0], [0, 1]], [2] * 3, [5] * 3)
+        >>> u, w = np.array([1.5, 1.0]), np.array([0.2])
+        >>> g, dg = m.rows_with_jacobian(u, w, modes=True)
+        >>> g0, dg0 = ParallelMechanism.rows_with_jacobian(m, u, w, modes=True)
+        >>> bool(np.allclose(g, g0, atol=1e-13) and np.allclose(dg, dg0, atol=1e-12))
+        True
+        """
+        if not self._own_rows_apply(PlanarParallel):  # a subclass changed what this pass evaluates
+            return ParallelMechanism.rows_with_jacobian(self, u, w, modes)
+        x, y, phi = float(u[0]), float(u[1]), float(w[0])
+        c, s = math.cos(phi), math.sin(phi)
+        vals: list[float] = []
+        rows: list[float] = []
+        legs = []
+        for (bx, by), (px, py) in self._plain_legs():
+            fx, fy = c * px - s * py, s * px + c * py  # R p; R' p = (-fy, fx)
+            dx, dy = x + fx - bx, y + fy - by
+            length = math.sqrt(dx * dx + dy * dy)
+            vals.append(length)
+            inv = 1.0 / max(length, 1e-300)  # a leg of zero length has no direction: a zero row
+            nx, ny = dx * inv, dy * inv
+            rows += (nx, ny, (fx * dy - fy * dx) * inv)
+            legs.append((nx, ny, length, -fy, fx, fx, fy))
+        if modes and self.mode_function_names():
+            dyad = self._dyad()
+            if dyad is None:
+                self._det_rows(rows, legs, vals)
+            else:
+                self._dyad_rows(dyad, x, y, legs, vals, rows)
+        flat = np.array(vals + rows)
+        n = len(vals)
+        return flat[:n], flat[n:].reshape(n, 3)
+
+    def _plain_legs(self) -> tuple[tuple[tuple[float, float], tuple[float, float]], ...]:
+        if "_plain" not in self.__dict__:
+            self._plain = tuple(((float(b[0]), float(b[1])), (float(p[0]), float(p[1])))
+                                for b, p in zip(self.base, self.platform))
+        return self._plain
+
+    @staticmethod
+    def _det_rows(rows: list[float], legs: list, vals: list[float]) -> None:
+        """Append ``det J / prod |J_i|`` and its gradient (as ``ParallelMechanism._hadamard_with_gradient``)."""
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = rows[0:3], rows[3:6], rows[6:9]
+        norms2 = (a0 * a0 + a1 * a1 + a2 * a2, b0 * b0 + b1 * b1 + b2 * b2, c0 * c0 + c1 * c1 + c2 * c2)
+        if min(norms2) == 0.0:
+            vals.append(0.0)
+            rows += (0.0, 0.0, 0.0)
+            return
+        prod = math.sqrt(norms2[0] * norms2[1] * norms2[2])
+        cof = ((b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0),  # adj(J)[:, 0]
+               (a2 * c1 - a1 * c2, a0 * c2 - a2 * c0, a1 * c0 - a0 * c1),  # adj(J)[:, 1]
+               (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))  # adj(J)[:, 2]
+        det = a0 * cof[0][0] + a1 * cof[0][1] + a2 * cof[0][2]
+        grad = [0.0, 0.0, 0.0]
+        for i, (nx, ny, length, ex, ey, fx, fy) in enumerate(legs):
+            g = rows[3 * i : 3 * i + 3]
+            k = det / norms2[i]
+            vec = (cof[i][0] - k * g[0], cof[i][1] - k * g[1], cof[i][2] - k * g[2])
+            inv = 1.0 / max(length, 1e-300)
+            # the leg's Hessian: (D^T D - grad grad^T) / l, D = [I | R'p], and -n . R p in (phi, phi)
+            dd = ((1.0, 0.0, ex), (0.0, 1.0, ey), (ex, ey, ex * ex + ey * ey))
+            for p_ in range(3):
+                acc = 0.0
+                for q in range(3):
+                    acc += (dd[p_][q] - g[p_] * g[q]) * inv * vec[q]
+                grad[p_] += acc
+            grad[2] += -(nx * fx + ny * fy) * vec[2]
+        vals.append(det / prod)
+        rows += (grad[0] / prod, grad[1] / prod, grad[2] / prod)
+
+    def _dyad_rows(self, dyad: tuple[tuple[int, int], int], x: float, y: float, legs: list, vals: list[float],
+                   rows: list[float]) -> None:
+        """Append the dyad's side indicators and their gradients (as :meth:`mode_functions`)."""
+        (i, j), k = dyad
+        plain = self._plain_legs()
+        (bix, biy), _ = plain[i]
+        (bjx, bjy), _ = plain[j]
+        (bkx, bky), _ = plain[k]
+        _, _, _, exi, eyi, fxi, fyi = legs[i]
+        _, _, _, exk, eyk, fxk, fyk = legs[k]
+        tix, tiy = x + fxi, y + fyi  # platform joints in the world frame
+        tkx, tky = x + fxk, y + fyk
+        e0, e1 = bjx - bix, bjy - biy
+        vals.append(e0 * (tiy - biy) - e1 * (tix - bix))
+        rows += (-e1, e0, e0 * eyi - e1 * exi)
+        a0, a1 = tkx - tix, tky - tiy
+        b0, b1 = bkx - tkx, bky - tky
+        vals.append(a0 * b1 - a1 * b0)
+        rows += (a1, -a0, (exk - exi) * b1 - a0 * eyk - (eyk - eyi) * b0 + a1 * exk)
+
     def inputs_hessians(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Each leg's second derivatives ``d^2 l_i / d(x, y, phi)^2``, shape (3, 3, 3).
 

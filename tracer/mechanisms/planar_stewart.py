@@ -107,6 +107,8 @@ class PlanarStewart(ParallelMechanism):
         >>> g.round(4).tolist(), dg.shape
         ([1.562, 1.562, 1.2, 1.2, -2.4], (5, 3))
         """
+        if not self._own_rows_apply(PlanarStewart):  # a subclass changed what this pass evaluates
+            return ParallelMechanism.rows_with_jacobian(self, u, w, modes)
         x, y, phi = float(u[0]), float(u[1]), float(w[0])
         c, s = math.cos(phi), math.sin(phi)
         vals, rows = [], []
