@@ -38,7 +38,10 @@ from tracer.core.standard_form import StandardForm
 from tracer.geometry.cycles import cycle_polyline
 from tracer.geometry.regions import even_odd_region, faces_of, polygonal
 
-__all__ = ["HoleReport", "find_holes", "add_holes", "reachable", "starts_near"]
+__all__ = ["HoleReport", "find_holes", "add_holes", "reachable", "starts_near", "WITNESSES"]
+
+#: Key in ``WorkspaceMap.stats`` of the reached faces' ``(r, z)`` (the map removes it before it is returned).
+WITNESSES = "_face_witnesses"
 
 logger = logging.getLogger(__name__)
 
@@ -53,6 +56,8 @@ class HoleReport:
     #: Unreachable faces that touch the region's outer boundary (not holes: the outer cycle is wrong there).
     outer_faces: int = 0
     seconds: float = 0.0
+    #: ``(r, z)`` of every reached face: its test point and the configuration that reaches it.
+    witnesses: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
 
 
 def _is_parallel(form: StandardForm) -> bool:
@@ -292,11 +297,14 @@ def find_holes(form: StandardForm, wmap: WorkspaceMap, tol: float, seed: int = 0
             continue
         rep.faces += 1
         r = np.array([p.x, p.y])
-        if reachable(form, r, starts_near(form, r, zs, rs, rng), least_squares_starts=3) is not None:
-            continue
-        # confirm with many more starts before calling a face unreachable (holes are rare, errors costly)
-        if reachable(form, r, starts_near(form, r, zs, rs, rng, 8, 48), least_squares_starts=12) is None:
+        z_r = reachable(form, r, starts_near(form, r, zs, rs, rng), least_squares_starts=3)
+        if z_r is None:
+            # confirm with many more starts before calling a face unreachable (holes are rare, errors costly)
+            z_r = reachable(form, r, starts_near(form, r, zs, rs, rng, 8, 48), least_squares_starts=12)
+        if z_r is None:
             lost.append(face)
+        else:
+            rep.witnesses.append((r, np.asarray(z_r, float)))
     rep.unreachable = len(lost)
     if lost:
         union = polygonal(unary_union([f.buffer(grid) for f in lost]).buffer(-grid))
@@ -326,6 +334,8 @@ def add_holes(form: StandardForm, wmap: WorkspaceMap, tol: float, seed: int = 0)
     the holes found.
     """
     rep = find_holes(form, wmap, tol, seed)
+    # the reached faces' configurations: the self-check verifies them instead of solving its face points again
+    wmap.stats[WITNESSES] = list(wmap.stats.get(WITNESSES, [])) + rep.witnesses
     for cycle in rep.holes:
         wmap.extra_cycles.append(cycle)
         for piece in cycle:

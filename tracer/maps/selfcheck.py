@@ -42,6 +42,7 @@ from tracer.geometry.cycles import cycle_polyline
 from tracer.geometry.regions import EMPTY, even_odd_region
 from tracer.maps.check_draws import DrawSpace, checkable, draw, draw_box
 from tracer.maps.check_solves import feasible_many, random_corners
+from tracer.maps.holes import WITNESSES
 
 __all__ = ["CheckReport", "checkable", "map_region", "self_check"]
 
@@ -58,6 +59,8 @@ class CheckReport:
     outside: int = 0  #: feasible configurations whose outputs lie outside the region
     largest_distance: float = 0.0
     faces: int = 0  #: face points tested (b)
+    #: of those, faces holding a configuration the hole search found (verified here by evaluation, not solved again)
+    witnessed: int = 0
     infeasible: int = 0  #: face points no configuration reaches
     probes: int = 0
     probes_outside: int = 0
@@ -76,7 +79,7 @@ class CheckReport:
 
     def as_dict(self) -> dict[str, object]:
         return {"samples": self.samples, "drawn": self.drawn, "seed": self.seed, "outside": self.outside,
-                "largest_distance": self.largest_distance, "faces": self.faces, "infeasible": self.infeasible,
+                "largest_distance": self.largest_distance, "faces": self.faces, "infeasible": self.infeasible, "witnessed": self.witnessed,
                 "probes": self.probes, "probes_outside": self.probes_outside, "corners": self.corners,
                 "corners_outside": self.corners_outside, "mirror": self.mirror, "seconds": self.seconds,
                 "status": self.status}
@@ -227,6 +230,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
     grid = max(1e-3 * tol, 1e-12 * size)
     face_r, face_starts = [], []
     arrangement = []
+    witnessed = _verified_witnesses(form, wmap.stats.get(WITNESSES) or [])
     if face_points:
         # the curves simplified within ``tol`` (the face points lie 20 tol inside their faces): fewer segments
         noded = shapely.set_precision(unary_union([shapely.LineString(x).simplify(tol) for x in lines]), grid)
@@ -241,6 +245,9 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
         p = core.representative_point()
         if not region.contains(p):
             continue
+        if witnessed.shape[0] and bool(np.any(shapely.contains_xy(face, witnessed[:, 0], witnessed[:, 1]))):
+            rep.witnessed += 1  # a feasible configuration reaches a point of this face: it is reached
+            continue
         r = np.array([p.x, p.y])
         near = np.argsort(np.linalg.norm(rs_all - r, axis=1))[:3]
         starts = [zs_all[k].copy() for k in near]
@@ -250,7 +257,7 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             starts = [space.embed(r, z0[nz:])[0] for z0 in starts]
         face_r.append(r)
         face_starts.append(starts)
-    rep.faces = len(face_r)
+    rep.faces = len(face_r) + rep.witnessed
     if face_r:
         n_st = len(face_starts[0])
         found = feasible_many(space, np.repeat(np.array(face_r), n_st, axis=0), np.vstack(face_starts), 1e-9)
@@ -285,6 +292,26 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
                 rep.samples, rep.drawn, rep.outside, rep.infeasible, rep.faces, rep.seconds,
                 ", ".join(f"{k} {v:.3f}" for k, v in phases.items()), f" -- {rep.status}" if rep.status else "")
     return rep
+
+
+def _verified_witnesses(form: StandardForm, witnesses: list[tuple[np.ndarray, np.ndarray]],
+                        tol: float = 1e-8) -> np.ndarray:
+    """The outputs ``r`` (rows) of the witnesses ``(r, z)`` whose configuration ``z`` holds, evaluated here:
+    ``R(z) = r``, every limit and mode function and every equality within ``tol`` (relative)."""
+    out = []
+    for r, z in witnesses:
+        try:
+            ev = form.evaluate(np.asarray(z, float))
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+            continue
+        r = np.asarray(r, float)
+        g = np.asarray(ev.g, float)
+        slack = tol * (1.0 + np.abs(g))
+        if (ev.r.shape == r.shape and np.all(np.abs(ev.r - r) <= tol * (1.0 + np.abs(r)))
+                and np.all(g >= form.lo - slack) and np.all(g <= form.hi + slack)
+                and np.all(np.abs(np.asarray(ev.h, float)) <= tol)):
+            out.append(r)
+    return np.array(out, float).reshape(-1, 2)
 
 
 def _outside_feasible(space: DrawSpace, cand: list[tuple[float, np.ndarray]], zlo: np.ndarray, zhi: np.ndarray,

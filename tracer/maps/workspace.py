@@ -23,7 +23,7 @@ from tracer.geometry.polygons import polyline_distance
 from tracer.topology.probe import angle_mask, farthest_seed, probe_boundary, probe_gaps, push_out
 from tracer.core.newton import newton
 from tracer.base.errors import TracerError
-from tracer.maps.holes import add_holes, reachable, starts_near
+from tracer.maps.holes import WITNESSES, add_holes, reachable, starts_near
 from tracer.core.standard_form import periodic_offset, periods_of
 from tracer.geometry.regions import faces, even_odd_region
 from tracer.topology.probe import nearest_reachable
@@ -105,8 +105,8 @@ def map_workspace(
                 add_holes(mode_form, wmap, 10.0 * options_r.trace.chord_tolerance + 1e-9, seed=options.check_seed)
             if options.check_samples and not wmap.boundary_status:
                 _check_and_reseed(mode_form, wmap, probes, options, options_r, True)
-            wmap.stats.pop("radiating", None)
-            wmap.stats.pop(_EXPLORATION, None)
+            for key in ("radiating", _EXPLORATION, WITNESSES):
+                wmap.stats.pop(key, None)
             return wmap
 
         return map_all_modes(form, options, radiating_point_at, corners, t0, map_mode=map_mode, merge=_merge)
@@ -123,8 +123,8 @@ def map_workspace(
             _check_and_reseed(form, wmap, probes, options, options_r, all_components)
         else:
             wmap.notes.append(f"not self-checked: {checkable(form)}")
-    wmap.stats.pop("radiating", None)
-    wmap.stats.pop(_EXPLORATION, None)
+    for key in ("radiating", _EXPLORATION, WITNESSES):
+        wmap.stats.pop(key, None)
     wmap.stats["seconds"] = time.perf_counter() - t0
     return wmap
 
