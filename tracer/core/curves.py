@@ -62,9 +62,8 @@ def null_vector(a: np.ndarray) -> tuple[np.ndarray, float]:
         return _null_2x3(a)
     if rows == 3:
         return _null_3x4(a)
-    keep = _minor_columns(cols)
-    minors = np.transpose(a[:, keep], (1, 0, 2))
-    vec = np.linalg.det(minors) * np.where(np.arange(cols) % 2 == 0, 1.0, -1.0)
+    keep, signs = _minor_columns(cols)
+    vec = np.linalg.det(np.transpose(a[:, keep], (1, 0, 2))) * signs
     size = float(np.sqrt(vec @ vec))
     scale = float(np.prod(np.sqrt(np.einsum("ij,ij->i", a, a))))
     if size == 0.0 or scale == 0.0:
@@ -101,13 +100,14 @@ def _null_3x4(a: np.ndarray) -> tuple[np.ndarray, float]:
     return np.array(c) / size, size / scale
 
 
-_MINOR_COLUMNS: dict[int, np.ndarray] = {}
+_MINOR_COLUMNS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
-def _minor_columns(cols: int) -> np.ndarray:
-    """Row j lists the columns kept when column j is deleted."""
+def _minor_columns(cols: int) -> tuple[np.ndarray, np.ndarray]:
+    """Row j lists the columns kept when column j is deleted; and the minors' signs ``(-1)^j``."""
     if cols not in _MINOR_COLUMNS:
-        _MINOR_COLUMNS[cols] = np.array([[c for c in range(cols) if c != j] for j in range(cols)])
+        _MINOR_COLUMNS[cols] = (np.array([[c for c in range(cols) if c != j] for j in range(cols)]),
+                                np.where(np.arange(cols) % 2 == 0, 1.0, -1.0))
     return _MINOR_COLUMNS[cols]
 
 

@@ -148,8 +148,8 @@ class Serial3R(SerialMechanism):
         x2, y2 = x3 + l2 * math.cos(a2), y3 + l2 * math.sin(a2)
         x1, y1 = x2 + l1 * math.cos(a1), y2 + l1 * math.sin(a1)
         wx, wy = float(weights[0]), float(weights[1])
-        tail = (-(wx * x1 + wy * y1), -(wx * x2 + wy * y2), -(wx * x3 + wy * y3))
-        return np.array([[tail[max(i, j)] for j in range(3)] for i in range(3)])
+        t0, t1, t2 = -(wx * x1 + wy * y1), -(wx * x2 + wy * y2), -(wx * x3 + wy * y3)
+        return np.array(((t0, t1, t2), (t1, t1, t2), (t2, t2, t2)))  # entry (i, j): the tail from max(i, j)
 
     def joints(self, v: np.ndarray) -> dict[str, np.ndarray]:
         """Positions of joints J1 (origin), J2, J3 and the working point P (for drawing).
