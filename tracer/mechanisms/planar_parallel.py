@@ -292,8 +292,33 @@ class PlanarParallel(ParallelMechanism):
         return out
 
     def inputs_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
-        """``sum_i weights_i d^2 l_i / d(x, y, phi)^2`` (3, 3), from :meth:`inputs_hessians`."""
-        return np.tensordot(np.asarray(weights, float), self.inputs_hessians(u, w), axes=1)
+        """``sum_i weights_i d^2 l_i / d(x, y, phi)^2`` (3, 3), in plain floats (as :meth:`inputs_hessians`).
+
+        >>> m = PlanarParallel([[0, 0], [4, 0], [1, 3]], [[-1, 0], [1, 0], [0, 1]], [2] * 3, [5] * 3)
+        >>> u, w, wt = np.array([1.5, 1.0]), np.array([0.2]), np.array([0.3, -1.0, 2.0])
+        >>> bool(np.allclose(m.inputs_hessian(u, w, wt), np.tensordot(wt, m.inputs_hessians(u, w), axes=1)))
+        True
+        """
+        x, y, phi = float(u[0]), float(u[1]), float(w[0])
+        c, s = math.cos(phi), math.sin(phi)
+        out = [[0.0] * 3 for _ in range(3)]
+        for wt, ((bx, by), (px, py)) in zip(np.asarray(weights, float).tolist(), self._plain_legs()):
+            if wt == 0.0:
+                continue
+            fx, fy = c * px - s * py, s * px + c * py  # R p; R' p = (-fy, fx)
+            ex, ey = -fy, fx
+            dx, dy = x + fx - bx, y + fy - by
+            length = max(math.sqrt(dx * dx + dy * dy), 1e-300)
+            nx, ny = dx / length, dy / length
+            g = (nx, ny, nx * ex + ny * ey)
+            dd = ((1.0, 0.0, ex), (0.0, 1.0, ey), (ex, ey, ex * ex + ey * ey))
+            scale = wt / length
+            for p_ in range(3):
+                row = out[p_]
+                for q in range(3):
+                    row[q] += scale * (dd[p_][q] - g[p_] * g[q])
+            out[2][2] -= wt * (nx * fx + ny * fy)
+        return np.array(out)
 
     # --- assembly modes ------------------------------------------------------------------------
 
