@@ -106,6 +106,10 @@ def planar_goals(repeat: int) -> list[Goal]:
     mech = PlanarStewart(lo, hi)
     t_full, wmap = cpu_time(lambda: tracer.map_workspace(mech), repeat)
     t_bdry, _ = cpu_time(lambda: tracer.map_workspace(mech, options=MapOptions(interior=False)), repeat)
+    # the same without the self-check (MapOptions.check_samples = 0): the tracer's own cost
+    t_full_nc, _ = cpu_time(lambda: tracer.map_workspace(mech, options=MapOptions(check_samples=0)), repeat)
+    t_bdry_nc, _ = cpu_time(lambda: tracer.map_workspace(mech, options=MapOptions(interior=False, check_samples=0)),
+                            repeat)
     err = measure(wmap.boundary_polyline(), lo, hi).robust
     best_pt = min(per_point(lambda: tracer.map_workspace(mech))[0] for _ in range(max(repeat, 3)))
     # the ray sweep at doubling ray counts until its accuracy matches the tracer's
@@ -124,6 +128,8 @@ def planar_goals(repeat: int) -> list[Goal]:
         Goal("planar full topology (default, self-check on)", 0.050, t_full,
              note=f"area {wmap.area():.9f}, boundary error {err:.2e}, status {wmap.status or 'closed'!r}"),
         Goal("planar boundary only", 0.025, t_bdry),
+        Goal("  the same two without the self-check: full", 0.050, t_full_nc, note="check_samples=0"),
+        Goal("  ... boundary only", 0.025, t_bdry_nc, note="check_samples=0"),
         Goal("planar: ray sweep at equal accuracy / tracer", 10.0, ratio, unit="x", larger_is_better=True,
              note=sweep_note),
         Goal("per traced point (pure Python, planar map)", 60.0, best_pt * 1e6, unit="us"),
