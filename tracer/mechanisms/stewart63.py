@@ -210,23 +210,52 @@ class Stewart63(ParallelMechanism):
             self.platform = self.platform @ turn.T
         self.base.setflags(write=False)
         self.platform.setflags(write=False)
-        self._cache: dict[tuple[float, float, float], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._cache: dict[tuple[float, float, float], tuple[np.ndarray, np.ndarray, None]] = {}
+        self._legs_cache: dict[tuple[float, float, float], list[tuple]] = {}
+        self._base_rows = [tuple(row) for row in self.base.tolist()]
+        self._platform_xy = [(row[0], row[1]) for row in self.platform.tolist()]
 
-    def _frame(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Per-leg platform offsets ``R p_k`` (6, 3), their base offsets, and ``dR/dw_j p_k`` (3, 6, 3); cached."""
+    def _leg_frame(self, w: np.ndarray) -> list[tuple]:
+        """Per leg ``(ox, oy, oz, dq/dalpha, dq/dbeta, dq/dgamma)``: ``R p_k - B_i`` and ``dR/dw_j p_k``; cached.
+
+        Plain floats from the closed form of ``R = Ry(beta) Rx(alpha) Rz(gamma)`` applied to the
+        platform joints (which lie in the platform plane): no matrix products, no arrays.
+        """
+        key = (float(w[0]), float(w[1]), float(w[2]))
+        hit = self._legs_cache.get(key)
+        if hit is not None:
+            return hit
+        a, b, g = key
+        ca, sa, cb, sb, cg, sg = math.cos(a), math.sin(a), math.cos(b), math.sin(b), math.cos(g), math.sin(g)
+        hit = []
+        for k, (px, py) in enumerate(self._platform_xy):
+            e1 = px * cg - py * sg  # Rz(gamma) p_k = (e1, e2, 0)
+            e2 = px * sg + py * cg
+            sae1, sae2 = sa * e1, sa * e2
+            q = (cb * e1 + sb * sae2, ca * e2, cb * sae2 - sb * e1)  # Ry Rx (e1, e2, 0)
+            q_a = (sb * ca * e2, -sae2, cb * ca * e2)
+            q_b = (q[2], 0.0, -cb * e1 - sb * sae2)
+            q_g = (sb * sae1 - cb * e2, ca * e1, sb * e2 + cb * sae1)
+            for bx, by, bz in self._base_rows[2 * k:2 * k + 2]:
+                hit.append((q[0] - bx, q[1] - by, q[2] - bz, q_a, q_b, q_g))
+        if len(self._legs_cache) > 64:
+            self._legs_cache.clear()
+        self._legs_cache[key] = hit
+        return hit
+
+    def _frame(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, None]:
+        """Per-leg platform offsets ``R p_k - B_i`` (6, 3) and ``dR/dw_j p_k`` (3, 6, 3), as arrays; cached."""
         key = (float(w[0]), float(w[1]), float(w[2]))
         hit = self._cache.get(key)
         if hit is not None:
             return hit
-        (rx, drx), (ry, dry), (rz, drz) = _rx(w[0]), _ry(w[1]), _rz(w[2])
-        p = self.platform[_PLATFORM_OF_LEG]
-        rot = ry @ rx @ rz
-        offs = p @ rot.T - self.base
-        dps = np.stack([p @ m.T for m in (ry @ drx @ rz, dry @ rx @ rz, ry @ rx @ drz)])
+        rows = self._leg_frame(w)
+        offs = np.array([r[:3] for r in rows])
+        dps = np.array([[r[3 + j] for r in rows] for j in range(3)])
         if len(self._cache) > 64:
             self._cache.clear()
-        self._cache[key] = (offs, dps, rot)
-        return offs, dps, rot
+        self._cache[key] = (offs, dps, None)
+        return offs, dps, None
 
     def _legs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Leg vectors ``T_k - B_i``, shape ``(6, 3)``."""
@@ -234,13 +263,28 @@ class Stewart63(ParallelMechanism):
         return np.asarray(u, float) + offs
 
     def inputs_with_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(v, dv/du, dv/dw)`` in one pass."""
-        offs, dps, _ = self._frame(w)
-        legs = np.asarray(u, float) + offs
-        length = np.sqrt(np.einsum("ij,ij->i", legs, legs))
-        unit = legs / length[:, None]
-        dv_dw = np.einsum("ij,kij->ik", unit, dps)
-        return length, unit, dv_dw
+        """``(v, dv/du, dv/dw)`` in one pass (plain floats: six legs are too few for array operations to pay).
+
+        >>> m = Stewart63()
+        >>> u, w = np.array([1.0, -0.5, 9.0]), np.array([0.1, -0.2, 0.3])
+        >>> v, du, dw = m.inputs_with_jacobian(u, w)
+        >>> eps = 1e-6
+        >>> fd = (m.inputs(u, w + [0, 0, eps]) - m.inputs(u, w - [0, 0, eps])) / (2 * eps)
+        >>> bool(np.allclose(v, m.inputs(u, w)) and np.allclose(dw[:, 2], fd, atol=1e-8))
+        True
+        """
+        ux, uy, uz = float(u[0]), float(u[1]), float(u[2])
+        lengths, units, dv_dw = [], [], []
+        sqrt = math.sqrt
+        for ox, oy, oz, q_a, q_b, q_g in self._leg_frame(w):
+            lx, ly, lz = ux + ox, uy + oy, uz + oz
+            length = sqrt(lx * lx + ly * ly + lz * lz)
+            ex, ey, ez = lx / length, ly / length, lz / length
+            lengths.append(length)
+            units.append((ex, ey, ez))
+            dv_dw.append((ex * q_a[0] + ey * q_a[1] + ez * q_a[2], ex * q_b[0] + ez * q_b[2],
+                          ex * q_g[0] + ey * q_g[1] + ez * q_g[2]))
+        return np.array(lengths), np.array(units), np.array(dv_dw)
 
     def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Leg lengths ``l1..l6`` (eq. 3.3 with 3.4)."""

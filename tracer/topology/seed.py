@@ -69,11 +69,45 @@ def _feasible_near(form: StandardForm, z0: np.ndarray) -> np.ndarray:
                    constraints=cons, method="SLSQP", options={"maxiter": 300, "ftol": 1e-14})
     ev = form.evaluate(res.x)
     if form.violation(ev.g) > 1e-8:
+        # z0 may be a point of symmetry between small components (the axis of a slice whose pieces lie
+        # around it), where SLSQP stalls and which way it leaves depends on rounding: least squares on the
+        # limits' violations from deterministic starts around z0 finds a feasible configuration
+        x = _violation_descent(form, z0)
+        if x is not None:
+            res.x = x
+            ev = form.evaluate(x)
+    if form.violation(ev.g) > 1e-8:
         raise EmptyWorkspaceError(
             f"the limits min={form.lo.tolist()} max={form.hi.tolist()} of {list(form.g_names)} admit no "
             f"configuration near the working mode (violation {form.violation(ev.g):.3g}); widen the limits"
         )
     return res.x
+
+
+def _violation_descent(form: StandardForm, z0: np.ndarray, n_starts: int = 12) -> np.ndarray | None:
+    """A feasible configuration by least squares on the limits' violations, from ``z0`` and starts around it."""
+    lo, hi = form.lo, form.hi
+
+    def fun(z: np.ndarray) -> np.ndarray:
+        ev = form.evaluate(z)
+        return np.concatenate([np.maximum(lo - ev.g, 0.0), np.maximum(ev.g - hi, 0.0), ev.h])
+
+    def jac(z: np.ndarray) -> np.ndarray:
+        ev = form.evaluate(z)
+        below, above = (lo - ev.g > 0.0).astype(float)[:, None], (ev.g - hi > 0.0).astype(float)[:, None]
+        return np.vstack([-below * ev.dg, above * ev.dg, ev.dh])
+
+    rng = np.random.default_rng(0)
+    scale = 0.1 * (1.0 + float(np.linalg.norm(z0)))
+    for k in range(n_starts):
+        # farther and farther out (the components may lie well away from z0)
+        start = z0 if k == 0 else z0 + scale * 2.0 ** ((k - 1) // 3) * rng.standard_normal(z0.size)
+        with np.errstate(all="ignore"):
+            sol = least_squares(fun, start, jac=jac, xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100)
+        ev = form.evaluate(sol.x)
+        if np.all(np.isfinite(sol.x)) and form.violation(ev.g) <= 1e-9 and (not ev.h.size or np.max(np.abs(ev.h)) <= 1e-9):
+            return sol.x
+    return None
 
 
 class LastEvaluation:
