@@ -40,6 +40,7 @@ from tracer.maps.selfcheck import checkable, self_check
 from tracer.maps.workspace import _to_map as workspace_to_map
 from tracer.maps.spatial_check import check_volume, empty_slice_check
 from tracer.maps.spatial_result import SpatialMap, Surface
+from tracer.maps.spatial_reuse import SliceTemplate, labeled_crossings, slice_from_template, slice_template
 from tracer.base.checks import check_count, check_options, check_positive
 
 __all__ = ["Surface", "SpatialMap", "map_spatial", "z_range"]
@@ -210,11 +211,16 @@ def _surface_poles(form: StandardForm, lines: list[MapCurve], starts: list[np.nd
     return out
 
 
+#: Slices traced from their interval's template (:mod:`tracer.maps.spatial_reuse`) use this multiple of the
+#: chord tolerance: their areas integrate the traced tangents (Hermite), accurate far below the tolerance.
+REUSED_COARSENING = 10.0
+
 #: Intervals longer than this fraction of the z range get two more nodes and the smoothing substitution.
 LONG_INTERVAL = 0.15
 
 
-def _gauss_nodes(breaks: list[float], nodes: int) -> tuple[list[tuple[float, float]], list[int]]:
+def _gauss_nodes(breaks: list[float], nodes: int,
+                 blocks: list[range] | None = None) -> tuple[list[tuple[float, float]], list[int]]:
     """``(z, weight)`` of composite Gauss-Legendre with ``nodes`` per interval between ``breaks``.
 
     Where a piece of a slice appears or vanishes, at the intervals' ends, the
@@ -226,7 +232,8 @@ def _gauss_nodes(breaks: list[float], nodes: int) -> tuple[list[tuple[float, flo
     with 28 slices instead of 24.
 
     Returns the nodes ``(z, weight)`` and, per interval, the index of its
-    middle node (where the slices' full self-check runs).
+    middle node (where the slices' full self-check runs); ``blocks`` (a list)
+    receives each interval's range of node indices.
 
     >>> nodes, middles = _gauss_nodes([0.0, 0.1, 1.0], 3)  # a short interval (3 nodes), a long one (5, smoothed)
     >>> len(nodes), middles
@@ -242,6 +249,8 @@ def _gauss_nodes(breaks: list[float], nodes: int) -> tuple[list[tuple[float, flo
             continue
         long = b - a > LONG_INTERVAL * span
         middles.append(len(out) + (nodes + 2 if long else nodes) // 2)
+        if blocks is not None:
+            blocks.append(range(len(out), len(out) + (nodes + 2 if long else nodes)))
         if long:
             x, wts = np.polynomial.legendre.leggauss(nodes + 2)
             for xi, wi in zip(x, wts):
@@ -403,44 +412,30 @@ def _surfaces(points: list[MapPoint], lines: list[MapCurve]) -> list[Surface]:
 
 def _crossings(section: StandardForm, lines: list[MapCurve], height: float) -> list[np.ndarray]:
     """Where the 3-D lines cross the plane: the corners of the slice, solved exactly."""
-    out = []
-    for c in lines:
-        dz = c.r[:, 2] - height
-        for k in np.nonzero(dz[:-1] * dz[1:] <= 0.0)[0]:
-            if dz[k] == dz[k + 1]:
-                continue
-            tau = dz[k] / (dz[k] - dz[k + 1])
-            z0 = c.z[k] + tau * (c.z[k + 1] - c.z[k])
-            idx = list(c.active.indices)
-            targets = c.active.targets(section.lo, section.hi)
-
-            def at_limits(ev, _z, idx=idx, targets=targets):
-                return np.concatenate([ev.g[idx] - targets, ev.h]), np.vstack([ev.dg[idx], ev.dh])
-
-            res = newton(section, at_limits, z0, tol=1e-12, max_iter=20)
-            if res.converged and section.violation(res.ev.g) <= 1e-9:
-                out.append(res.z)
-    return out
+    return [z for _, z in labeled_crossings(section, lines, height)]
 
 
-def _slice_map(section: StandardForm, corners: list[np.ndarray], opts: MapOptions, retries: int = 2):
+def _slice_map(section: StandardForm, corners: list[np.ndarray], opts: MapOptions, retries: int = 2,
+               keep: list[Explorer] | None = None):
     """Map a slice from its known corners: trace its curves and walk every component.
 
     A walk that fails (features finer than the chord tolerance, e.g. islands
     1e-4 wide beside the main piece) is retried at a 30 times finer tolerance.
+    ``keep`` (a list) receives the exploration of a walk that closed.
     """
     if not corners:
         return None
-    wmap, failed = _slice_once(section, corners, opts)
+    wmap, failed = _slice_once(section, corners, opts, keep)
     if failed and retries > 0:
         finer = replace(opts, trace=replace(opts.trace, chord_tolerance=opts.trace.chord_tolerance / 30.0))
-        return _slice_map(section, corners, finer, retries - 1)
+        return _slice_map(section, corners, finer, retries - 1, keep)
     if wmap is not None and failed:
         wmap.boundary_status = failed
     return wmap
 
 
-def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptions):
+def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptions,
+                keep: list[Explorer] | None = None):
     ex = Explorer(section, opts)
     for z in corners:
         ex.add_point(z, active_set_of(section, section.evaluate(z).g, 1e-9), PointKind.BIFURCATION)
@@ -455,21 +450,40 @@ def _slice_once(section: StandardForm, corners: list[np.ndarray], opts: MapOptio
     if not cycles:
         return None, failed or "no cycle"
     ex.boundary, ex.extra_cycles = cycles[0], cycles[1:]
+    if keep is not None and not failed:
+        keep.append(ex)
     return workspace_to_map(section, ex, np.zeros(2), section.mode(corners[0])), failed
 
 
 def _slice_task(form: StandardForm, lines: list[MapCurve], z: float, opts: MapOptions, check: int = 0,
-                seed: int = 0) -> tuple[float, list[tuple[ActiveSet, np.ndarray]] | None, dict[str, Any]]:
+                seed: int = 0, template: SliceTemplate | None = None,
+                make_template: bool = False) -> tuple[float, list[tuple[ActiveSet, np.ndarray]] | None, dict[str, Any]]:
     """Map the slice at height ``z``: ``(area, boundary pieces, check)``, ``(0, None, check)`` if it failed.
 
     ``check`` (a sample count; 0: none) runs the planar self-check on the
     slice: random configurations in its plane must map into its region; a
     negative count also tests face points and corners.  A slice with no
     corner is tested for emptiness by the same samples.
+
+    With a ``template`` (another slice of the same interval,
+    :mod:`tracer.maps.spatial_reuse`) only its curves are traced, from their
+    corners; if that fails the slice is mapped in full.  ``make_template``
+    puts this slice's template (or None) in ``check["template"]``.
     """
     section = horizontal_slice(form, z)
     info: dict[str, Any] = {"z": float(z)}
-    wmap = _slice_map(section, _crossings(section, lines, z), opts)
+    wmap = None
+    if template is not None:
+        wmap = slice_from_template(section, lines, z, opts, template)
+        info["reused"] = wmap is not None
+    if wmap is None:
+        crossings = labeled_crossings(section, lines, z)
+        keep: list[Explorer] = []
+        wmap = _slice_map(section, [c for _, c in crossings], opts, keep=keep if make_template else None)
+        if make_template:
+            size = max((float(np.linalg.norm(section.evaluate(c).r)) for _, c in crossings), default=1.0)
+            info["template"] = slice_template(keep[-1], crossings, size) if keep and wmap is not None \
+                and not wmap.boundary_status else None
     n_check = abs(int(check))
     if wmap is not None and wmap.boundary_status:
         logger.warning("slice z = %.6g: %s", z, wmap.boundary_status)
@@ -521,12 +535,8 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
     size = 2.0 * max(float(np.linalg.norm(p.r[:2])) for p in smap.points) if smap.points else 1.0
     opts = MapOptions(trace=TraceOptions(), interior=False, relative_tolerance=rel_tol).resolved(size)
     contours: list[tuple[float, list[tuple[ActiveSet, np.ndarray]]]] = []
-    gauss, middles = _gauss_nodes(merged, nodes)
-
-    def done(i: int, out: tuple[float, list | None, dict]) -> None:
-        if out[1] is not None:
-            contours.append((gauss[i][0], out[1]))
-            say(f"slice {len(contours)} at z = {gauss[i][0]:.4f}: area {out[0]:.6f}")
+    blocks: list[range] = []
+    gauss, middles = _gauss_nodes(merged, nodes, blocks)
 
     lines = smap.lines
     if executor is not None and hasattr(executor, "scatter"):
@@ -534,10 +544,34 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
         [lines] = executor.scatter([lines], broadcast=True)
     # every slice's own samples; the full planar check (face points, corners) at the middle node of each interval
     light = max(check_samples // 5, 50) if check_samples else 0
-    full = set(middles) if check_samples else set()
-    jobs = [(form, lines, z, opts, (-check_samples if i in full else light), check_seed + i)
-            for i, (z, _) in enumerate(gauss)]
-    results = run_all(_slice_task, jobs, executor, done)
+    results: list[tuple[float, list | None, dict] | None] = [None] * len(gauss)
+    # slices traced from a template: coarser steps (their areas use the traced tangents), no step cap but the
+    # chord tolerance; a slice mapped in full after a failed template falls back to these too
+    reused_opts = replace(opts, trace=replace(opts.trace, chord_tolerance=REUSED_COARSENING * opts.trace.chord_tolerance,
+                                              max_step=max(opts.trace.max_step, 0.25 * size)))
+
+    def run(todo: list[int], templates: dict[int, SliceTemplate | None] | None) -> None:
+        def done(j: int, out: tuple[float, list | None, dict]) -> None:
+            i = todo[j]
+            results[i] = out
+            if out[1] is not None:
+                say(f"slice at z = {gauss[i][0]:.4f}: area {out[0]:.6f}")
+
+        jobs = [(form, lines, gauss[i][0], opts if templates is None else reused_opts,
+                 (-check_samples if templates is None and check_samples else light),
+                 check_seed + i) + ((None, True) if templates is None else (templates.get(i),))
+                for i in todo]
+        run_all(_slice_task, jobs, executor, done)
+
+    # the middle node of each interval in full (its template kept), then the others from their interval's template
+    run(list(middles), None)
+    kept = [results[m][2].pop("template", None) for m in middles]
+    templates = {i: t for t, block in zip(kept, blocks) for i in block}
+    run([i for i in range(len(gauss)) if i not in set(middles)], templates)
+    for (z, _), out in zip(gauss, results):
+        if out is not None and out[1] is not None:
+            contours.append((z, out[1]))
+    smap.stats["slices_reused"] = sum(1 for out in results if out is not None and out[2].get("reused"))
     total, samples, checks = 0.0, [], []
     for (z, weight), (val, _, info) in zip(gauss, results):
         samples.append((z, val))
