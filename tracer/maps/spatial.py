@@ -212,8 +212,11 @@ def _surface_poles(form: StandardForm, lines: list[MapCurve], starts: list[np.nd
 
 
 #: Slices traced from their interval's template (:mod:`tracer.maps.spatial_reuse`) use this multiple of the
-#: chord tolerance: their areas integrate the traced tangents (Hermite), accurate far below the tolerance.
-REUSED_COARSENING = 10.0
+#: chord tolerance: their areas integrate the traced tangents (Hermite), accurate far below the tolerance
+#: (the Hermite error grows as the tolerance cubed: 3x gives ~2e-7 relative at the default 1e-4).
+REUSED_COARSENING = 3.0
+#: ... but never coarser than this fraction of the slices' size (their steps are not capped by ``max_step``).
+REUSED_COARSEST = 3e-4
 
 #: Intervals longer than this fraction of the z range get two more nodes and the smoothing substitution.
 LONG_INTERVAL = 0.15
@@ -547,7 +550,8 @@ def _volume(form: StandardForm, smap: SpatialMap, nodes: int, rel_tol: float, sa
     results: list[tuple[float, list | None, dict] | None] = [None] * len(gauss)
     # slices traced from a template: coarser steps (their areas use the traced tangents), no step cap but the
     # chord tolerance; a slice mapped in full after a failed template falls back to these too
-    reused_opts = replace(opts, trace=replace(opts.trace, chord_tolerance=REUSED_COARSENING * opts.trace.chord_tolerance,
+    chord = min(REUSED_COARSENING * opts.trace.chord_tolerance, REUSED_COARSEST * size)
+    reused_opts = replace(opts, trace=replace(opts.trace, chord_tolerance=chord,
                                               max_step=max(opts.trace.max_step, 0.25 * size)))
 
     def run(todo: list[int], templates: dict[int, SliceTemplate | None] | None) -> None:
