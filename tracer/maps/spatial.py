@@ -137,14 +137,14 @@ def _line_extremes(form: StandardForm, line: MapCurve) -> tuple[float, float]:
     if n < 3 or not idx:
         return out[0], out[1]
     targets = line.active.targets(form.lo, form.hi)
-    eq = {"type": "eq", "fun": lambda z: form.evaluate(z).g[idx] - targets,
-          "jac": lambda z: form.evaluate(z).dg[idx]}
-    cons = [_limit_constraints(form), eq] + ([{"type": "eq", "fun": lambda z: form.evaluate(z).h,
-                                               "jac": lambda z: form.evaluate(z).dh}] if form.m else [])
+    last = LastEvaluation(form)
+    eq = {"type": "eq", "fun": lambda z: last(z).g[idx] - targets, "jac": lambda z: last(z).dg[idx]}
+    cons = [_limit_constraints(form, last), eq] + ([{"type": "eq", "fun": lambda z: last(z).h,
+                                                     "jac": lambda z: last(z).dh}] if form.m else [])
     for j, (k, sign) in enumerate(((int(np.argmin(r[:, 2])), 1.0), (int(np.argmax(r[:, 2])), -1.0))):
         if k in (0, n - 1):
             continue  # at an end point (a corner): exact already
-        res = minimize(lambda z: sign * form.evaluate(z).r[2], line.z[k], jac=lambda z: sign * form.evaluate(z).dr[2],
+        res = minimize(lambda z: sign * last(z).r[2], line.z[k], jac=lambda z: sign * last(z).dr[2],
                        constraints=cons, method="SLSQP", options={"maxiter": 50, "ftol": 1e-14})
         ev = form.evaluate(res.x)
         zz = float(ev.r[2])
@@ -171,6 +171,7 @@ def _surface_poles(form: StandardForm, lines: list[MapCurve], starts: list[np.nd
 
     out: list[float] = []
     span = np.where(np.isfinite(form.hi - form.lo), form.hi - form.lo, 1.0)
+    last = LastEvaluation(form)  # SLSQP asks for values and gradients at each point in turn
     for i in range(form.p):
         for side in (0, 1):
             bound = form.hi[i] if side else form.lo[i]
@@ -180,10 +181,10 @@ def _surface_poles(form: StandardForm, lines: list[MapCurve], starts: list[np.nd
             for c in lines:
                 if (i, side) in zip(c.active.indices, c.active.sides) and c.n_points:
                     seeds.append(c.z[c.n_points // 2])
-            cons = [{"type": "eq", "fun": lambda z, i=i, b=bound: np.array([form.evaluate(z).g[i] - b]),
-                     "jac": lambda z, i=i: form.evaluate(z).dg[i][None]}]
+            cons = [{"type": "eq", "fun": lambda z, i=i, b=bound: np.array([last(z).g[i] - b]),
+                     "jac": lambda z, i=i: last(z).dg[i][None]}]
             if form.m:
-                cons.append({"type": "eq", "fun": lambda z: form.evaluate(z).h, "jac": lambda z: form.evaluate(z).dh})
+                cons.append({"type": "eq", "fun": lambda z: last(z).h, "jac": lambda z: last(z).dh})
             on = []
             for z0 in seeds[:4]:
                 z = on_limit(form, i, side, z0)
@@ -194,8 +195,8 @@ def _surface_poles(form: StandardForm, lines: list[MapCurve], starts: list[np.nd
             for sign in (1.0, -1.0):
                 for z0 in on:
                     with np.errstate(all="ignore"):
-                        res = minimize(lambda z: sign * form.evaluate(z).r[2], z0,
-                                       jac=lambda z: sign * form.evaluate(z).dr[2], constraints=cons,
+                        res = minimize(lambda z: sign * last(z).r[2], z0,
+                                       jac=lambda z: sign * last(z).dr[2], constraints=cons,
                                        method="SLSQP", options={"maxiter": 60, "ftol": 1e-13})
                     if not np.all(np.isfinite(res.x)):
                         continue
