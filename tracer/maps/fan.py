@@ -365,11 +365,17 @@ def map_fan(
 
 def _plane_task(section: SectionFactory, theta: float, options: MapOptions | None,
                 all_components: bool) -> tuple[WorkspaceMap | None, str, bool, float]:
-    """Map one plane, again at ``theta + NUDGE`` if it fails: ``(map, status, nudged, seconds)``."""
+    """Map one plane, again at ``theta + NUDGE`` if it fails: ``(map, status, nudged, seconds)``.
+
+    A plane whose map closed but failed its self-check is not mapped again (see the comment).
+    """
     t_plane = time.perf_counter()
     wmap, status = _map_plane(section, theta, options, all_components)
     nudged = False
-    if status:
+    # a closed map whose self-check failed (reachable points outside it: a sheet it missed) is not a
+    # degenerate plane; the plane turned by NUDGE misses the same sheet, so it is not mapped again
+    check_failed = wmap is not None and bool(wmap.boundary) and not wmap.boundary_status and status == wmap.check_status
+    if status and not check_failed:
         # a plane where the task is degenerate (the 6-3 thesis reading at 30°: two legs do not
         # depend on the tilt) maps at a plane turned by NUDGE; M is continuous, the volume moves ~NUDGE
         again, status_again = _map_plane(section, theta + NUDGE, options, all_components)
