@@ -52,6 +52,9 @@ _PLATFORM_OF_LEG = np.array([0, 0, 1, 1, 2, 2])
 #: The platform's symmetry period about z: 120°.
 THREE_FOLD = 2.0 * math.pi / 3.0
 _PSI = np.radians([60.0, 180.0, -60.0])
+#: d(branch selector)/du (read only).
+_BRANCH_DU = np.array([[0.0, 0.0, 1.0]])
+_BRANCH_DU.setflags(write=False)
 
 
 def _rx(t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -331,10 +334,36 @@ class Stewart63(ParallelMechanism):
         grad = np.einsum("ic,icq->iq", unit, jac)
         wts = np.asarray(weights, float) / length
         out = np.einsum("i,icp,icq->pq", wts, jac, jac) - np.einsum("i,ip,iq->pq", wts, grad, grad)
-        p = self.platform[_PLATFORM_OF_LEG]
-        second = rotation_second_derivatives(w)  # (j, k, 3, 3)
-        out[3:, 3:] += np.einsum("i,ic,jkcd,id->jk", np.asarray(weights, float), unit, second, p)
+        out[3:, 3:] += self._second_term(w, weights, unit)
         return out
+
+    def _second_term(self, w: np.ndarray, weights: np.ndarray, unit: np.ndarray) -> np.ndarray:
+        """``sum_i weights_i unit_i . d^2 (R p_k) / dw_j dw_k`` (3, 3), plain floats.
+
+        The second derivatives of ``R p_k = Ry Rx Rz p_k`` in closed form (``p_k`` in the platform plane,
+        ``Rz p_k = (e1, e2, 0)``), the two legs of each platform joint summed first.
+        """
+        ca, sa = math.cos(float(w[0])), math.sin(float(w[0]))
+        cb, sb = math.cos(float(w[1])), math.sin(float(w[1]))
+        cg, sg = math.cos(float(w[2])), math.sin(float(w[2]))
+        aa = ab = ag = bb = bg = gg = 0.0
+        ul = unit.tolist()
+        wl = [float(x) for x in weights]
+        for k, (px, py) in enumerate(self._platform_xy):
+            e1 = px * cg - py * sg
+            e2 = px * sg + py * cg
+            i0, i1 = 2 * k, 2 * k + 1
+            vx = wl[i0] * ul[i0][0] + wl[i1] * ul[i1][0]
+            vy = wl[i0] * ul[i0][1] + wl[i1] * ul[i1][1]
+            vz = wl[i0] * ul[i0][2] + wl[i1] * ul[i1][2]
+            sae1, sae2 = sa * e1, sa * e2
+            aa += -vx * sb * sae2 - vy * ca * e2 - vz * cb * sae2
+            ab += vx * cb * ca * e2 - vz * sb * ca * e2
+            ag += vx * sb * ca * e1 - vy * sae1 + vz * cb * ca * e1
+            bb += vx * (-cb * e1 - sb * sae2) + vz * (sb * e1 - cb * sae2)
+            bg += vx * (sb * e2 + cb * sae1) + vz * (cb * e2 - sb * sae1)
+            gg += vx * (-cb * e1 - sb * sae2) - vy * ca * e2 + vz * (sb * e1 - cb * sae2)
+        return np.array([[aa, ab, ag], [ab, bb, bg], [ag, bg, gg]])
 
     def constraints_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """Second derivatives of the joint heights and the branch selector, weighted (6, 6)."""
@@ -381,6 +410,10 @@ class Stewart63(ParallelMechanism):
         """Heights of the platform joints T1..T3 when ``mechanical``, then the branch selector; none otherwise."""
         if not self.constraint_names:
             return super().constraints(u, w)
+        if not self.mechanical:  # the branch selector alone (the thesis reading): plain floats
+            b, beta = self.branch, float(w[1])
+            return (np.array([float(u[2]) - b * math.sin(beta)]), _BRANCH_DU,
+                    np.array([[0.0, -b * math.cos(beta), 0.0]]))
         vals, du, dw = [], [], []
         if self.mechanical:
             offs, dps, _ = self._frame(w)

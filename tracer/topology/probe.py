@@ -74,18 +74,47 @@ def random_starts(form: StandardForm, z_ref: np.ndarray, n: int, rng: np.random.
 
 def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.ndarray, t0: float,
                  t_max: float = math.inf) -> tuple[np.ndarray, float] | None:
-    """SLSQP on Problem (i) from one start (``t <= t_max``); the optimum if feasible."""
+    """SLSQP on Problem (i) from one start (``t <= t_max``); the optimum if feasible.
+
+    The variables are ``x = (z, t)``; the limits (and ``t <= t_max``) are one inequality block, the
+    equalities ``h`` and the ray ``R(z) = r0 + t d`` one equality block, each evaluated once per point.
+    """
     n = form.N
     last = LastEvaluation(form)
-    cons = _limit_constraints(form, offset=0, evaluate=last) + [{
-        "type": "eq",
-        "fun": lambda x: last(x[:n]).r - r0 - x[n] * d,
-        "jac": lambda x: np.hstack([last(x[:n]).dr, -d[:, None]]),
-    }]
-    if math.isfinite(t_max):
-        cap = np.zeros(n + 1)
-        cap[n] = -1.0
-        cons.append({"type": "ineq", "fun": lambda x: np.array([t_max - x[n]]), "jac": lambda x: cap[None, :]})
+    lo_mask, hi_mask = np.isfinite(form.lo), np.isfinite(form.hi)
+    lo, hi = form.lo[lo_mask], form.hi[hi_mask]
+    capped = math.isfinite(t_max)
+    n_ineq = int(lo_mask.sum() + hi_mask.sum()) + (1 if capped else 0)
+    ineq_jac = np.zeros((n_ineq, n + 1))
+    if capped:
+        ineq_jac[-1, n] = -1.0
+    n_lim = n_ineq - (1 if capped else 0)
+    n_lo = int(lo_mask.sum())
+    eq_jac = np.zeros((form.m + form.k, n + 1))
+    eq_jac[form.m:, n] = -d
+
+    def ineq(x: np.ndarray) -> np.ndarray:
+        g = last(x[:n]).g
+        vals = np.concatenate((g[lo_mask] - lo, hi - g[hi_mask]))
+        return np.append(vals, t_max - x[n]) if capped else vals
+
+    def ineq_d(x: np.ndarray) -> np.ndarray:
+        dg = last(x[:n]).dg
+        ineq_jac[:n_lo, :n] = dg[lo_mask]
+        ineq_jac[n_lo:n_lim, :n] = -dg[hi_mask]
+        return ineq_jac.copy()
+
+    def eq(x: np.ndarray) -> np.ndarray:
+        ev = last(x[:n])
+        return np.concatenate((ev.h, ev.r - r0 - x[n] * d))
+
+    def eq_d(x: np.ndarray) -> np.ndarray:
+        ev = last(x[:n])
+        eq_jac[:form.m, :n] = ev.dh
+        eq_jac[form.m:, :n] = ev.dr
+        return eq_jac.copy()
+
+    cons = [{"type": "ineq", "fun": ineq, "jac": ineq_d}, {"type": "eq", "fun": eq, "jac": eq_d}]
     obj_jac = np.zeros(n + 1)
     obj_jac[n] = -1.0
     with warnings.catch_warnings():
@@ -93,7 +122,7 @@ def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.nd
         res = minimize(lambda x: -x[n], np.concatenate([start, [t0]]), jac=lambda x: obj_jac, constraints=cons,
                        method="SLSQP", options={"maxiter": 300, "ftol": 1e-12})
     z, t = res.x[:n], float(res.x[n])
-    ev = form.evaluate(z)
+    ev = last(z)
     if not np.all(np.isfinite(res.x)) or form.violation(ev.g) > _FEASIBLE:
         return None
     if ev.h.size and float(np.max(np.abs(ev.h))) > _FEASIBLE:
