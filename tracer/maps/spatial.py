@@ -289,7 +289,12 @@ def map_spatial(
         with a smoothing substitution, on intervals longer than 15 % of the z range).
     slice_tolerance : float
         Relative chord tolerance of the slices (their areas use the traced
-        tangents, so a coarse tolerance still gives accurate areas).
+        tangents, so a coarse tolerance still gives accurate areas).  The middle
+        slice of each interval is mapped in full at this tolerance; the others
+        trace its boundary's curves again from their corners
+        (:mod:`tracer.maps.spatial_reuse`) at ``REUSED_COARSENING`` times it
+        (at most ``REUSED_COARSEST`` of the size); ``stats["slices_reused"]``
+        counts them.
     executor : Executor, optional
         Map the volume's slices there (a ``distributed.Client``, a
         ``concurrent.futures`` pool: :func:`tracer.base.parallel.run_all`).
