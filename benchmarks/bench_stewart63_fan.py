@@ -66,19 +66,23 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     for n in ((8,) if args.quick else (8, 24)):
+        cpu = time.process_time()
         res = map_reading_fan(Stewart63(), "fixed", n_planes=n)
-        print(f"fixed A[0,0,0], {n:2d} planes: {res.seconds:6.1f} s, volume {res.volume:.5f} "
+        print(f"fixed A[0,0,0], {n:2d} planes: {res.seconds:6.1f} s (cpu {time.process_time() - cpu:.1f} s), volume {res.volume:.5f} "
               f"(error {res.volume / EXACT_FIXED - 1:+.2e}), Richardson {res.volume_extrapolated:.5f} "
               f"(error {res.volume_extrapolated / EXACT_FIXED - 1:+.2e})")
     for mech in (False, True):
         for n in ((12,) if args.quick else (12, 24)):
+            cpu = time.process_time()
             res = map_reading_fan(Stewart63(mechanical=mech), "thesis", n_planes=n)
-            print(f"thesis reading{' + mechanical' if mech else ''}, {n:2d} planes: {res.seconds:6.1f} s, volume "
+            print(f"thesis reading{' + mechanical' if mech else ''}, {n:2d} planes: {res.seconds:6.1f} s "
+                  f"(cpu {time.process_time() - cpu:.1f} s), volume "
                   f"{res.volume:.3f}, Richardson {res.volume_extrapolated:.3f}, failed {res.failed}, nudged "
                   f"{res.summary()['nudged_deg']}")
     for n in ((4,) if args.quick else (4, 8)):
+        cpu = time.process_time()
         res = map_reading_fan(Stewart63(), "free", n_planes=n, options=MapOptions(interior=False, probe_rays=36))
-        print(f"free reading, {n:2d} planes: {res.seconds:6.1f} s, volume {res.volume:.3f}, "
+        print(f"free reading, {n:2d} planes: {res.seconds:6.1f} s (cpu {time.process_time() - cpu:.1f} s), volume {res.volume:.3f}, "
               f"Richardson {res.volume_extrapolated:.3f}, failed planes {res.failed}")
     vol, err, secs = monte_carlo(300 if args.quick else 1500)
     print(f"free reading, Monte Carlo ({300 if args.quick else 1500} points, no tracer): volume {vol:.1f} +- {err:.1f} "

@@ -98,11 +98,11 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     form = Deduplicated(vertical_plane(Accessible(MECH), 0.0))
-    t0 = time.perf_counter()
+    t0, cpu = time.perf_counter(), time.process_time()
     wmap = tracer.map_workspace(form, options=MapOptions(interior=False, probe_rays=36))
-    t_tracer = time.perf_counter() - t0
+    t_tracer, cpu = time.perf_counter() - t0, time.process_time() - cpu
     ring = graphs.boundary_polyline(graphs.build_graph(wmap))[:, :2]
-    print(f"tracer (36 probes): {t_tracer:.2f} s, status {wmap.boundary_status!r}, area {wmap.area():.4f}, "
+    print(f"tracer (36 probes): {t_tracer:.2f} s (cpu {cpu:.2f} s), status {wmap.boundary_status!r}, area {wmap.area():.4f}, "
           f"{len(wmap.curves)} curves, probe gap {wmap.stats['probe_gap']:.2g}")
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests"))
     from test_stewart63_free_reading import _reachable_further, _window  # the tests' independent check
