@@ -91,6 +91,8 @@ class Explorer:
     extra_cycles: list[list[tuple[int, int, int]]] = field(default_factory=list)
     #: Closed curves of limits no corner reaches, traced after a walk (kept for the walks after it).
     missing_loops: list[list[tuple[int, int, int]]] = field(default_factory=list)
+    #: Departures of each point, by (index, kind, active set, released): every exploration round asks again.
+    _departures: dict[tuple, tuple[Departure, ...]] = field(default_factory=dict, repr=False)
 
     # -- points ----------------------------------------------------------------------
     def add_point(self, z: np.ndarray, active: ActiveSet, kind: PointKind, reason: str = "",
@@ -135,8 +137,20 @@ class Explorer:
         return Departure(system.active, system, x0, t, d / norm, consistent)
 
     def departures(self, index: int) -> list[Departure]:
-        """Curves leaving a point, each in a direction that keeps the limits."""
+        """Curves leaving a point, each in a direction that keeps the limits.
+
+        Computed once per point (and again if the point's active set grows): :meth:`trace_interior`
+        asks for every known point's departures at each round.
+        """
         p = self.points[index]
+        key = (index, p.kind, p.active.key(), p.released)
+        hit = self._departures.get(key)
+        if hit is None:
+            hit = tuple(self._compute_departures(p))
+            self._departures[key] = hit
+        return list(hit)
+
+    def _compute_departures(self, p: ExplorerPoint) -> list[Departure]:
         form = self.form
         ev = form.evaluate(p.z)
         out: list[Departure] = []
