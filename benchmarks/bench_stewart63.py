@@ -58,7 +58,8 @@ def run_tracer(mech: Stewart63) -> dict:
     dt, dcpu = time.perf_counter() - t, time.process_time() - cpu
     return {"time": dt, "cpu": dcpu, "topology_time": sm.stats.get("topology_seconds", float("nan")),
             "volume": sm.volume, "z": (sm.z_min, sm.z_max),
-            "counts": (len(sm.points), len(sm.lines), len(sm.surfaces)), "slices": len(sm.slices)}
+            "counts": (len(sm.points), len(sm.lines), len(sm.surfaces)), "slices": len(sm.slices),
+            "reused": sm.stats.get("slices_reused", 0)}
 
 
 def run_exact(mech: Stewart63) -> dict:
@@ -206,7 +207,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     if not args.no_tracer:
         tr = run_tracer(mech)
-        rows.append(("tracer", tr["time"], tr["volume"], tr["z"], f"{tr['counts']} {tr['slices']} slices, "
+        rows.append(("tracer", tr["time"], tr["volume"], tr["z"], f"{tr['counts']} {tr['slices']} slices "
+                     f"({tr['reused']} from templates), "
                      f"cpu {tr['cpu']:.2f} s, topology {tr['topology_time']:.2f} s"))
     target = 3e-3 if args.quick else 1e-3
     sp = run_sampling(mech, target)
