@@ -207,8 +207,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     if not args.no_tracer:
         tr = run_tracer(mech)
-        rows.append(("tracer", tr["time"], tr["volume"], tr["z"], f"{tr['counts']} {tr['reused']} of {tr['slices']} "
-                     "slices from templates, "
+        rows.append(("tracer", tr["time"], tr["volume"], tr["z"], f"{tr['counts']} {tr['slices']} slices, "
+                     f"{tr['reused']} from templates, "
                      f"cpu {tr['cpu']:.2f} s, topology {tr['topology_time']:.2f} s"))
     target = 3e-3 if args.quick else 1e-3
     sp = run_sampling(mech, target)
