@@ -52,6 +52,9 @@ _PLATFORM_OF_LEG = np.array([0, 0, 1, 1, 2, 2])
 #: The platform's symmetry period about z: 120°.
 THREE_FOLD = 2.0 * math.pi / 3.0
 _PSI = np.radians([60.0, 180.0, -60.0])
+#: d(branch selector)/du (read only).
+_BRANCH_DU = np.array([[0.0, 0.0, 1.0]])
+_BRANCH_DU.setflags(write=False)
 
 
 def _rx(t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -210,23 +213,52 @@ class Stewart63(ParallelMechanism):
             self.platform = self.platform @ turn.T
         self.base.setflags(write=False)
         self.platform.setflags(write=False)
-        self._cache: dict[tuple[float, float, float], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._cache: dict[tuple[float, float, float], tuple[np.ndarray, np.ndarray, None]] = {}
+        self._legs_cache: dict[tuple[float, float, float], list[tuple]] = {}
+        self._base_rows = [tuple(row) for row in self.base.tolist()]
+        self._platform_xy = [(row[0], row[1]) for row in self.platform.tolist()]
 
-    def _frame(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Per-leg platform offsets ``R p_k`` (6, 3), their base offsets, and ``dR/dw_j p_k`` (3, 6, 3); cached."""
+    def _leg_frame(self, w: np.ndarray) -> list[tuple]:
+        """Per leg ``(ox, oy, oz, dq/dalpha, dq/dbeta, dq/dgamma)``: ``R p_k - B_i`` and ``dR/dw_j p_k``; cached.
+
+        Plain floats from the closed form of ``R = Ry(beta) Rx(alpha) Rz(gamma)`` applied to the
+        platform joints (which lie in the platform plane): no matrix products, no arrays.
+        """
+        key = (float(w[0]), float(w[1]), float(w[2]))
+        hit = self._legs_cache.get(key)
+        if hit is not None:
+            return hit
+        a, b, g = key
+        ca, sa, cb, sb, cg, sg = math.cos(a), math.sin(a), math.cos(b), math.sin(b), math.cos(g), math.sin(g)
+        hit = []
+        for k, (px, py) in enumerate(self._platform_xy):
+            e1 = px * cg - py * sg  # Rz(gamma) p_k = (e1, e2, 0)
+            e2 = px * sg + py * cg
+            sae1, sae2 = sa * e1, sa * e2
+            q = (cb * e1 + sb * sae2, ca * e2, cb * sae2 - sb * e1)  # Ry Rx (e1, e2, 0)
+            q_a = (sb * ca * e2, -sae2, cb * ca * e2)
+            q_b = (q[2], 0.0, -cb * e1 - sb * sae2)
+            q_g = (sb * sae1 - cb * e2, ca * e1, sb * e2 + cb * sae1)
+            for bx, by, bz in self._base_rows[2 * k:2 * k + 2]:
+                hit.append((q[0] - bx, q[1] - by, q[2] - bz, q_a, q_b, q_g))
+        if len(self._legs_cache) > 64:
+            self._legs_cache.clear()
+        self._legs_cache[key] = hit
+        return hit
+
+    def _frame(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, None]:
+        """Per-leg platform offsets ``R p_k - B_i`` (6, 3) and ``dR/dw_j p_k`` (3, 6, 3), as arrays; cached."""
         key = (float(w[0]), float(w[1]), float(w[2]))
         hit = self._cache.get(key)
         if hit is not None:
             return hit
-        (rx, drx), (ry, dry), (rz, drz) = _rx(w[0]), _ry(w[1]), _rz(w[2])
-        p = self.platform[_PLATFORM_OF_LEG]
-        rot = ry @ rx @ rz
-        offs = p @ rot.T - self.base
-        dps = np.stack([p @ m.T for m in (ry @ drx @ rz, dry @ rx @ rz, ry @ rx @ drz)])
+        rows = self._leg_frame(w)
+        offs = np.array([r[:3] for r in rows])
+        dps = np.array([[r[3 + j] for r in rows] for j in range(3)])
         if len(self._cache) > 64:
             self._cache.clear()
-        self._cache[key] = (offs, dps, rot)
-        return offs, dps, rot
+        self._cache[key] = (offs, dps, None)
+        return offs, dps, None
 
     def _legs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Leg vectors ``T_k - B_i``, shape ``(6, 3)``."""
@@ -234,13 +266,28 @@ class Stewart63(ParallelMechanism):
         return np.asarray(u, float) + offs
 
     def inputs_with_jacobian(self, u: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(v, dv/du, dv/dw)`` in one pass."""
-        offs, dps, _ = self._frame(w)
-        legs = np.asarray(u, float) + offs
-        length = np.sqrt(np.einsum("ij,ij->i", legs, legs))
-        unit = legs / length[:, None]
-        dv_dw = np.einsum("ij,kij->ik", unit, dps)
-        return length, unit, dv_dw
+        """``(v, dv/du, dv/dw)`` in one pass (plain floats: six legs are too few for array operations to pay).
+
+        >>> m = Stewart63()
+        >>> u, w = np.array([1.0, -0.5, 9.0]), np.array([0.1, -0.2, 0.3])
+        >>> v, du, dw = m.inputs_with_jacobian(u, w)
+        >>> eps = 1e-6
+        >>> fd = (m.inputs(u, w + [0, 0, eps]) - m.inputs(u, w - [0, 0, eps])) / (2 * eps)
+        >>> bool(np.allclose(v, m.inputs(u, w)) and np.allclose(dw[:, 2], fd, atol=1e-8))
+        True
+        """
+        ux, uy, uz = float(u[0]), float(u[1]), float(u[2])
+        lengths, units, dv_dw = [], [], []
+        sqrt = math.sqrt
+        for ox, oy, oz, q_a, q_b, q_g in self._leg_frame(w):
+            lx, ly, lz = ux + ox, uy + oy, uz + oz
+            length = sqrt(lx * lx + ly * ly + lz * lz)
+            ex, ey, ez = lx / length, ly / length, lz / length
+            lengths.append(length)
+            units.append((ex, ey, ez))
+            dv_dw.append((ex * q_a[0] + ey * q_a[1] + ez * q_a[2], ex * q_b[0] + ez * q_b[2],
+                          ex * q_g[0] + ey * q_g[1] + ez * q_g[2]))
+        return np.array(lengths), np.array(units), np.array(dv_dw)
 
     def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Leg lengths ``l1..l6`` (eq. 3.3 with 3.4)."""
@@ -287,10 +334,36 @@ class Stewart63(ParallelMechanism):
         grad = np.einsum("ic,icq->iq", unit, jac)
         wts = np.asarray(weights, float) / length
         out = np.einsum("i,icp,icq->pq", wts, jac, jac) - np.einsum("i,ip,iq->pq", wts, grad, grad)
-        p = self.platform[_PLATFORM_OF_LEG]
-        second = rotation_second_derivatives(w)  # (j, k, 3, 3)
-        out[3:, 3:] += np.einsum("i,ic,jkcd,id->jk", np.asarray(weights, float), unit, second, p)
+        out[3:, 3:] += self._second_term(w, weights, unit)
         return out
+
+    def _second_term(self, w: np.ndarray, weights: np.ndarray, unit: np.ndarray) -> np.ndarray:
+        """``sum_i weights_i unit_i . d^2 (R p_k) / dw_j dw_k`` (3, 3), plain floats.
+
+        The second derivatives of ``R p_k = Ry Rx Rz p_k`` in closed form (``p_k`` in the platform plane,
+        ``Rz p_k = (e1, e2, 0)``), the two legs of each platform joint summed first.
+        """
+        ca, sa = math.cos(float(w[0])), math.sin(float(w[0]))
+        cb, sb = math.cos(float(w[1])), math.sin(float(w[1]))
+        cg, sg = math.cos(float(w[2])), math.sin(float(w[2]))
+        aa = ab = ag = bb = bg = gg = 0.0
+        ul = unit.tolist()
+        wl = [float(x) for x in weights]
+        for k, (px, py) in enumerate(self._platform_xy):
+            e1 = px * cg - py * sg
+            e2 = px * sg + py * cg
+            i0, i1 = 2 * k, 2 * k + 1
+            vx = wl[i0] * ul[i0][0] + wl[i1] * ul[i1][0]
+            vy = wl[i0] * ul[i0][1] + wl[i1] * ul[i1][1]
+            vz = wl[i0] * ul[i0][2] + wl[i1] * ul[i1][2]
+            sae1, sae2 = sa * e1, sa * e2
+            aa += -vx * sb * sae2 - vy * ca * e2 - vz * cb * sae2
+            ab += vx * cb * ca * e2 - vz * sb * ca * e2
+            ag += vx * sb * ca * e1 - vy * sae1 + vz * cb * ca * e1
+            bb += vx * (-cb * e1 - sb * sae2) + vz * (sb * e1 - cb * sae2)
+            bg += vx * (sb * e2 + cb * sae1) + vz * (cb * e2 - sb * sae1)
+            gg += vx * (-cb * e1 - sb * sae2) - vy * ca * e2 + vz * (sb * e1 - cb * sae2)
+        return np.array([[aa, ab, ag], [ab, bb, bg], [ag, bg, gg]])
 
     def constraints_hessian(self, u: np.ndarray, w: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """Second derivatives of the joint heights and the branch selector, weighted (6, 6)."""
@@ -337,6 +410,10 @@ class Stewart63(ParallelMechanism):
         """Heights of the platform joints T1..T3 when ``mechanical``, then the branch selector; none otherwise."""
         if not self.constraint_names:
             return super().constraints(u, w)
+        if not self.mechanical:  # the branch selector alone (the thesis reading): plain floats
+            b, beta = self.branch, float(w[1])
+            return (np.array([float(u[2]) - b * math.sin(beta)]), _BRANCH_DU,
+                    np.array([[0.0, -b * math.cos(beta), 0.0]]))
         vals, du, dw = [], [], []
         if self.mechanical:
             offs, dps, _ = self._frame(w)
