@@ -115,7 +115,7 @@ def planar_goals(repeat: int) -> list[Goal]:
     # the ray sweep at doubling ray counts until its accuracy matches the tracer's
     rays, sweep_note, t_rays = 288, "", math.nan
     while rays <= 4608:
-        t_rays, res = cpu_time(lambda n=rays: ray_sweep(lo, hi, n_rays=n), 1)
+        t_rays, res = cpu_time(lambda n=rays: ray_sweep(lo, hi, n_rays=n), max(1, repeat // 2))
         e_rays = measure(res.polygon, lo, hi).robust
         if e_rays <= err:
             sweep_note = f"{rays} rays reach {e_rays:.2e} in {t_rays:.3f} s"
