@@ -93,7 +93,10 @@ def _exits_at(vertex: int, r_v: np.ndarray, curves: list, tol: float, exact_tol:
             incident = True
         if incident:
             continue
-        # a curve through the vertex's output position in another configuration
+        # a curve through the vertex's output position in another configuration (none farther than tol from
+        # the vertex's box: most curves, at the cost of two reductions instead of a distance to every segment)
+        if np.any(res.r.min(axis=0) > r_v + tol) or np.any(res.r.max(axis=0) < r_v - tol):
+            continue
         dist = segment_distances(r_v, res.r[:-1], res.r[1:])
         k = int(np.argmin(dist))
         if dist[k] > tol or _hermite_distance(res, k, r_v) > exact_tol:
