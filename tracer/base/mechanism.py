@@ -265,6 +265,8 @@ class ParallelMechanism(Mechanism):
             blocks.append(self.mode_functions(u, w))
         for val, d_u, d_w in blocks:
             val = np.asarray(val, float).reshape(-1)
+            if not val.size:  # no mode functions (or constraints): nothing to add
+                continue
             vals.append(val)
             jacs.append(np.hstack([np.asarray(d_u, float).reshape(val.size, -1), np.asarray(d_w, float).reshape(val.size, -1)]))
         if len(vals) == 1:
