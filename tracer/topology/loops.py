@@ -118,7 +118,8 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
     extra_starts : list of arrays, optional
         Further starting configurations (e.g. the task's initial guess when nothing is traced).
     n_starts : int
-        Starts per limit side: the traced configurations where the limit is nearest its bound.
+        Starts per limit side: the traced configurations where the limit is nearest its bound; then
+        each traced curve's configuration nearest it (up to twice as many, nearest first).
     explore : bool
         When the curve found meets other limits, explore from the corners it reaches and walk their cycles
         (else that curve is reported as a problem).
@@ -135,6 +136,8 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
     gs = [c.trace.g for c in explorer.curves if c.trace.z.shape[0]]
     pool_z = np.vstack(zs) if zs else np.zeros((0, form.N))
     pool_g = np.vstack(gs) if gs else np.zeros((0, form.p))
+    # where each curve's points start in the pool (a start is also taken from every curve, not only the nearest)
+    offsets = np.cumsum([0] + [z.shape[0] for z in zs])
     extra = [np.asarray(z, float) for z in (extra_starts or [])]
     cycles: list[list[tuple[int, int, int]]] = []
     problems: list[str] = []
@@ -145,7 +148,12 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
                 continue
             starts = list(extra)
             if pool_z.shape[0]:
-                order = np.argsort(np.abs(pool_g[:, i] - bound), kind="stable")[:n_starts]
+                gap = np.abs(pool_g[:, i] - bound)
+                order = list(np.argsort(gap, kind="stable")[:n_starts])
+                # and each curve's point nearest the bound, nearest first: the globally nearest points may all
+                # lie where the limit's level set leaves the set (Gauss-Newton then stalls on the other limits)
+                per_curve = [int(a + np.argmin(gap[a:b])) for a, b in zip(offsets[:-1], offsets[1:]) if b > a]
+                order += [k for k in sorted(per_curve, key=lambda k: (gap[k], k)) if k not in order][:2 * n_starts]
                 starts = [pool_z[k] for k in order] + starts
             found = None
             for z0 in starts:
