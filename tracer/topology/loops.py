@@ -32,6 +32,7 @@ import logging
 import numpy as np
 
 from tracer.base.active import ActiveSet
+from tracer.core.corrector import make_corrector
 from tracer.core.standard_form import StandardForm
 
 __all__ = ["on_limit", "trace_missing_loops"]
@@ -44,7 +45,9 @@ def on_limit(form: StandardForm, index: int, side: int, z0: np.ndarray, iters: i
     """A configuration near ``z0`` with limit ``index`` at its bound ``side`` (0: min, 1: max), every other held.
 
     Damped Gauss-Newton on ``g_index - bound`` together with the other limits'
-    violations and the equalities ``h``; ``None`` when it does not converge.
+    violations and the equalities ``h``; where that stalls (a start with other
+    limits at their bounds), Newton steps that keep the other limits as
+    linearized bounds (the corrector's QP).  ``None`` when neither converges.
 
     Examples
     --------
@@ -70,14 +73,23 @@ def on_limit(form: StandardForm, index: int, side: int, z0: np.ndarray, iters: i
         return f, jac
 
     scale = 1.0 + abs(float(bound))
-    z = np.asarray(z0, float).copy()
+    found = _gauss_newton(fun_jac, np.asarray(z0, float).copy(), iters, tol * scale)
+    if found is None:
+        # from a start where other limits are at their bounds (a hole about to touch the boundary), the
+        # least-squares steps violate them and stall; the corrector's QP keeps them as linear bounds
+        found = _qp_newton(form, index, bound, others, np.asarray(z0, float).copy(), iters, tol * scale)
+    return found
+
+
+def _gauss_newton(fun_jac, z: np.ndarray, iters: int, tol: float) -> np.ndarray | None:
+    """Damped Gauss-Newton on ``fun_jac(z) -> (f, J)`` (see :func:`on_limit`); None unless ``max |f| <= tol``."""
     with np.errstate(all="ignore"):
         f, jac = fun_jac(z)
         if not (np.all(np.isfinite(f)) and np.all(np.isfinite(jac))):
             return None
         nf = float(f @ f)
         for _ in range(iters):
-            if float(np.max(np.abs(f))) <= tol * scale:
+            if float(np.max(np.abs(f))) <= tol:
                 return z
             try:
                 dz = np.linalg.lstsq(jac, -f, rcond=None)[0]
@@ -91,7 +103,28 @@ def on_limit(form: StandardForm, index: int, side: int, z0: np.ndarray, iters: i
             else:
                 return None
             z, f, jac, nf = z + dz, f_new, jac_new, float(f_new @ f_new)
-    return z if float(np.max(np.abs(f))) <= tol * scale else None
+    return z if float(np.max(np.abs(f))) <= tol else None
+
+
+def _qp_newton(form: StandardForm, index: int, bound: float, others: np.ndarray, z: np.ndarray, iters: int,
+               tol: float) -> np.ndarray | None:
+    """Newton on ``g_index = bound`` (and ``h = 0``) whose steps keep the other limits' linearizations (OSQP)."""
+    qp = make_corrector("osqp", form.N, 1 + form.m, int(others.sum()))
+    lo, hi = form.lo[others], form.hi[others]
+    with np.errstate(all="ignore"):
+        for _ in range(iters):
+            ev = form.evaluate(z)
+            res = np.concatenate([[ev.g[index] - bound], ev.h])
+            if not np.all(np.isfinite(res)) or not np.all(np.isfinite(ev.dg)):
+                return None
+            g = ev.g[others]
+            if float(np.max(np.abs(res))) <= tol and form.violation(ev.g) <= 1e-9:
+                return z
+            step = qp.solve(np.vstack([ev.dg[index][None], ev.dh]), res, ev.dg[others], lo - g, hi - g)
+            if not step.ok or not np.all(np.isfinite(step.dz)):
+                return None
+            z = z + step.dz
+    return None
 
 
 def _traced_sides(explorer) -> set[tuple[int, int]]:
