@@ -13,7 +13,6 @@ grid error of :mod:`oracles.column_area`), stored in ``oracles/data/rpr_free.jso
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np

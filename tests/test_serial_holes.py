@@ -23,7 +23,7 @@ import pytest
 import tracer
 from graphs.build import build_graph
 from graphs.plot import plot_workspace
-from graphs.regions import cycle_rings, region_contains, region_path
+from graphs.regions import cycle_rings, region_contains
 from oracles.column_area import column_area
 from oracles.serial_image import HOLE_ARMS, serial2r_area, serial2r_member, serial3r_member, serial_box
 from tracer.mechanisms.planar_serial import PlanarSerial

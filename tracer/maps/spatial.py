@@ -35,7 +35,6 @@ from tracer.base.status import CurveStatus
 from tracer.core.trace import CurveTracer
 from tracer.core.standard_form import StandardForm
 from tracer.base.status import CurveKind, PointKind
-from tracer.core.newton import newton
 from tracer.maps.selfcheck import checkable, self_check
 from tracer.maps.workspace import _to_map as workspace_to_map
 from tracer.maps.spatial_check import check_volume, empty_slice_check
