@@ -7,7 +7,11 @@ region against the mechanism directly, without the traced curves:
 (a) random configurations ``z`` drawn in a box (outputs or inputs, the
     intermediates over their limits or a full turn for angles) and kept where
     every limit and mode function holds must map into the region, within the
-    chord tolerance (plus the distance the polyline's chords can cut);
+    chord tolerance (plus the distance the polyline's chords can cut); and
+    where a parallel task has no free intermediate (a draw is the only
+    configuration at its outputs), a draw inside the region, farther than the
+    tolerance from its boundary, must hold every limit (a hole no traced curve
+    bounds is caught here);
 (b) a point inside every face of the curves' arrangement that lies in the
     region must be reachable: a feasibility solve over the configuration with
     the outputs held there;
@@ -68,6 +72,9 @@ class CheckReport:
     #: feasible configurations beyond the base plane of a spatial mechanism (its mirror image, not mapped)
     mirror: int = 0
     corners_outside: int = 0
+    #: Tasks without free intermediates (a configuration is its outputs): draws inside the region, farther than
+    #: ``tol`` from its boundary, that break a limit (the region claims what nothing reaches: a missed hole)
+    unreached: int = 0
     seconds: float = 0.0
     status: str = ""
     #: Failing sample configurations (z), farthest first, to reseed the map from.
@@ -81,7 +88,7 @@ class CheckReport:
         return {"samples": self.samples, "drawn": self.drawn, "seed": self.seed, "outside": self.outside,
                 "largest_distance": self.largest_distance, "faces": self.faces, "infeasible": self.infeasible, "witnessed": self.witnessed,
                 "probes": self.probes, "probes_outside": self.probes_outside, "corners": self.corners,
-                "corners_outside": self.corners_outside, "mirror": self.mirror, "seconds": self.seconds,
+                "corners_outside": self.corners_outside, "unreached": self.unreached, "mirror": self.mirror, "seconds": self.seconds,
                 "status": self.status}
 
 
@@ -165,6 +172,16 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
             zs[:half, nz:] = pick + 0.1 * (zhi[nz:] - zlo[nz:]) * rng.standard_normal(pick.shape)
         rep.drawn += n
         ok, r = space.feasible(zs)
+        if space.parallel and not free:
+            # without free intermediates a draw is the only configuration at its outputs: one that breaks a
+            # limit inside the region (away from its boundary) is a point the map claims and nothing reaches
+            bad = np.flatnonzero(~ok)
+            bad = bad[np.all(np.isfinite(r[bad]), axis=1)]
+            if bad.size:
+                bad = bad[shapely.contains_xy(region, r[bad, 0], r[bad, 1])]
+            if bad.size:
+                depth = shapely.distance(region.boundary, shapely.points(r[bad]))
+                rep.unreached += int(np.sum(depth > tol))
         if space.half is not None:
             side = space.home_side(zs)
             rep.mirror += int(np.sum(ok & ~side))
@@ -283,6 +300,9 @@ def self_check(form: StandardForm, wmap: WorkspaceMap, *, samples: int, seed: in
         problems.append(f"{rep.infeasible} of {rep.faces} face points unreachable")
     if rep.corners_outside:
         problems.append(f"{rep.corners_outside} of {rep.corners} corners outside")
+    if rep.unreached:
+        problems.append(f"{rep.unreached} draws inside the region break a limit (farther than {tol:.3g} from "
+                        "its boundary)")
     if rep.probes_outside:
         problems.append(f"{rep.probes_outside} of {rep.probes} probe optima outside")
     if rep.samples == 0 and samples > 0:

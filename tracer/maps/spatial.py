@@ -513,7 +513,7 @@ def _slice_task(form: StandardForm, lines: list[MapCurve], z: float, opts: MapOp
             rep = self_check(section, wmap, samples=n_check, seed=seed, tol=tol, outside_points=100 if full else 0,
                              corner_starts=4 if full else 0, face_points=full, max_draws=None if full else 1000)
             # a small slice may take no sample of the light budget: only what was found outside counts
-            found = rep.outside or rep.infeasible or rep.probes_outside
+            found = rep.outside or rep.infeasible or rep.probes_outside or rep.unreached
             info.update(samples=rep.samples, outside=rep.outside, status=rep.status if found else "", full=full)
     info["seconds"] = time.perf_counter() - t_check
     if wmap is None:
