@@ -139,6 +139,14 @@ class _MechanismTask(StandardForm):
             w[self._free_list] = z[self.nz_main :]
         return w
 
+    def _w_many(self, zs: np.ndarray) -> np.ndarray:
+        """Every intermediate of the rows of ``zs`` (the fixed ones filled in): ``(n, nw)``, a view when none is fixed."""
+        if not self.fixed:
+            return zs[:, self.nz_main :]
+        w = np.tile(self._w_fixed, (zs.shape[0], 1))
+        w[:, self._free_list] = zs[:, self.nz_main :]
+        return w
+
     def evaluate(self, z: np.ndarray) -> Evaluation:
         mech = self.mechanism
         w = self._w(z)
@@ -282,11 +290,7 @@ class _MechanismTask(StandardForm):
         mech = self.mechanism
         zs = np.atleast_2d(np.asarray(zs, float))
         n = zs.shape[0]
-        if self.fixed:
-            w = np.tile(self._w_fixed, (n, 1))
-            w[:, self._free_list] = zs[:, self.nz_main :]
-        else:
-            w = zs[:, self.nz_main :]
+        w = self._w_many(zs)
         zm = zs[:, : self.nz_main]
         nv = mech.n_inputs
         g = np.zeros((n, self.p))
@@ -327,11 +331,8 @@ class _MechanismTask(StandardForm):
         mech = self.mechanism
         zs = np.atleast_2d(np.asarray(zs, float))
         n = zs.shape[0]
-        if self.fixed:
-            w = np.tile(self._w_fixed, (n, 1))
-            w[:, self._free_list] = zs[:, self.nz_main :]
-        else:
-            w = zs[:, self.nz_main :].copy()
+        w = self._w_many(zs)
+        w = w.copy() if not self.fixed else w  # the map keeps its own arrays, not views of the traced z
         zm = zs[:, : self.nz_main].copy()
         if isinstance(mech, ParallelMechanism):
             return zm, np.asarray(mech.inputs_many(zm, w), float).reshape(n, mech.n_inputs), w
