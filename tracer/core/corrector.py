@@ -153,6 +153,11 @@ class QPCorrector:
         if _within(dg_inactive @ dz0, low, high):
             self.fast_calls += 1
             return QPStep(dz0, True)
+        return self._checked_qp(jac, res, dg_inactive, low, high)
+
+    def _checked_qp(self, jac: np.ndarray, res: np.ndarray, dg_inactive: np.ndarray, low: np.ndarray,
+                    high: np.ndarray) -> QPStep:
+        """The backend's solve where a linearized limit binds, its residuals checked."""
         self.qp_calls += 1
         step = self._solve_qp(jac, res, dg_inactive, low, high)
         if step.ok:
@@ -183,7 +188,7 @@ class QPCorrector:
             self.fast_calls += 1
             return QPStep(dz0, True)
         g_arr = np.array(g_inactive)
-        return self.solve(jac, res, dg_inactive, np.array(lo) - g_arr, np.array(hi) - g_arr)
+        return self._checked_qp(jac, res, dg_inactive, np.array(lo) - g_arr, np.array(hi) - g_arr)
 
     def _solve_qp(self, jac: np.ndarray, res: np.ndarray, dg_inactive: np.ndarray, low: np.ndarray,
                   high: np.ndarray) -> QPStep:
