@@ -8,7 +8,7 @@ other work on a shared machine inflates it as little as possible):
   boundary only, with the ray sweep (PLANSTEW) at the ray count whose
   accuracy first matches the tracer's (``err(robust)`` of
   ``bench_planar_stewart``) and the ratio at equal accuracy;
-* the tracer's cost per traced point on that map (the corrector loop only);
+* the tracer's cost per curve point on that map (the tracing only), and per corrector step;
 * the serial 3R arm;
 * the 6-3 platform's A[0°, 0°, 0°]: topology and volume, with the volume's
   error against the exact 317.8772371;
@@ -81,8 +81,13 @@ def cpu_time(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
     return best, result
 
 
-def per_point(fn: Callable[[], Any]) -> tuple[float, int]:
-    """CPU seconds per traced point inside ``CurveTracer.trace`` during one run of ``fn``, and the points."""
+def per_point(fn: Callable[[], Any], key: str = "traced") -> tuple[float, int]:
+    """CPU seconds per point inside ``CurveTracer.trace`` during one run of ``fn``, and the points.
+
+    ``key`` ``"traced"`` counts the corrector's accepted steps, ``"points"`` the
+    points of the curves it returns (the steps and the Hermite fill between
+    them, :attr:`~tracer.base.options.TraceOptions.hermite_steps`).
+    """
     acc = {"t": 0.0, "n": 0}
     original = _trace.CurveTracer.trace
 
@@ -90,7 +95,7 @@ def per_point(fn: Callable[[], Any]) -> tuple[float, int]:
         t0 = time.process_time()
         out = original(self, *args, **kwargs)
         acc["t"] += time.process_time() - t0
-        acc["n"] += int(out.stats.get("traced", 0))
+        acc["n"] += int(out.stats.get(key, 0))
         return out
 
     _trace.CurveTracer.trace = timed
@@ -111,7 +116,8 @@ def planar_goals(repeat: int) -> list[Goal]:
     t_bdry_nc, _ = cpu_time(lambda: tracer.map_workspace(mech, options=MapOptions(interior=False, check_samples=0)),
                             repeat)
     err = measure(wmap.boundary_polyline(), lo, hi).robust
-    best_pt = min(per_point(lambda: tracer.map_workspace(mech))[0] for _ in range(max(repeat, 3)))
+    best_pt = min(per_point(lambda: tracer.map_workspace(mech), "points")[0] for _ in range(max(repeat, 3)))
+    best_step, steps = min(per_point(lambda: tracer.map_workspace(mech))for _ in range(max(repeat, 3)))
     # the ray sweep at doubling ray counts until its accuracy matches the tracer's
     rays, sweep_note, t_rays = 288, "", math.nan
     while rays <= 4608:
@@ -132,7 +138,10 @@ def planar_goals(repeat: int) -> list[Goal]:
         Goal("  ... boundary only", 0.025, t_bdry_nc, note="check_samples=0"),
         Goal("planar: ray sweep at equal accuracy / tracer", 10.0, ratio, unit="x", larger_is_better=True,
              note=sweep_note),
-        Goal("per traced point (pure Python, planar map)", 60.0, best_pt * 1e6, unit="us"),
+        Goal("per curve point (pure Python, planar map)", 60.0, best_pt * 1e6, unit="us",
+             note=f"{wmap.stats.get('points_traced', 0)} points; the tracing time over the points it returns"),
+        Goal("  ... per corrector step", 60.0, best_step * 1e6, unit="us",
+             note=f"{steps} steps (Hermite step control: the points between are filled, one Newton step each)"),
     ]
 
 

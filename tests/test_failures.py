@@ -54,11 +54,12 @@ def test_bad_options():
 
 
 def test_step_budget_is_a_status_not_a_hang():
-    opts = MapOptions(trace=TraceOptions(max_steps=5))
+    # 3 steps: the Hermite-controlled steps are long enough for some curves to end within 5
+    opts = MapOptions(trace=TraceOptions(max_steps=3))
     wmap = tracer.map_workspace(PlanarStewart(), options=opts)
     assert "max_steps_reached" in wmap.boundary_status
     curves = [c for c in wmap.curves if c.status is CurveStatus.MAX_STEPS_REACHED]
-    assert curves and all("within 5 steps" in c.reason for c in curves)
+    assert curves and all("within 3 steps" in c.reason for c in curves)
 
 
 def test_min_step_failure_is_a_status():

@@ -315,7 +315,7 @@ def test_thesis_plane_at_0_is_the_old_plane(thesis_fan):
     assert old.groups == [[0, 5], [1, 4], [2, 3]] and new.groups == old.groups + [[6]]  # + the branch selector
     wmap = thesis_fan.maps[0]
     assert wmap.boundary_status == "" and wmap.task["theta"] == 0.0
-    assert wmap.area() == pytest.approx(114.415, abs=1e-3)
+    assert wmap.area() == pytest.approx(114.4134, abs=1e-3)
     oracle = sections.thesis_area(0.0)  # exact membership over beta, columns, shifted grids
     assert wmap.area() == pytest.approx(oracle.area, abs=oracle.area_tol)  # 114.406 +- 0.03
     # the fan maps boundaries only (probes); where the walk changes sheet at a crossing it bridges one
@@ -506,8 +506,8 @@ def test_thesis_and_mechanical_fans(thesis_fan, mechanical_fan):
     for fan in (thesis_fan, mechanical_fan):
         assert fan.failed == [] and sorted(set(fan.sources)) == [0, 1]
         assert np.all(np.isfinite(fan.areas))
-    assert thesis_fan.areas[0] == pytest.approx(114.415, abs=1e-3)
-    assert mechanical_fan.areas[0] == pytest.approx(90.311, abs=2e-3)
+    assert thesis_fan.areas[0] == pytest.approx(114.4134, abs=1e-3)
+    assert mechanical_fan.areas[0] == pytest.approx(90.3089, abs=2e-3)
     assert np.all(mechanical_fan.areas < thesis_fan.areas)
     assert mechanical_fan.volume < thesis_fan.volume
     assert thesis_fan.volume > 317.0  # more than the level platform's A[0,0,0]

@@ -68,7 +68,7 @@ def test_boundary_closes(wmap):
     # mirror-image halves: without it the oracle's area is exactly twice as large)
     oracle = sections.thesis_area(0.0)
     assert wmap.area() == pytest.approx(oracle.area, abs=oracle.area_tol)  # 114.406 +- 0.03
-    assert wmap.area() == pytest.approx(114.415, abs=1e-3)
+    assert wmap.area() == pytest.approx(114.4134, abs=1e-3)
 
 
 @pytest.mark.parametrize("sides, thesis_beta, exact_beta, guess", [

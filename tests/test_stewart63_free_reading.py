@@ -60,7 +60,7 @@ def test_free_contains_the_thesis_reading(free, thesis):
     ring_free, ring_thesis = _ring(free), _ring(thesis)
     assert outside_distance(ring_thesis, ring_free) < 1e-3
     assert free.area() > thesis.area() + 100.0
-    assert thesis.area() == pytest.approx(114.415, abs=1e-3)
+    assert thesis.area() == pytest.approx(114.4134, abs=1e-3)
     assert free.area() == pytest.approx(306.991, abs=2e-2)
     oracle = sections.thesis_area(0.0)  # exact membership over beta, column integration (114.406 +- 0.03)
     assert thesis.area() == pytest.approx(oracle.area, abs=oracle.area_tol)
@@ -212,7 +212,7 @@ def test_cli_compares_the_readings(tmp_path, capsys):
     free = graphs.read_json(tmp_path / "s.free.json")
     mech = graphs.read_json(tmp_path / "s.mechanical.json")
     assert free.graph["area"] == pytest.approx(306.991, abs=2e-2)
-    assert mech.graph["area"] == pytest.approx(90.311, abs=1e-3)
+    assert mech.graph["area"] == pytest.approx(90.3089, abs=1e-3)
     assert "free" in free.graph["task"]["reading"]
 
 

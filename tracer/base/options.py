@@ -75,6 +75,15 @@ class TraceOptions:
     coarsening : float
         Steps are taken at this multiple of the chord tolerance, and the
         polyline densified back to it.
+    hermite_steps : bool
+        Whether a step's length is set by the cubic Hermite interpolant
+        between its ends (it must stay within ``hermite_fraction`` of the
+        chord tolerance of the curve, checked at its midpoint) instead of by
+        the chord.  The polyline is then filled to the chord tolerance with
+        points of that interpolant, at no further corrector solves: on smooth
+        curves about a tenth of the steps of a chord-controlled trace.
+    hermite_fraction : float
+        The share of the chord tolerance the Hermite interpolant may use.
     qp_backend : str
         The corrector's QP solver when a linearized limit binds: ``"osqp"``
         (the default; a persistent warm-started workspace) or
@@ -94,6 +103,8 @@ class TraceOptions:
     #: Steps are taken at this multiple of the chord tolerance; the polyline is then
     #: densified (Hermite interpolation projected onto the curve) back to the tolerance.
     coarsening: float = 1.0
+    hermite_steps: bool = True
+    hermite_fraction: float = 0.1
     qp_backend: str = "osqp"
 
     def __post_init__(self) -> None:
@@ -110,6 +121,11 @@ class TraceOptions:
         _count("TraceOptions.max_newton", self.max_newton, 1)
         _positive("TraceOptions.osqp_eps", self.osqp_eps)
         _positive("TraceOptions.coarsening", self.coarsening)
+        _positive("TraceOptions.hermite_fraction", self.hermite_fraction)
+        if self.hermite_fraction >= 1.0:
+            raise InvalidInputError(
+                f"TraceOptions.hermite_fraction = {self.hermite_fraction!r}; give a share of the chord tolerance below 1"
+            )
 
 
 @dataclass(frozen=True)

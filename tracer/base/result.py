@@ -14,6 +14,7 @@ import numpy as np
 
 from tracer.base.active import ActiveSet
 from tracer.base.hermite import HermiteCurve
+from tracer.base.junctions import cycle_pieces
 from tracer.base.rings import inside, shoelace_area
 from tracer.base.status import CurveKind, CurveStatus, PointKind
 
@@ -205,13 +206,9 @@ class WorkspaceMap:
     def _cycle_area(self, cycle: list[BoundaryPiece]) -> float:
         total = 0.0
         ends = []
-        for piece in cycle:
-            c = self.curves[piece.curve]
-            r = piece.polyline(c.r)
+        # the crossings where the walk changed curve between traced points are put at the pieces' joints
+        for r, t in cycle_pieces(self.curves, cycle):
             ends.append((r[0], r[-1]))
-            t = None
-            if c.tangents.shape[0] == c.n_points:
-                t = piece.polyline(c.tangents) * (-1.0 if piece.reversed else 1.0)
             total += HermiteCurve(r, t).green_area()
         # straight closing segments where consecutive pieces meet only approximately
         for (_, end), (start, _) in zip(ends, ends[1:] + ends[:1]):

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from tracer.base.active import ActiveSet
-from tracer.base.hermite import HermiteCurve
+from tracer.base.hermite import HermiteCurve, hermite_basis
 from tracer.base.smallvec import dist as _dist, max_abs, norm
-from tracer.core.corrector import make_corrector
+from tracer.core.corrector import make_corrector, min_norm_step
 from tracer.core.curves import CurveSystem, Multipliers, curve_system, null_vector
 from tracer.core.events import locate_bound, locate_sign_change
 from tracer.core.newton import solve_on_curve
@@ -105,6 +105,8 @@ class _State:
     g_in: list[float] | None = None
     #: Length in X of the step that led here.
     length: float = 0.0
+    #: Output speed per unit length in X along ``t`` (``dr t = speed t_out``).
+    speed: float = 0.0
 
 
 class _Polyline:
@@ -119,8 +121,11 @@ class _Polyline:
         self.t: list[np.ndarray] = []
         self.x: list[np.ndarray] = []
         self.tx: list[np.ndarray] = []
+        self.speed: list[float] = []
+        self.jac: list[np.ndarray | None] = []
 
-    def add(self, ev: Evaluation, mult: Multipliers, t_out: np.ndarray, x: np.ndarray, tx: np.ndarray) -> None:
+    def add(self, ev: Evaluation, mult: Multipliers, t_out: np.ndarray, x: np.ndarray, tx: np.ndarray,
+            speed: float, jac: np.ndarray | None = None) -> None:
         # references, not copies: the tracer makes new arrays for every point and changes none in place,
         # and the result stacks these lists into new arrays before it leaves the tracer
         self.x.append(x)
@@ -131,6 +136,8 @@ class _Polyline:
         self.g.append(ev.g)
         self.n.append(mult.normal)
         self.lam.append(mult.lam)
+        self.speed.append(speed)
+        self.jac.append(jac)
 
 
 class CurveTracer:
@@ -160,6 +167,11 @@ class CurveTracer:
             options = replace(options, chord_tolerance=1e-5)
         self.options = options
         self._step_tol = float(options.chord_tolerance) * float(options.coarsening)
+        self._hermite = bool(options.hermite_steps)
+        #: the Hermite interpolant's share of the step tolerance; the fill's chord error, half the tolerance
+        #: (where chord-controlled steps end on average: the polylines keep their density)
+        self._hermite_tol = float(options.hermite_fraction) * self._step_tol
+        self._fill_tol = 0.5 * float(options.chord_tolerance)
         if self.system.dimension != 1:
             raise ValueError(f"active set {active.key()} defines a {self.system.dimension}-dimensional set, not a curve")
         inactive = self.system.inactive
@@ -277,6 +289,40 @@ class CurveTracer:
                 dist.append(math.inf)
         return min(dist), dist
 
+    def _hermite_error(self, state: _State, corr: Corrected, t1: np.ndarray, v1: np.ndarray,
+                       jac1: np.ndarray) -> float:
+        """Output distance from the step's Hermite midpoint to the curve (``inf``: a limit passed inside).
+
+        The cubic Hermite segment in X between the step's ends (unit tangents
+        scaled by the chord) has its midpoint ``x_m``; the output Hermite
+        segment (end derivatives ``dr dx/ds``) has ``r_m``.  One min-norm
+        Newton step from ``x_m`` (with the end's Jacobian) gives the curve's
+        point there and its output; their distance to ``r_m`` is the error of
+        the points :meth:`_fill` puts on the segment.  An inactive limit (or
+        mode function) beyond its bound at the curve's midpoint point though
+        not at the step's end was crossed and left within the step: ``inf``,
+        so the step is cut and the event is found.
+        """
+        form, system = self.form, self.system
+        x0, x1 = state.x, corr.x
+        q = 0.125 * _dist(x0, x1)
+        x_m = 0.5 * (x0 + x1) + q * (state.t - t1)
+        z_m = x_m if self._edge_vars else system.z_of(x_m)
+        ev = form.evaluate(z_m)
+        dx = min_norm_step(jac1, system.residual(ev, x_m))
+        dz = dx if self._edge_vars else system.z_of(dx)
+        r_m = 0.5 * (state.ev.r + corr.ev.r) + q * (state.t_out * state.speed - v1)
+        err = _dist(r_m, ev.r + ev.dr @ dz)
+        if self._inactive_list:
+            sel = system.inactive_sel
+            g_mid = (ev.g[sel] + ev.dg[sel] @ dz).tolist()
+            g_end = corr.ev.g[sel].tolist()
+            for gm, ge, lo, hi in zip(g_mid, g_end, self._lo_list, self._hi_list):
+                tol = 1e-10 * (1.0 + abs(gm))
+                if (gm > hi + tol and ge < hi - tol) or (gm < lo - tol and ge > lo + tol):
+                    return math.inf
+        return err
+
     # -- layer 2: one adaptive step -------------------------------------------------
     def step(self, state: _State) -> tuple[_State | None, str]:
         """Advance by one accepted step, with the chord error below the tolerance.
@@ -307,10 +353,14 @@ class CurveTracer:
                 h *= 0.5
                 continue
             t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, state.t, corr.jac)
-            chord = _dist(corr.ev.r, state.ev.r)
             turn = _dist(t_out, state.t_out) if speed > 0 else 0.0
-            err = chord * turn / 8.0
-            if err > self._step_tol or turn > 0.35:
+            if self._hermite:
+                err = self._hermite_error(state, corr, t, t_out * speed, jac)
+                over = err > self._hermite_tol
+            else:
+                err = _dist(corr.ev.r, state.ev.r) * turn / 8.0
+                over = err > self._step_tol
+            if over or turn > 0.35:
                 if (self.system.kind == "edge" and speed > 0 and float(t_out @ state.t_out) < -0.5
                         and float(t @ state.t) > 0.5):
                     # the z tangent goes on but the output tangent turned back: the edge's image has a
@@ -319,11 +369,17 @@ class CurveTracer:
                     return None, _CUSP
                 h *= 0.5
                 continue
-            factor = 2.0 if err <= 0 else min(2.0, max(0.25, math.sqrt(0.5 * self._step_tol / err)))
+            if err <= 0:
+                factor = 2.0
+            elif self._hermite:  # the interpolant's error goes as the fourth power of the step
+                factor = min(2.0, max(0.25, math.sqrt(math.sqrt(0.5 * self._hermite_tol / err))))
+            else:
+                factor = min(2.0, max(0.25, math.sqrt(0.5 * self._step_tol / err)))
             mult = self._mult(corr.ev, corr.x, state.mult.normal if state.mult.ok else None)
             length = _dist(corr.x, state.x)
             bend = (t - state.t) * (1.0 / length) if length > 0 else None
-            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac, bend, length=length), ""
+            return _State(corr.x, corr.ev, t, t_out, mult, min(opts.max_step, h * factor), jac, bend, length=length,
+                          speed=speed), ""
         return None, "step size fell below min_step without a converged corrector"
 
     # -- layer 3: iterate --------------------------------------------------------------
@@ -339,13 +395,13 @@ class CurveTracer:
         d = np.asarray(direction, float)
         if float(t0[: d.size] @ d) < 0:
             t0 = -t0
-        t, t_out, cond, _, jac0 = self._frame(ev0, x0, t0)
+        t, t_out, cond, speed0, jac0 = self._frame(ev0, x0, t0)
         mult0 = self._mult(ev0, x0, None)
         line = _Polyline()
-        line.add(ev0, mult0, t_out, x0, t)
+        line.add(ev0, mult0, t_out, x0, t, speed0, jac0)
         if cond < 1e-10:
             return self._result(line, TraceEvent(CurveStatus.DEGENERATE, x0, reason="the curve's Jacobian has lost rank at its start"))
-        state = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step, jac0)
+        state = _State(x0.copy(), ev0, t, t_out, mult0, opts.initial_step, jac0, speed=speed0)
         far = 0.0
         for n_step in range(opts.max_steps):
             new, why = self.step(state)
@@ -374,13 +430,13 @@ class CurveTracer:
                     and from_start - new.length < 1.01 * close + 1e-12
                     and segment_distance(x0, state.x if turns is None else state.x - turns, x_new) < close):
                 if turns is None or not np.any(turns):
-                    line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t)
+                    line.add(ev0, self._mult(ev0, x0, new.mult.normal), t_out, x0, t, speed0, jac0)
                 else:  # the start again, whole turns on: the curve's variables stay continuous
                     x_end = x0 + turns
                     ev_end = form.evaluate(system.z_of(x_end))
-                    line.add(ev_end, self._mult(ev_end, x_end, new.mult.normal), t_out, x_end, t)
+                    line.add(ev_end, self._mult(ev_end, x_end, new.mult.normal), t_out, x_end, t, speed0)
                 return self._result(line, TraceEvent(CurveStatus.CLOSED, x0.copy()))
-            line.add(new.ev, new.mult, new.t_out, new.x, new.t)
+            line.add(new.ev, new.mult, new.t_out, new.x, new.t, new.speed, new.jac)
             state = new
         return self._result(line, TraceEvent(CurveStatus.MAX_STEPS_REACHED, state.x, reason=f"no event within {opts.max_steps} steps"))
 
@@ -429,7 +485,7 @@ class CurveTracer:
         if _norm(ev_c.dr @ system.z_of(t_c)) > 1e-3 * max(speed0, 1e-300):
             return None  # the output velocity does not vanish there: a fast turn, not a cusp
         k = int(np.argmin(np.abs(state.mult.lam)))
-        line.add(ev_c, state.mult, d_ref, x_c, t_c)
+        line.add(ev_c, state.mult, d_ref, x_c, t_c, 0.0)  # the image's velocity vanishes at its cusp
         return TraceEvent(CurveStatus.TRANSITION, x_c.copy(), self.active.indices[k], self.active.sides[k],
                           reason="the curve's image turns back (a limit's multiplier vanishes along it)",
                           mult=state.mult)
@@ -445,10 +501,10 @@ class CurveTracer:
             ev_e = form.evaluate(system.z_of(loc.x))
             mult = self._mult(ev_e, loc.x, state.mult.normal if state.mult.ok else None)
             fr = self._frame(ev_e, loc.x, state.t)
-            line.add(ev_e, mult, fr[1], loc.x, fr[0])
+            line.add(ev_e, mult, fr[1], loc.x, fr[0], fr[3], fr[4])
             return TraceEvent(CurveStatus.BOUND_REACHED, loc.x, loc.index, loc.side, mult=mult)
         if not new.mult.ok:
-            line.add(new.ev, new.mult, new.t_out, new.x, new.t)
+            line.add(new.ev, new.mult, new.t_out, new.x, new.t, new.speed)
             return TraceEvent(CurveStatus.DEGENERATE, new.x, reason="normal and multipliers undefined (constraint Jacobian rank lost)")
         if state.mult.ok:
             crossed = [
@@ -461,7 +517,7 @@ class CurveTracer:
                     ev_e = form.evaluate(system.z_of(loc.x))
                     mult = self._mult(ev_e, loc.x, state.mult.normal)
                     fr = self._frame(ev_e, loc.x, state.t)
-                    line.add(ev_e, mult, fr[1], loc.x, fr[0])
+                    line.add(ev_e, mult, fr[1], loc.x, fr[0], fr[3], fr[4])
                     return TraceEvent(CurveStatus.TRANSITION, loc.x, self.active.indices[loc.index],
                                       self.active.sides[loc.index], mult=mult)
         return None
@@ -492,20 +548,136 @@ class CurveTracer:
                     if not solved.converged:
                         continue
                     xp, ev = solved.x, solved.ev
-                    tx, t_out, _, _, _ = self._frame(ev, xp, line.tx[i - 1])
+                    tx, t_out, _, speed, _ = self._frame(ev, xp, line.tx[i - 1])
                     mult = self._mult(ev, xp, line.n[i - 1] if np.any(line.n[i - 1]) else None)
-                    out.add(ev, mult, t_out, xp, tx)
+                    out.add(ev, mult, t_out, xp, tx, speed)
             out.z.append(line.z[i]); out.r.append(line.r[i]); out.g.append(line.g[i])
             out.n.append(line.n[i]); out.lam.append(line.lam[i]); out.t.append(line.t[i])
-            out.x.append(line.x[i]); out.tx.append(line.tx[i])
+            out.x.append(line.x[i]); out.tx.append(line.tx[i]); out.speed.append(line.speed[i])
+            out.jac.append(line.jac[i])
         return out
+
+    def _fill(self, line: _Polyline) -> tuple[np.ndarray, ...]:
+        """The traced points with points of their Hermite segments between, to the chord tolerance.
+
+        A segment whose chord error ``chord * turn / 8`` (output chord, change
+        of the unit output tangent) exceeds the fill tolerance gets
+        ``ceil(sqrt(err / tol)) - 1`` points at equal parameter steps (at most
+        64) of its cubic Hermite segment in X.  The step control kept that
+        segment within its share of the tolerance of the curve
+        (:meth:`_hermite_error`), so one Newton step puts each point on the
+        curve (a step with the point's own Jacobian; chord steps with the
+        nearer end's where Jacobians are expensive, repeated to the Newton
+        tolerance): every point of the polyline satisfies the curve's
+        equations like a traced one.  Outputs and limits follow the step to
+        first order, normals and multipliers are interpolated linearly,
+        tangents are those of the Hermite segments.  A point whose projection
+        fails is left out.  Returns ``(z, r, g, n, lam, t)``.
+        """
+        r, t = np.array(line.r), np.array(line.t)
+        z, g, nrm, lam = np.array(line.z), np.array(line.g), np.array(line.n), np.array(line.lam)
+        if len(r) < 2:
+            return z, r, g, nrm, lam, t
+        tol = self._fill_tol
+        dr, dt = np.diff(r, axis=0), np.diff(t, axis=0)
+        err = np.sqrt(np.einsum("ij,ij->i", dr, dr) * np.einsum("ij,ij->i", dt, dt)) / 8.0
+        big = err > tol
+        if not big.any():
+            return z, r, g, nrm, lam, t
+        extra = np.zeros(len(err), dtype=int)
+        extra[big] = np.minimum(64, np.ceil(np.sqrt(err[big] / tol)).astype(int) - 1)
+        seg = np.repeat(np.arange(len(err)), extra)
+        if seg.size == 0:
+            return z, r, g, nrm, lam, t
+        first = np.cumsum(extra) - extra  # each segment's first new point
+        s = ((np.arange(seg.size) - first[seg] + 1) / (extra[seg] + 1))[:, None]
+        x, tx = np.array(line.x), np.array(line.tx)
+        dx = np.diff(x, axis=0)
+        length = np.sqrt(np.einsum("ij,ij->i", dx, dx))[seg][:, None]
+        a, b = seg, seg + 1
+        h00, h10, h01, h11 = hermite_basis(s)
+        x_new = h00 * x[a] + h10 * length * tx[a] + h01 * x[b] + h11 * length * tx[b]
+        d00, d10, d01, d11 = hermite_basis(s, 1)
+        v = t * np.array(line.speed)[:, None]
+        vel = d00 * r[a] + d10 * length * v[a] + d01 * r[b] + d11 * length * v[b]
+        keep, z_f, r_f, g_f, t_f = [], [], [], [], []
+        near = np.where(s[:, 0] <= 0.5, a, b).tolist()
+        d_x = d00 * x[a] + d10 * length * tx[a] + d01 * x[b] + d11 * length * tx[b]
+        for j, xj in enumerate(x_new):
+            got = self._project(xj, line.jac[near[j]], d_x[j])
+            if got is not None:
+                keep.append(j)
+                z_f.append(got[0]); r_f.append(got[1]); g_f.append(got[2]); t_f.append(got[3])
+        if not keep:
+            return z, r, g, nrm, lam, t
+        k = np.array(keep)
+        s, a, b, vel = s[k], a[k], b[k], vel[k]
+        speed = np.sqrt(np.einsum("ij,ij->i", vel, vel))[:, None]
+        t_new = np.where(speed > 0, vel / np.where(speed > 0, speed, 1.0), (1.0 - s) * t[a] + s * t[b])
+        # the curve's own tangent where the point's Jacobian gave it (the areas integrate on the tangents)
+        own = np.array([tj is not None for tj in t_f])
+        if own.any():
+            t_new[own] = np.array([tj for tj in t_f if tj is not None])
+        n_new = (1.0 - s) * nrm[a] + s * nrm[b]
+        n_len = np.sqrt(np.einsum("ij,ij->i", n_new, n_new))[:, None]
+        n_new = np.where(n_len > 0, n_new / np.where(n_len > 0, n_len, 1.0), n_new)
+        # every traced point keeps its place; a segment's new points follow its first end
+        order = np.argsort(np.concatenate([np.arange(len(r), dtype=float), a + s[:, 0]]), kind="stable")
+
+        def merged(old: np.ndarray, new: np.ndarray) -> np.ndarray:
+            return np.concatenate([old, new])[order]
+
+        return (merged(z, np.array(z_f)), merged(r, np.array(r_f)), merged(g, np.array(g_f)),
+                merged(nrm, n_new), merged(lam, (1.0 - s) * lam[a] + s * lam[b]), merged(t, t_new))
+
+    def _project(self, x: np.ndarray, jac_near: np.ndarray | None,
+                 direction: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None] | None:
+        """``(z, r, g, t_out)`` of the curve's point a minimum-norm Newton projection reaches from ``x``.
+
+        Where the Jacobian comes with the evaluation, one Newton step from a
+        point within the interpolant's tolerance leaves an error of its square
+        (the step is accepted when it is below ``1e-5``), and the Jacobian's
+        null vector (oriented along ``direction``) gives the unit output
+        tangent ``t_out``; otherwise chord steps with ``jac_near`` repeat until
+        the residual meets the Newton tolerance, and ``t_out`` is None.  None
+        when the projection fails.
+        """
+        form, system = self.form, self.system
+        frozen = system.expensive_jacobian and jac_near is not None
+        tol = self.options.newton_tolerance
+        for _ in range(self.options.max_newton):
+            z = x if self._edge_vars else system.z_of(x)
+            ev = form.evaluate(z)
+            if frozen:
+                res, jac = system.residual(ev, x), jac_near
+                if max_abs(res) <= tol:
+                    return ev.z, ev.r, ev.g, None
+            else:
+                res, jac = system.equations(ev, x)
+            dx = min_norm_step(jac, res)
+            step = _norm(dx)
+            if not step <= 1e-3:  # also NaN: not near the curve
+                return None
+            dz = dx if self._edge_vars else system.z_of(dx)
+            if not frozen and step <= 1e-5:
+                tan, _ = null_vector(jac)
+                v = ev.dr @ (tan if self._edge_vars else system.z_of(tan))
+                speed = _norm(v)
+                t_out = None
+                if speed > 0:
+                    t_out = v * ((1.0 if float(tan @ direction) >= 0.0 else -1.0) / speed)
+                return ev.z + dz, ev.r + ev.dr @ dz, ev.g + ev.dg @ dz, t_out
+            x = x + dx
+        return None
 
     def _result(self, line: _Polyline, event: TraceEvent) -> TraceResult:
         traced = len(line.z)
-        line = self._densify(line)
-        stats = {"points": len(line.z), "traced": traced, "qp_calls": self.qp.qp_calls, "fast_calls": self.qp.fast_calls}
-        return TraceResult(
-            self.active, self.system.kind, np.array(line.z), np.array(line.r), np.array(line.g),
-            np.array(line.n), np.array(line.lam), event, np.array(line.t), stats,
-        )
+        if self._hermite:
+            z, r, g, n, lam, t = self._fill(line)
+        else:
+            line = self._densify(line)
+            z, r, g, n, lam, t = (np.array(line.z), np.array(line.r), np.array(line.g), np.array(line.n),
+                                  np.array(line.lam), np.array(line.t))
+        stats = {"points": len(z), "traced": traced, "qp_calls": self.qp.qp_calls, "fast_calls": self.qp.fast_calls}
+        return TraceResult(self.active, self.system.kind, z, r, g, n, lam, event, t, stats)
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from tracer.base.errors import InvalidInputError
 from tracer.base.hermite import HermiteCurve
+from tracer.base.junctions import cycle_pieces
 from tracer.base.result import BoundaryPiece, WorkspaceMap
 from tracer.geometry.polygons import shoelace_area
 
@@ -47,11 +48,8 @@ def cycle_polyline(wmap: WorkspaceMap, cycle: list[BoundaryPiece], subdivisions:
     in ``WorkspaceMap.area``.
     """
     parts = []
-    for piece in cycle:
-        c = wmap.curves[piece.curve]
-        r = piece.polyline(c.r)
-        if c.tangents.shape[0] == c.n_points and subdivisions > 1:
-            t = piece.polyline(c.tangents) * (-1.0 if piece.reversed else 1.0)
+    for r, t in cycle_pieces(wmap.curves, cycle):
+        if t is not None and subdivisions > 1:
             r = hermite_points(r, t, subdivisions)
         parts.append(r)
     if not parts:

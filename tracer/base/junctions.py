@@ -1,0 +1,143 @@
+"""Where two consecutive pieces of a boundary cycle meet between traced points.
+
+The boundary walk of a projection changes curve where another curve crosses
+it (:func:`tracer.topology.boundary.walk_boundary` with ``crossings``).  Its
+pieces end and begin at traced points, one on each side of the crossing, so
+joining them by a straight segment cuts the corner between the two curves.
+:func:`cycle_pieces` puts the crossing itself at the end of the one piece and
+at the start of the next: the point where the cubic Hermite segments beyond
+the first piece's end and before the second piece's start meet, with each
+curve's tangent there.  Areas (:meth:`tracer.base.result.WorkspaceMap.area`)
+and sampled cycles (:func:`tracer.geometry.cycles.cycle_polyline`) integrate
+and sample the same pieces.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from tracer.base.hermite import hermite_basis
+
+__all__ = ["cycle_pieces", "segment_crossing"]
+
+#: Two segments closer to parallel than this (the sine of their angle) are not intersected: coincident curves.
+_MIN_SINE = 1e-3
+
+
+def _hermite(p0: np.ndarray, p1: np.ndarray, t0: np.ndarray, t1: np.ndarray, s: float,
+             order: int = 0) -> np.ndarray:
+    chord = float(np.linalg.norm(p1 - p0))
+    h = hermite_basis(s, order)
+    return h[0] * p0 + h[1] * chord * t0 + h[2] * p1 + h[3] * chord * t1
+
+
+def segment_crossing(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[float, float] | None:
+    """Parameters ``(u, v)`` where the Hermite segments ``a`` and ``b`` (each ``(p0, p1, t0, t1)``) meet.
+
+    The straight chords give the start, Newton on ``H_a(u) = H_b(v)`` the
+    crossing; None where the chords are nearly parallel or the crossing lies
+    off either segment.
+
+    Examples
+    --------
+    Two straight segments crossing at their midpoints:
+
+    >>> e0, e1 = np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    >>> a = (np.array([0.0, 0.0]), np.array([2.0, 0.0]), e0, e0)
+    >>> b = (np.array([1.0, -1.0]), np.array([1.0, 1.0]), e1, e1)
+    >>> [round(s, 12) for s in segment_crossing(a, b)]
+    [0.5, 0.5]
+    """
+    da, db = a[1] - a[0], b[1] - b[0]
+    cross = float(da[0] * db[1] - da[1] * db[0])
+    scale = float(np.linalg.norm(da) * np.linalg.norm(db))
+    if not scale > 0.0 or abs(cross) < _MIN_SINE * scale:
+        return None
+    w = b[0] - a[0]
+    u = float(w[0] * db[1] - w[1] * db[0]) / cross
+    v = float(w[0] * da[1] - w[1] * da[0]) / cross
+    for _ in range(12):
+        gap = _hermite(*a, u) - _hermite(*b, v)
+        if float(np.max(np.abs(gap))) <= 1e-14 * (1.0 + float(np.max(np.abs(a[0])))):
+            break
+        ja, jb = _hermite(*a, u, order=1), -_hermite(*b, v, order=1)
+        det = float(ja[0] * jb[1] - ja[1] * jb[0])
+        if det == 0.0 or not math.isfinite(det):
+            return None
+        du = -(gap[0] * jb[1] - gap[1] * jb[0]) / det
+        dv = -(ja[0] * gap[1] - ja[1] * gap[0]) / det
+        u, v = u + float(du), v + float(dv)
+        if not (-0.5 <= u <= 1.5 and -0.5 <= v <= 1.5):
+            return None
+    tol = 1e-9
+    if not (-tol <= u <= 1.0 + tol and -tol <= v <= 1.0 + tol):
+        return None
+    if float(np.max(np.abs(_hermite(*a, u) - _hermite(*b, v)))) > 1e-9 * (1.0 + float(np.max(np.abs(a[0])))):
+        return None
+    return min(max(u, 0.0), 1.0), min(max(v, 0.0), 1.0)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    return v / n if n > 0 else v
+
+
+def cycle_pieces(curves: Sequence, cycle: Sequence) -> list[tuple[np.ndarray, np.ndarray | None]]:
+    """Each piece's output points and tangents in walking order, crossings at the joints included.
+
+    Parameters
+    ----------
+    curves : sequence of MapCurve
+        The map's curves (``r``, ``tangents``, ``n_points``).
+    cycle : sequence of BoundaryPiece
+        One closed cycle.
+
+    Returns
+    -------
+    list of (ndarray, ndarray or None)
+        Per piece ``(r, t)``: its points and unit tangents (None without traced
+        tangents).  Where a piece ends at a traced point short of the crossing
+        with the next piece's curve (planar outputs), the crossing is appended
+        to it and put before the next piece.
+    """
+    out: list[tuple[np.ndarray, np.ndarray | None]] = []
+    seg_after: list[tuple[np.ndarray, ...] | None] = []
+    seg_before: list[tuple[np.ndarray, ...] | None] = []
+    for piece in cycle:
+        c = curves[piece.curve]
+        r = piece.polyline(c.r)
+        has_t = c.tangents.shape[0] == c.n_points
+        sign = -1.0 if piece.reversed else 1.0
+        t = piece.polyline(c.tangents) * sign if has_t else None
+        out.append((r, t))
+        first, last = piece.indices(c.n_points)
+        step = -1 if piece.reversed else 1
+        after = before = None
+        if has_t and c.r.shape[1] == 2:
+            if 0 <= last + step < c.n_points:
+                after = (c.r[last], c.r[last + step], c.tangents[last] * sign, c.tangents[last + step] * sign)
+            if 0 <= first - step < c.n_points:
+                before = (c.r[first - step], c.r[first], c.tangents[first - step] * sign, c.tangents[first] * sign)
+        seg_after.append(after)
+        seg_before.append(before)
+    n = len(out)
+    for i in range(n):
+        j = (i + 1) % n
+        if n < 2 or seg_after[i] is None or seg_before[j] is None:
+            continue
+        (r_a, t_a), (r_b, t_b) = out[i], out[j]
+        if np.array_equal(r_a[-1], r_b[0]):
+            continue
+        got = segment_crossing(seg_after[i], seg_before[j])
+        if got is None:
+            continue
+        u, v = got
+        p = _hermite(*seg_after[i], u)
+        ta, tb = _unit(_hermite(*seg_after[i], u, order=1)), _unit(_hermite(*seg_before[j], v, order=1))
+        out[i] = (np.vstack([r_a, p]), np.vstack([t_a, ta]) if t_a is not None else None)
+        r_b, t_b = out[j]
+        out[j] = (np.vstack([p, r_b]), np.vstack([tb, t_b]) if t_b is not None else None)
+    return out
