@@ -66,3 +66,17 @@ def test_parallel_or_disjoint_segments_have_no_crossing():
     assert segment_crossing(a, (np.array([0.0, 1e-6]), np.array([1.0, 1e-6]), e0, e0)) is None  # coincident curves
     e1 = np.array([0.0, 1.0])
     assert segment_crossing(a, (np.array([2.0, -1.0]), np.array([2.0, 1.0]), e1, e1)) is None  # beyond the segment
+
+
+def test_a_cycle_closing_short_of_its_start_follows_its_curve():
+    # a closed traced circle (last point = first), walked from point 3 to point n - 2: the cycle goes on
+    # along the circle (points n - 1 = 0, 1, 2, 3) to its start, not across the chord
+    circle = _arc((0.3, -0.2), 0.8, 0.1, 0.1 + 2.0 * math.pi, 360)
+    pieces = cycle_pieces([circle], [BoundaryPiece(0, False, 3, 358)])
+    ((r, t),) = pieces
+    assert np.array_equal(r[-1], r[0]) and r.shape[0] == 356 + 4
+    area = HermiteCurve(r, t).green_area()
+    assert area == pytest.approx(math.pi * 0.8**2, rel=1e-8)
+    # further than a few points short it is another visit of the curve: left alone
+    ((r_far, _),) = cycle_pieces([circle], [BoundaryPiece(0, False, 20, 300)])
+    assert r_far.shape[0] == 281

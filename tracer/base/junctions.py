@@ -7,7 +7,9 @@ joining them by a straight segment cuts the corner between the two curves.
 :func:`cycle_pieces` puts the crossing itself at the end of the one piece and
 at the start of the next: the point where the cubic Hermite segments beyond
 the first piece's end and before the second piece's start meet, with each
-curve's tangent there.  Areas (:meth:`tracer.base.result.WorkspaceMap.area`)
+curve's tangent there.  Where a walk closes along the curve it started on a
+few traced points short of its start (a coincident curve, a closed curve met
+again), the points between are walked instead of the chord.  Areas (:meth:`tracer.base.result.WorkspaceMap.area`)
 and sampled cycles (:func:`tracer.geometry.cycles.cycle_polyline`) integrate
 and sample the same pieces.
 """
@@ -80,6 +82,42 @@ def segment_crossing(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tu
     return min(max(u, 0.0), 1.0), min(max(v, 0.0), 1.0)
 
 
+#: At most this many traced points between two pieces of one curve are walked to join them.
+_MAX_GAP = 4
+
+
+def _same_curve_gap(curves: Sequence, a, b) -> list[int]:
+    """Indices of the traced points after piece ``a``'s end up to piece ``b``'s start on their one curve.
+
+    Only where both pieces run the same way along the same curve and ``b``
+    starts at most ``_MAX_GAP`` points further on (across the closing point of
+    a closed curve too); empty otherwise.  The last index is ``b``'s first.
+    """
+    if a.curve != b.curve or a.reversed != b.reversed:
+        return []
+    c = curves[a.curve]
+    n = c.n_points
+    if c.tangents.shape[0] != n or n < 3:
+        return []
+    _, last = a.indices(n)
+    first, _ = b.indices(n)
+    step = -1 if a.reversed else 1
+    closed = float(np.max(np.abs(c.r[0] - c.r[-1]))) <= 1e-12 * (1.0 + float(np.max(np.abs(c.r[0]))))
+    out, k = [], last
+    for _ in range(_MAX_GAP + 1):
+        k += step
+        if closed and k == (n - 1 if step > 0 else 0):
+            out.append(k)
+            k = 0 if step > 0 else n - 1  # the same point: go on from the curve's other end
+            continue
+        if not 0 <= k < n:
+            return []
+        out.append(k)
+        if k == first:
+            return out
+    return []
+
+
 def _unit(v: np.ndarray) -> np.ndarray:
     n = float(np.linalg.norm(v))
     return v / n if n > 0 else v
@@ -126,6 +164,14 @@ def cycle_pieces(curves: Sequence, cycle: Sequence) -> list[tuple[np.ndarray, np
     n = len(out)
     for i in range(n):
         j = (i + 1) % n
+        gap = _same_curve_gap(curves, cycle[i], cycle[j])
+        if gap:
+            # the next piece goes on along the same curve a few traced points further: walk them
+            c = curves[cycle[i].curve]
+            sign = -1.0 if cycle[i].reversed else 1.0
+            r_a, t_a = out[i]
+            out[i] = (np.vstack([r_a, c.r[gap]]), np.vstack([t_a, c.tangents[gap] * sign]) if t_a is not None else None)
+            continue
         if n < 2 or seg_after[i] is None or seg_before[j] is None:
             continue
         (r_a, t_a), (r_b, t_b) = out[i], out[j]

@@ -643,6 +643,7 @@ class CurveTracer:
         when the projection fails.
         """
         form, system = self.form, self.system
+        # second derivatives by finite differences: chord steps with the nearer end's Jacobian
         frozen = system.expensive_jacobian and jac_near is not None
         tol = self.options.newton_tolerance
         for _ in range(self.options.max_newton):
@@ -651,7 +652,7 @@ class CurveTracer:
             if frozen:
                 res, jac = system.residual(ev, x), jac_near
                 if max_abs(res) <= tol:
-                    return ev.z, ev.r, ev.g, None
+                    return ev.z, ev.r, ev.g, self._fold_tangent(ev, direction)
             else:
                 res, jac = system.equations(ev, x)
             dx = min_norm_step(jac, res)
@@ -659,6 +660,8 @@ class CurveTracer:
             if not step <= 1e-3:  # also NaN: not near the curve
                 return None
             dz = dx if self._edge_vars else system.z_of(dx)
+            if frozen and step <= 1e-12 * (1.0 + _norm(x)):  # converged below rounding: the residual is its floor
+                return ev.z + dz, ev.r + ev.dr @ dz, ev.g + ev.dg @ dz, self._fold_tangent(ev, direction)
             if not frozen and step <= 1e-5:
                 tan, _ = null_vector(jac)
                 v = ev.dr @ (tan if self._edge_vars else system.z_of(tan))
@@ -669,6 +672,29 @@ class CurveTracer:
                 return ev.z + dz, ev.r + ev.dr @ dz, ev.g + ev.dg @ dz, t_out
             x = x + dx
         return None
+
+    def _fold_tangent(self, ev: Evaluation, direction: np.ndarray) -> np.ndarray | None:
+        """The unit output tangent of a fold's image at ``ev`` from first derivatives only (planar outputs).
+
+        At a fold the outputs restricted to the active limits and the
+        constraints lose rank: the image of the null space of their rows is
+        the fold image's tangent line, its leading left singular vector.
+        Oriented along ``direction`` (a vector in X); None for other outputs
+        or where the image has no clear direction.
+        """
+        if self.form.k != 2:
+            return None
+        sel = self.system.idx_sel
+        rows = np.vstack([ev.dg[sel], ev.dh]) if ev.h.size else ev.dg[sel]
+        if rows.shape[0] >= rows.shape[1]:
+            return None
+        basis = np.linalg.svd(rows)[2][rows.shape[0]:].T
+        u, sv, _ = np.linalg.svd(ev.dr @ basis)
+        if not sv[0] > 0.0 or (sv.size > 1 and sv[1] > 1e-3 * sv[0]):
+            return None
+        t_out = u[:, 0]
+        along = ev.dr @ direction[: self.form.N]
+        return -t_out if float(t_out @ along) < 0.0 else t_out
 
     def _result(self, line: _Polyline, event: TraceEvent) -> TraceResult:
         traced = len(line.z)
