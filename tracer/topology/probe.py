@@ -29,6 +29,7 @@ from tracer.base.errors import InvalidInputError
 from tracer.geometry.polygons import inside, polyline_distance
 from tracer.topology.seed import LastEvaluation, Radiating, SeedPoint, _limit_constraints, _polish, active_set_of
 from tracer.core.standard_form import StandardForm
+from tracer.topology.slsqp import run_slsqp
 from tracer.base.reading import DEFAULT_PROBE_RAYS
 from tracer.core.standard_form import periods_of
 
@@ -114,16 +115,47 @@ def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.nd
         eq_jac[form.m:, :n] = ev.dr
         return eq_jac.copy()
 
-    cons = [{"type": "ineq", "fun": ineq, "jac": ineq_d}, {"type": "eq", "fun": eq, "jac": eq_d}]
     obj_jac = np.zeros(n + 1)
     obj_jac[n] = -1.0
+    x0 = np.concatenate([start, [t0]])
+    n_eq = form.m + form.k
+    n_h = form.m
+
+    def values(x: np.ndarray, out: np.ndarray) -> None:
+        # the same values as eq and ineq, written in place (equalities first, as SLSQP orders them)
+        ev = last(x[:n])
+        out[:n_h] = ev.h
+        out[n_h:n_eq] = ev.r - r0 - x[n] * d
+        g = ev.g
+        out[n_eq:n_eq + n_lo] = g[lo_mask] - lo
+        out[n_eq + n_lo:n_eq + n_lim] = hi - g[hi_mask]
+        if capped:
+            out[-1] = t_max - x[n]
+
+    def normals(x: np.ndarray, out: np.ndarray) -> None:
+        ev = last(x[:n])
+        out[:n_h, :n] = ev.dh
+        out[n_h:n_eq, :n] = ev.dr
+        out[:n_eq, n] = eq_jac[:, n]
+        out[n_eq:n_eq + n_lo, :n] = ev.dg[lo_mask]
+        out[n_eq + n_lo:n_eq + n_lim, :n] = -ev.dg[hi_mask]
+        out[n_eq:, n] = ineq_jac[:, n]
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        res = minimize(lambda x: -x[n], np.concatenate([start, [t0]]), jac=lambda x: obj_jac, constraints=cons,
-                       method="SLSQP", options={"maxiter": 300, "ftol": 1e-12})
-    z, t = res.x[:n], float(res.x[n])
+        fast = run_slsqp(lambda x: -x[n], lambda x: obj_jac, values, normals, x0, n_eq, n_eq + n_ineq,
+                         maxiter=300, ftol=1e-12)
+    if fast is not None:
+        x_opt = fast.x
+    else:  # scipy's kernel is not usable here: the same problem through minimize
+        cons = [{"type": "ineq", "fun": ineq, "jac": ineq_d}, {"type": "eq", "fun": eq, "jac": eq_d}]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            x_opt = minimize(lambda x: -x[n], x0, jac=lambda x: obj_jac, constraints=cons,
+                             method="SLSQP", options={"maxiter": 300, "ftol": 1e-12}).x
+    z, t = x_opt[:n], float(x_opt[n])
     ev = last(z)
-    if not np.all(np.isfinite(res.x)) or form.violation(ev.g) > _FEASIBLE:
+    if not np.all(np.isfinite(x_opt)) or form.violation(ev.g) > _FEASIBLE:
         return None
     if ev.h.size and float(np.max(np.abs(ev.h))) > _FEASIBLE:
         return None
