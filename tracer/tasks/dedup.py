@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from tracer.base.smallvec import compact_index
 from tracer.core.standard_form import Evaluation, StandardForm
 
 __all__ = ["Deduplicated", "coinciding_groups"]
@@ -76,6 +77,7 @@ class Deduplicated(StandardForm):
         self.groups = groups if groups is not None else coinciding_groups(base)
         keep = [g[0] for g in self.groups]
         self.keep = np.array(keep, dtype=int)
+        self._keep_ix = compact_index(keep)  #: ``keep`` as a slice where it can be (evaluate's selection)
         where = {i: k for k, grp in enumerate(self.groups) for i in grp}
         self.N, self.k, self.m, self.p = base.N, base.k, base.m, len(keep)
         self.lo, self.hi = base.lo[self.keep], base.hi[self.keep]
@@ -92,7 +94,7 @@ class Deduplicated(StandardForm):
 
     def evaluate(self, z: np.ndarray) -> Evaluation:
         ev = self.base.evaluate(z)
-        return Evaluation(z, ev.r, ev.dr, ev.g[self.keep], ev.dg[self.keep], ev.h, ev.dh)
+        return Evaluation(z, ev.r, ev.dr, ev.g[self._keep_ix], ev.dg[self._keep_ix], ev.h, ev.dh)
 
     def weighted_hessian(self, z: np.ndarray, r_weights: np.ndarray, g_weights: np.ndarray,
                          h_weights: np.ndarray) -> np.ndarray | None:

@@ -15,6 +15,7 @@ import numpy as np
 
 from tracer.base.errors import InvalidInputError
 from tracer.base.mechanism import Case, Mechanism, ParallelMechanism, SerialMechanism
+from tracer.base.smallvec import compact_index
 from tracer.core.standard_form import Evaluation, StandardForm
 from tracer.base.units import format_intermediate
 
@@ -113,6 +114,7 @@ class _MechanismTask(StandardForm):
             self._dr_parallel[:, : self.nz_main] = np.eye(self.k)
         self._dr_parallel.setflags(write=False)
         self._free_list = list(self.free_w)
+        self._free_ix = compact_index(self._free_list)  #: the free intermediates as a slice where they can be
         self._parallel = isinstance(mechanism, ParallelMechanism)
         #: every intermediate free: dv/dw needs no column selection
         self._all_free = self._free_list == list(range(nw))
@@ -136,7 +138,7 @@ class _MechanismTask(StandardForm):
             return z[self.nz_main :].copy()
         w = self._w_fixed.copy()
         if self.free_w:
-            w[self._free_list] = z[self.nz_main :]
+            w[self._free_ix] = z[self.nz_main :]
         return w
 
     def _w_many(self, zs: np.ndarray) -> np.ndarray:
@@ -172,7 +174,7 @@ class _MechanismTask(StandardForm):
             g[:nv] = v
             dg[:nv, :nzm] = dv_du
             if self.free_w:
-                dg[:nv, nzm:] = dv_dw if self._all_free else dv_dw[:, self._free_list]
+                dg[:nv, nzm:] = dv_dw if self._all_free else dv_dw[:, self._free_ix]
         else:
             assert isinstance(mech, SerialMechanism)
             r, du_dv, du_dw = mech.outputs_with_jacobian(zm, w)
@@ -181,7 +183,7 @@ class _MechanismTask(StandardForm):
             else:
                 dr = np.empty((self.k, self.N))
                 dr[:, :nzm] = du_dv
-                dr[:, nzm:] = du_dw[:, self._free_list]
+                dr[:, nzm:] = du_dw[:, self._free_ix]
             if plain and self._all_free:
                 return Evaluation(z, np.asarray(r, float), dr, zm.copy(), self._eye_v, _NO_H, self._no_dh)
             g = np.empty(self.p)
@@ -196,13 +198,13 @@ class _MechanismTask(StandardForm):
             start = nv + len(self.bounded_w)
             g[start : start + self.n_extra] = c
             dg[start : start + self.n_extra, : self.nz_main] = dc_du
-            dg[start : start + self.n_extra, self.nz_main :] = dc_dw if self._all_free else dc_dw[:, self._free_list]
+            dg[start : start + self.n_extra, self.nz_main :] = dc_dw if self._all_free else dc_dw[:, self._free_ix]
         if self.mode_indices:
             mv, dm_du, dm_dw = mech.mode_functions(zm, w)
             i0 = self.mode_indices[0]
             g[i0:] = mv
             dg[i0:, : self.nz_main] = dm_du
-            dg[i0:, self.nz_main :] = dm_dw if self._all_free else dm_dw[:, self._free_list]
+            dg[i0:, self.nz_main :] = dm_dw if self._all_free else dm_dw[:, self._free_ix]
         return Evaluation(z, r, dr, g, dg, _NO_H, self._no_dh)
 
     def weighted_hessian(self, z: np.ndarray, r_weights: np.ndarray, g_weights: np.ndarray,
