@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Sequence
 
 import numpy as np
@@ -363,6 +363,9 @@ class _Exploration:
     tightened: tuple[float, float] | None
     t0: float
     t_boundary: float
+    #: push-out results of the walks' vertices, by their inputs: a walk run again (:func:`_rewalk`) over the
+    #: same vertices gets them without solving again (``push_out`` is a function of its inputs alone)
+    pushed: dict = field(default_factory=dict)
 
 
 def _map_once(form: StandardForm, rad: Radiating, options: MapOptions, corners, all_components: bool,
@@ -477,7 +480,7 @@ def _walked_map(ex: _Exploration, all_components: bool, crossings: bool) -> Work
             if probes and not walk.status:
                 # push the walk's vertices out along their outward bisectors (multi-start); a sheet
                 # beyond one (no probe ray reached it) is seeded there and the boundary walked again
-                pushed = _push_vertices(explorer, walk, options, 0.05 * ex.size)
+                pushed = _push_vertices(explorer, walk, options, 0.05 * ex.size, ex.pushed)
                 for z_out, direction in pushed:
                     if explorer.add_probe(z_out, active_set_of(form, form.evaluate(z_out).g), direction) is not None:
                         explorer.trace_interior(boundary_only=not options.interior)
@@ -591,8 +594,13 @@ def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, pro
     return walk, gaps
 
 
-def _push_vertices(explorer: Explorer, walk, options: MapOptions, window: float) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Configurations found beyond the walk's vertices along their outward bisectors (independent of the walk)."""
+def _push_vertices(explorer: Explorer, walk, options: MapOptions, window: float,
+                   known: dict | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Configurations found beyond the walk's vertices along their outward bisectors (independent of the walk).
+
+    ``known`` keeps each push-out's result by its inputs (the vertex, the
+    bisector, the window, the starts and their seed), for walks run again.
+    """
     form = explorer.form
     tol = 10.0 * options.trace.chord_tolerance + 1e-9
     out: list[tuple[np.ndarray, np.ndarray]] = []
@@ -613,8 +621,14 @@ def _push_vertices(explorer: Explorer, walk, options: MapOptions, window: float)
         if nn < 1e-9:
             continue
         normal /= nn
-        s, z_out = push_out(form, tr.z[b], normal, window, n_starts=options.probe_starts, seed=options.probe_seed + k,
-                            configuration=True)
+        key = (tr.z[b].tobytes(), normal.tobytes(), window, options.probe_starts, options.probe_seed + k)
+        hit = known.get(key) if known is not None else None
+        if hit is None:
+            hit = push_out(form, tr.z[b], normal, window, n_starts=options.probe_starts, seed=options.probe_seed + k,
+                           configuration=True)
+            if known is not None:
+                known[key] = hit
+        s, z_out = hit[0], (None if hit[1] is None else hit[1].copy())
         if s > 10.0 * tol and z_out is not None:
             logger.info("walk vertex at %s pushes out by %.3g: seeding there", tr.r[b], s)
             out.append((z_out, normal))

@@ -29,7 +29,7 @@ from tracer.base.errors import InvalidInputError
 from tracer.geometry.polygons import inside, polyline_distance
 from tracer.topology.seed import LastEvaluation, Radiating, SeedPoint, _limit_constraints, _polish, active_set_of
 from tracer.core.standard_form import StandardForm
-from tracer.topology.slsqp import run_slsqp
+from tracer.topology.slsqp import minimize_slsqp
 from tracer.base.reading import DEFAULT_PROBE_RAYS
 from tracer.core.standard_form import periods_of
 
@@ -77,58 +77,35 @@ def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.nd
                  t_max: float = math.inf) -> tuple[np.ndarray, float] | None:
     """SLSQP on Problem (i) from one start (``t <= t_max``); the optimum if feasible.
 
-    The variables are ``x = (z, t)``; the limits (and ``t <= t_max``) are one inequality block, the
-    equalities ``h`` and the ray ``R(z) = r0 + t d`` one equality block, each evaluated once per point.
+    The variables are ``x = (z, t)``; the equalities ``h`` and the ray ``R(z) = r0 + t d`` are one
+    block, the limits (and ``t <= t_max``) the other, both filled from one evaluation per point
+    (:func:`tracer.topology.slsqp.minimize_slsqp`: scipy's SLSQP kernel without its wrapper).
     """
     n = form.N
     last = LastEvaluation(form)
     lo_mask, hi_mask = np.isfinite(form.lo), np.isfinite(form.hi)
+    # every limit finite (the usual case): whole arrays, no masked copies (the same values)
+    lo_sel = slice(None) if lo_mask.all() else lo_mask
+    hi_sel = slice(None) if hi_mask.all() else hi_mask
     lo, hi = form.lo[lo_mask], form.hi[hi_mask]
     capped = math.isfinite(t_max)
-    n_ineq = int(lo_mask.sum() + hi_mask.sum()) + (1 if capped else 0)
-    ineq_jac = np.zeros((n_ineq, n + 1))
-    if capped:
-        ineq_jac[-1, n] = -1.0
-    n_lim = n_ineq - (1 if capped else 0)
     n_lo = int(lo_mask.sum())
-    eq_jac = np.zeros((form.m + form.k, n + 1))
-    eq_jac[form.m:, n] = -d
-
-    def ineq(x: np.ndarray) -> np.ndarray:
-        g = last(x[:n]).g
-        vals = np.concatenate((g[lo_mask] - lo, hi - g[hi_mask]))
-        return np.append(vals, t_max - x[n]) if capped else vals
-
-    def ineq_d(x: np.ndarray) -> np.ndarray:
-        dg = last(x[:n]).dg
-        ineq_jac[:n_lo, :n] = dg[lo_mask]
-        ineq_jac[n_lo:n_lim, :n] = -dg[hi_mask]
-        return ineq_jac.copy()
-
-    def eq(x: np.ndarray) -> np.ndarray:
-        ev = last(x[:n])
-        return np.concatenate((ev.h, ev.r - r0 - x[n] * d))
-
-    def eq_d(x: np.ndarray) -> np.ndarray:
-        ev = last(x[:n])
-        eq_jac[:form.m, :n] = ev.dh
-        eq_jac[form.m:, :n] = ev.dr
-        return eq_jac.copy()
-
-    obj_jac = np.zeros(n + 1)
-    obj_jac[n] = -1.0
-    x0 = np.concatenate([start, [t0]])
-    n_eq = form.m + form.k
+    n_lim = n_lo + int(hi_mask.sum())
     n_h = form.m
+    n_eq = form.m + form.k
+    m = n_eq + n_lim + (1 if capped else 0)
+    t_col = np.zeros(m)  #: the constraints' derivatives in t: -d for the ray, -1 for t <= t_max
+    t_col[n_h:n_eq] = -d
+    if capped:
+        t_col[-1] = -1.0
 
     def values(x: np.ndarray, out: np.ndarray) -> None:
-        # the same values as eq and ineq, written in place (equalities first, as SLSQP orders them)
         ev = last(x[:n])
         out[:n_h] = ev.h
         out[n_h:n_eq] = ev.r - r0 - x[n] * d
         g = ev.g
-        out[n_eq:n_eq + n_lo] = g[lo_mask] - lo
-        out[n_eq + n_lo:n_eq + n_lim] = hi - g[hi_mask]
+        out[n_eq:n_eq + n_lo] = g[lo_sel] - lo
+        out[n_eq + n_lo:n_eq + n_lim] = hi - g[hi_sel]
         if capped:
             out[-1] = t_max - x[n]
 
@@ -136,23 +113,16 @@ def _ray_problem(form: StandardForm, r0: np.ndarray, d: np.ndarray, start: np.nd
         ev = last(x[:n])
         out[:n_h, :n] = ev.dh
         out[n_h:n_eq, :n] = ev.dr
-        out[:n_eq, n] = eq_jac[:, n]
-        out[n_eq:n_eq + n_lo, :n] = ev.dg[lo_mask]
-        out[n_eq + n_lo:n_eq + n_lim, :n] = -ev.dg[hi_mask]
-        out[n_eq:, n] = ineq_jac[:, n]
+        out[n_eq:n_eq + n_lo, :n] = ev.dg[lo_sel]
+        out[n_eq + n_lo:n_eq + n_lim, :n] = -ev.dg[hi_sel]
+        if capped:
+            out[-1, :n] = 0.0
+        out[:, n] = t_col
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        fast = run_slsqp(lambda x: -x[n], lambda x: obj_jac, values, normals, x0, n_eq, n_eq + n_ineq,
-                         maxiter=300, ftol=1e-12)
-    if fast is not None:
-        x_opt = fast.x
-    else:  # scipy's kernel is not usable here: the same problem through minimize
-        cons = [{"type": "ineq", "fun": ineq, "jac": ineq_d}, {"type": "eq", "fun": eq, "jac": eq_d}]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            x_opt = minimize(lambda x: -x[n], x0, jac=lambda x: obj_jac, constraints=cons,
-                             method="SLSQP", options={"maxiter": 300, "ftol": 1e-12}).x
+    obj_jac = np.zeros(n + 1)
+    obj_jac[n] = -1.0
+    x_opt = minimize_slsqp(lambda x: -x[n], lambda x: obj_jac, values, normals, np.concatenate([start, [t0]]),
+                           n_eq, m, maxiter=300, ftol=1e-12).x
     z, t = x_opt[:n], float(x_opt[n])
     ev = last(z)
     if not np.all(np.isfinite(x_opt)) or form.violation(ev.g) > _FEASIBLE:

@@ -13,19 +13,21 @@ iterates and returns the same point bit for bit; only the overhead goes.
 
 The kernel is a private scipy interface (scipy >= 1.16).  When it is missing
 or does not accept the call, :func:`run_slsqp` returns ``None`` and the caller
-uses ``scipy.optimize.minimize`` instead; ``tests/test_slsqp.py`` checks that
-both give the identical point on the probe problems.
+uses ``scipy.optimize.minimize`` instead (:func:`minimize_slsqp` does either);
+``tests/test_slsqp.py`` checks that both give the identical point on the probe problems.
 """
 
 from __future__ import annotations
 
 import logging
+import warnings
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from scipy.optimize import minimize
 
-__all__ = ["SlsqpOutcome", "run_slsqp", "kernel_available"]
+__all__ = ["SlsqpOutcome", "run_slsqp", "minimize_slsqp", "kernel_available"]
 
 logger = logging.getLogger(__name__)
 
@@ -138,3 +140,51 @@ def run_slsqp(objective: Callable[[np.ndarray], float], gradient: Callable[[np.n
         _usable = False
         return None
     return SlsqpOutcome(x, int(state["mode"]), int(state["iter"]))
+
+
+def minimize_slsqp(objective: Callable[[np.ndarray], float], gradient: Callable[[np.ndarray], np.ndarray],
+                   values: Callable[[np.ndarray, np.ndarray], None], normals: Callable[[np.ndarray, np.ndarray], None],
+                   x0: np.ndarray, meq: int, m: int, maxiter: int = 100, ftol: float = 1e-6) -> SlsqpOutcome:
+    """:func:`run_slsqp`, or ``scipy.optimize.minimize`` on the same problem where the kernel is not usable.
+
+    Warnings of either (a trial point where the functions overflow) are
+    silenced; the caller tests the returned point.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> def values(x, out):
+    ...     out[0] = 1.0 - x @ x
+    >>> def normals(x, out):
+    ...     out[0] = -2.0 * x
+    >>> res = minimize_slsqp(lambda x: -float(x[0] + x[1]), lambda x: -np.ones(2), values, normals,
+    ...                      np.array([0.1, 0.0]), meq=0, m=1, ftol=1e-12)
+    >>> bool(np.allclose(res.x, np.sqrt(0.5)))
+    True
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = run_slsqp(objective, gradient, values, normals, x0, meq, m, maxiter, ftol)
+        if out is not None:
+            return out
+        x0 = np.array(x0, dtype=float).reshape(-1)
+        n = x0.size
+
+        def val(x: np.ndarray) -> np.ndarray:
+            buf = np.zeros(max(1, m))
+            values(x, buf)
+            return buf[:m]
+
+        def jac(x: np.ndarray) -> np.ndarray:
+            buf = np.zeros((max(1, m), n))
+            normals(x, buf)
+            return buf[:m]
+
+        cons = []
+        if meq:
+            cons.append({"type": "eq", "fun": lambda x: val(x)[:meq], "jac": lambda x: jac(x)[:meq]})
+        if m > meq:
+            cons.append({"type": "ineq", "fun": lambda x: val(x)[meq:], "jac": lambda x: jac(x)[meq:]})
+        res = minimize(objective, x0, jac=gradient, constraints=cons, method="SLSQP",
+                       options={"maxiter": int(maxiter), "ftol": float(ftol)})
+    return SlsqpOutcome(np.asarray(res.x, float), int(res.status), int(res.nit))
