@@ -259,7 +259,9 @@ class ParallelMechanism(Mechanism):
         """
         v, dv_du, dv_dw = self.inputs_with_jacobian(u, w)
         vals = [np.asarray(v, float).reshape(-1)]
-        jacs = [np.hstack([np.asarray(dv_du, float), np.asarray(dv_dw, float).reshape(len(vals[0]), -1)])]
+        du, dw = np.asarray(dv_du, float), np.asarray(dv_dw, float).reshape(len(vals[0]), -1)
+        # side by side (np.hstack's own checks cost more than the copy on these small blocks)
+        jacs = [np.concatenate((du, dw), axis=1) if du.ndim == 2 else np.hstack([du, dw])]
         blocks = [self.constraints(u, w)] if self.constraint_names else []
         if modes:
             blocks.append(self.mode_functions(u, w))
