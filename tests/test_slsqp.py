@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from tracer.base.smallvec import compact_index
 from tracer.mechanisms import PlanarStewart, Stewart63
 from tracer.tasks.dedup import Deduplicated
 from tracer.tasks.slices import vertical_plane
@@ -160,13 +159,3 @@ def test_push_out_results_reused_by_a_rewalk(monkeypatch):
     again = ws._rewalk(wmap, True, True)
     assert calls["n"] == 0
     assert again.boundary == wmap.boundary and again.area() == wmap.area()
-
-
-def test_compact_index_selects_the_same_entries():
-    """A slice where the indices step evenly, an index array otherwise: the same selection either way."""
-    a = np.arange(40.0).reshape(5, 8)
-    for idx in ([0, 1, 2], [1, 3, 5, 7], [4], [0, 2, 3], [3, 1], [], [2, 2]):
-        ix = compact_index(idx)
-        assert np.array_equal(a[:, ix], a[:, np.array(idx, dtype=int)])
-        assert isinstance(ix, slice) == (len(idx) >= 1 and all(b - a_ > 0 for a_, b in zip(idx, idx[1:]))
-                                         and len({b - a_ for a_, b in zip(idx, idx[1:])}) <= 1)

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from tracer.base.smallvec import compact_index
+from tracer.core.curves import index_selector
 from tracer.core.standard_form import Evaluation, StandardForm
 
 __all__ = ["Deduplicated", "coinciding_groups"]
@@ -77,7 +77,8 @@ class Deduplicated(StandardForm):
         self.groups = groups if groups is not None else coinciding_groups(base)
         keep = [g[0] for g in self.groups]
         self.keep = np.array(keep, dtype=int)
-        self._keep_ix = compact_index(keep)  #: ``keep`` as a slice where it can be (evaluate's selection)
+        #: ``keep`` as a slice where it is contiguous (evaluate's selection: a view, no fancy-index copy)
+        self._keep_ix = index_selector(keep)
         where = {i: k for k, grp in enumerate(self.groups) for i in grp}
         self.N, self.k, self.m, self.p = base.N, base.k, base.m, len(keep)
         self.lo, self.hi = base.lo[self.keep], base.hi[self.keep]

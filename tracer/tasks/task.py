@@ -15,7 +15,7 @@ import numpy as np
 
 from tracer.base.errors import InvalidInputError
 from tracer.base.mechanism import Case, Mechanism, ParallelMechanism, SerialMechanism
-from tracer.base.smallvec import compact_index
+from tracer.core.curves import index_selector
 from tracer.core.standard_form import Evaluation, StandardForm
 from tracer.base.units import format_intermediate
 
@@ -114,7 +114,8 @@ class _MechanismTask(StandardForm):
             self._dr_parallel[:, : self.nz_main] = np.eye(self.k)
         self._dr_parallel.setflags(write=False)
         self._free_list = list(self.free_w)
-        self._free_ix = compact_index(self._free_list)  #: the free intermediates as a slice where they can be
+        #: the free intermediates as a slice where they are contiguous (no fancy-index copies)
+        self._free_ix = index_selector(self._free_list)
         self._parallel = isinstance(mechanism, ParallelMechanism)
         #: every intermediate free: dv/dw needs no column selection
         self._all_free = self._free_list == list(range(nw))
