@@ -276,18 +276,41 @@ class Stewart63(ParallelMechanism):
         >>> bool(np.allclose(v, m.inputs(u, w)) and np.allclose(dw[:, 2], fd, atol=1e-8))
         True
         """
+        lengths, rows = self._leg_rows(u, w)
+        jac = np.array(rows)  # one array, viewed as its two blocks
+        return np.array(lengths), jac[:, :3], jac[:, 3:]
+
+    def _leg_rows(self, u: np.ndarray, w: np.ndarray) -> tuple[list[float], list[tuple]]:
+        """Leg lengths, and per leg ``(dl/dx, dl/dy, dl/dz, dl/dalpha, dl/dbeta, dl/dgamma)``, as plain floats."""
         ux, uy, uz = float(u[0]), float(u[1]), float(u[2])
-        lengths, units, dv_dw = [], [], []
+        lengths, rows = [], []
         sqrt = math.sqrt
         for ox, oy, oz, q_a, q_b, q_g in self._leg_frame(w):
             lx, ly, lz = ux + ox, uy + oy, uz + oz
             length = sqrt(lx * lx + ly * ly + lz * lz)
             ex, ey, ez = lx / length, ly / length, lz / length
             lengths.append(length)
-            units.append((ex, ey, ez))
-            dv_dw.append((ex * q_a[0] + ey * q_a[1] + ez * q_a[2], ex * q_b[0] + ez * q_b[2],
-                          ex * q_g[0] + ey * q_g[1] + ez * q_g[2]))
-        return np.array(lengths), np.array(units), np.array(dv_dw)
+            rows.append((ex, ey, ez, ex * q_a[0] + ey * q_a[1] + ez * q_a[2], ex * q_b[0] + ez * q_b[2],
+                         ex * q_g[0] + ey * q_g[1] + ez * q_g[2]))
+        return lengths, rows
+
+    def rows_with_jacobian(self, u: np.ndarray, w: np.ndarray, modes: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The leg lengths and their ``(6, 6)`` Jacobian in one array (the free orientation's evaluation).
+
+        With extra bounded functions (``mechanical``, a branch selector) or a
+        subclass that changed the kinematics, the base class's assembly.
+
+        >>> m = Stewart63()
+        >>> u, w = np.array([1.0, -0.5, 9.0]), np.array([0.1, -0.2, 0.3])
+        >>> g, dg = m.rows_with_jacobian(u, w, modes=False)
+        >>> v, du, dw = m.inputs_with_jacobian(u, w)
+        >>> bool(np.array_equal(g, v) and np.array_equal(dg, np.hstack([du, dw])))
+        True
+        """
+        if self.constraint_names or not self._own_rows_apply(Stewart63):
+            return super().rows_with_jacobian(u, w, modes)
+        lengths, rows = self._leg_rows(u, w)
+        return np.array(lengths), np.array(rows)
 
     def inputs(self, u: np.ndarray, w: np.ndarray) -> np.ndarray:
         """Leg lengths ``l1..l6`` (eq. 3.3 with 3.4)."""
