@@ -138,6 +138,25 @@ def test_refused_kernel_falls_back(monkeypatch, caplog):
     assert np.allclose(res.x, math.sqrt(0.5), atol=1e-9)  # the optimum of x + y on the unit disc
 
 
+def test_self_test_mismatch_falls_back(monkeypatch, caplog):
+    """A kernel whose iterates differ from minimize's (another scipy's wrapper) is not used at all."""
+    kernel = slsqp._kernel
+
+    def other(state, *args):
+        state["acc"] = 1e-3  # a looser stopping test than the wrapper's
+        return kernel(state, *args)
+
+    monkeypatch.setattr(slsqp, "_kernel", other)
+    monkeypatch.setattr(slsqp, "_usable", True)
+    monkeypatch.setattr(slsqp, "_checked", False)
+    with caplog.at_level("WARNING", logger="tracer.topology.slsqp"):
+        objective, gradient, values, normals, x0 = slsqp._test_problem()
+        res = slsqp.minimize_slsqp(objective, gradient, values, normals, x0, 1, 3, ftol=1e-12)
+    assert not slsqp.kernel_available() and "does not give minimize's point" in caplog.text
+    ref = slsqp._minimize(objective, gradient, values, normals, x0, 1, 3, 100, 1e-12)
+    assert np.array_equal(res.x, ref.x)
+
+
 def test_push_out_results_reused_by_a_rewalk(monkeypatch):
     """A walk run again over the same exploration solves no push-out again, and walks the same boundary."""
     from tracer.base.options import MapOptions

@@ -11,9 +11,11 @@ loop as scipy's ``_minimize_slsqp`` (same workspace sizes, same state, the
 values and normals filled in place, equalities first), so it takes the same
 iterates and returns the same point bit for bit; only the overhead goes.
 
-The kernel is a private scipy interface (scipy >= 1.16).  When it is missing
-or does not accept the call, :func:`run_slsqp` returns ``None`` and the caller
-uses ``scipy.optimize.minimize`` instead (:func:`minimize_slsqp` does either);
+The kernel is a private scipy interface (scipy >= 1.16).  Before its first
+use in a process the driver solves a small test program both ways and keeps
+the kernel only if the points are identical.  When the kernel is missing,
+refuses the call or fails that test, :func:`run_slsqp` returns ``None`` and the
+caller uses ``scipy.optimize.minimize`` instead (:func:`minimize_slsqp` does either);
 ``tests/test_slsqp.py`` checks that both give the identical point on the probe problems.
 """
 
@@ -38,6 +40,8 @@ except ImportError:  # pragma: no cover - older or newer scipy: the caller falls
 
 #: False after the kernel refused a call (an interface this driver does not know): use ``minimize``.
 _usable = _kernel is not None
+#: True once :func:`_self_test` compared the driver with ``minimize`` in this process.
+_checked = False
 
 
 def kernel_available() -> bool:
@@ -101,7 +105,7 @@ def run_slsqp(objective: Callable[[np.ndarray], float], gradient: Callable[[np.n
     True
     """
     global _usable
-    if not _usable:
+    if not _usable or (not _checked and not _self_test()):
         return None
     x = np.array(x0, dtype=float).reshape(-1)  # a copy: the kernel moves it in place
     n = x.size
@@ -123,22 +127,22 @@ def run_slsqp(objective: Callable[[np.ndarray], float], gradient: Callable[[np.n
     g = np.array(gradient(x.copy()), dtype=float)
     normals(x, jac)
     values(x, val)
-    try:
-        while True:
+    while True:
+        try:
             _kernel(state, fx, g, jac, val, x, mult, xl, xu, buffer, indices)
-            mode = state["mode"]
-            if mode == 1:  # values of the objective and the constraints at the new x
-                fx = objective(x.copy())
-                values(x, val)
-            elif mode == -1:  # their gradients
-                g = np.array(gradient(x.copy()), dtype=float)
-                normals(x, jac)
-            if abs(mode) != 1:
-                break
-    except (TypeError, KeyError, ValueError, AttributeError) as exc:  # another kernel interface
-        logger.warning("scipy's SLSQP kernel refused the call (%s); using scipy.optimize.minimize", exc)
-        _usable = False
-        return None
+        except (TypeError, KeyError, ValueError, AttributeError) as exc:  # another kernel interface
+            logger.warning("scipy's SLSQP kernel refused the call (%s); using scipy.optimize.minimize", exc)
+            _usable = False
+            return None
+        mode = state["mode"]
+        if mode == 1:  # values of the objective and the constraints at the new x
+            fx = objective(x.copy())
+            values(x, val)
+        elif mode == -1:  # their gradients
+            g = np.array(gradient(x.copy()), dtype=float)
+            normals(x, jac)
+        if abs(mode) != 1:
+            break
     return SlsqpOutcome(x, int(state["mode"]), int(state["iter"]))
 
 
@@ -167,24 +171,69 @@ def minimize_slsqp(objective: Callable[[np.ndarray], float], gradient: Callable[
         out = run_slsqp(objective, gradient, values, normals, x0, meq, m, maxiter, ftol)
         if out is not None:
             return out
-        x0 = np.array(x0, dtype=float).reshape(-1)
-        n = x0.size
+        return _minimize(objective, gradient, values, normals, x0, meq, m, maxiter, ftol)
 
-        def val(x: np.ndarray) -> np.ndarray:
-            buf = np.zeros(max(1, m))
-            values(x, buf)
-            return buf[:m]
 
-        def jac(x: np.ndarray) -> np.ndarray:
-            buf = np.zeros((max(1, m), n))
-            normals(x, buf)
-            return buf[:m]
+def _minimize(objective: Callable[[np.ndarray], float], gradient: Callable[[np.ndarray], np.ndarray],
+              values: Callable[[np.ndarray, np.ndarray], None], normals: Callable[[np.ndarray, np.ndarray], None],
+              x0: np.ndarray, meq: int, m: int, maxiter: int, ftol: float) -> SlsqpOutcome:
+    """``scipy.optimize.minimize(method="SLSQP")`` on the problem of :func:`run_slsqp` (two constraint dicts)."""
+    x0 = np.array(x0, dtype=float).reshape(-1)
+    n = x0.size
 
-        cons = []
-        if meq:
-            cons.append({"type": "eq", "fun": lambda x: val(x)[:meq], "jac": lambda x: jac(x)[:meq]})
-        if m > meq:
-            cons.append({"type": "ineq", "fun": lambda x: val(x)[meq:], "jac": lambda x: jac(x)[meq:]})
-        res = minimize(objective, x0, jac=gradient, constraints=cons, method="SLSQP",
-                       options={"maxiter": int(maxiter), "ftol": float(ftol)})
+    def val(x: np.ndarray) -> np.ndarray:
+        buf = np.zeros(max(1, m))
+        values(x, buf)
+        return buf[:m]
+
+    def jac(x: np.ndarray) -> np.ndarray:
+        buf = np.zeros((max(1, m), n))
+        normals(x, buf)
+        return buf[:m]
+
+    cons = []
+    if meq:
+        cons.append({"type": "eq", "fun": lambda x: val(x)[:meq], "jac": lambda x: jac(x)[:meq]})
+    if m > meq:
+        cons.append({"type": "ineq", "fun": lambda x: val(x)[meq:], "jac": lambda x: jac(x)[meq:]})
+    res = minimize(objective, x0, jac=gradient, constraints=cons, method="SLSQP",
+                   options={"maxiter": int(maxiter), "ftol": float(ftol)})
     return SlsqpOutcome(np.asarray(res.x, float), int(res.status), int(res.nit))
+
+
+def _test_problem() -> tuple:
+    """A small program with both kinds of constraints and a few iterations (the self-test's)."""
+
+    def values(x: np.ndarray, out: np.ndarray) -> None:
+        out[0] = x[0] - x[1] * x[1] - 0.1 * x[2]
+        out[1] = 1.0 - x @ x
+        out[2] = x[2] + 0.5
+
+    def normals(x: np.ndarray, out: np.ndarray) -> None:
+        out[0] = (1.0, -2.0 * x[1], -0.1)
+        out[1] = -2.0 * x
+        out[2] = (0.0, 0.0, 1.0)
+
+    grad = np.array([-1.0, -2.0, 0.5])
+    return (lambda x: float(grad @ x)), (lambda x: grad), values, normals, np.array([0.3, -0.2, 0.4])
+
+
+def _self_test() -> bool:
+    """Whether the driver takes ``minimize``'s iterates on :func:`_test_problem` (bit for bit); once per process.
+
+    A scipy whose wrapper does something this driver does not (another
+    scaling, another stopping test) fails it, and every later call goes to
+    ``minimize``.
+    """
+    global _checked, _usable
+    _checked = True
+    objective, gradient, values, normals, x0 = _test_problem()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mine = run_slsqp(objective, gradient, values, normals, x0, 1, 3, maxiter=100, ftol=1e-12)
+        ref = _minimize(objective, gradient, values, normals, x0, 1, 3, 100, 1e-12)
+    same = mine is not None and np.array_equal(mine.x, ref.x) and mine.mode == ref.mode
+    if not same:
+        logger.warning("scipy's SLSQP kernel, driven directly, does not give minimize's point here; using minimize")
+        _usable = False
+    return same
