@@ -354,11 +354,16 @@ class CurveTracer:
                 continue
             t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, state.t, corr.jac)
             turn = _dist(t_out, state.t_out) if speed > 0 else 0.0
-            if self._hermite:
+            chord_err = _dist(corr.ev.r, state.ev.r) * turn / 8.0
+            if self._hermite and chord_err > self._fill_tol:
                 err = self._hermite_error(state, corr, t, t_out * speed, jac)
                 over = err > self._hermite_tol
+            elif self._hermite:
+                # the chord alone meets the fill's tolerance (a step capped by max_step or a limit): no point
+                # goes between, so the interpolant is not checked -- a chord-controlled step
+                err, over = 0.0, False
             else:
-                err = _dist(corr.ev.r, state.ev.r) * turn / 8.0
+                err = chord_err
                 over = err > self._step_tol
             if over or turn > 0.35:
                 if (self.system.kind == "edge" and speed > 0 and float(t_out @ state.t_out) < -0.5
