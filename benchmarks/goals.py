@@ -118,14 +118,30 @@ def planar_goals(repeat: int) -> list[Goal]:
     err = measure(wmap.boundary_polyline(), lo, hi).robust
     best_pt = min(per_point(lambda: tracer.map_workspace(mech), "points")[0] for _ in range(max(repeat, 3)))
     best_step, steps = min(per_point(lambda: tracer.map_workspace(mech))for _ in range(max(repeat, 3)))
-    # the ray sweep at doubling ray counts until its accuracy matches the tracer's
-    rays, sweep_note, t_rays = 288, "", math.nan
-    while rays <= 4608:
-        t_rays, res = cpu_time(lambda n=rays: ray_sweep(lo, hi, n_rays=n), max(1, repeat // 2))
-        e_rays = measure(res.polygon, lo, hi).robust
+    # the ray sweep at doubling ray counts until its accuracy matches the tracer's, then the least count between
+    # the last two that does (its error goes as a power of the count: interpolated, then raised by 3 % steps)
+    def sweep(n: int) -> tuple[float, float]:
+        t, res = cpu_time(lambda: ray_sweep(lo, hi, n_rays=n), max(1, repeat // 2))
+        return t, measure(res.polygon, lo, hi).robust
+
+    rays, sweep_note, t_rays, prev = 288, "", math.nan, None
+    while rays <= 9216:
+        t_rays, e_rays = sweep(rays)
         if e_rays <= err:
+            if prev is not None and prev[1] > err > 0 and e_rays > 0:
+                power = math.log(prev[1] / e_rays) / math.log(rays / prev[0])
+                n = max(prev[0] + 1, math.ceil(prev[0] * (prev[1] / err) ** (1.0 / power)))
+                for _ in range(8):
+                    if n >= rays:
+                        break
+                    t_n, e_n = sweep(n)
+                    if e_n <= err:
+                        rays, t_rays, e_rays = n, t_n, e_n
+                        break
+                    n = math.ceil(1.03 * n)
             sweep_note = f"{rays} rays reach {e_rays:.2e} in {t_rays:.3f} s"
             break
+        prev = (rays, e_rays)
         rays *= 2
     else:
         sweep_note = f"not reached with {rays // 2} rays"

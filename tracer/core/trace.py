@@ -172,6 +172,8 @@ class CurveTracer:
         #: (where chord-controlled steps end on average: the polylines keep their density)
         self._hermite_tol = float(options.hermite_fraction) * self._step_tol
         self._fill_tol = 0.5 * float(options.chord_tolerance)
+        #: a step whose chord error is below this is a chord-controlled step: not checked, not filled
+        self._chord_ok = (1.0 - float(options.hermite_fraction)) * float(options.chord_tolerance)
         if self.system.dimension != 1:
             raise ValueError(f"active set {active.key()} defines a {self.system.dimension}-dimensional set, not a curve")
         inactive = self.system.inactive
@@ -355,12 +357,12 @@ class CurveTracer:
             t, t_out, cond, speed, jac = self._frame(corr.ev, corr.x, state.t, corr.jac)
             turn = _dist(t_out, state.t_out) if speed > 0 else 0.0
             chord_err = _dist(corr.ev.r, state.ev.r) * turn / 8.0
-            if self._hermite and chord_err > self._fill_tol:
+            if self._hermite and chord_err > self._chord_ok:
                 err = self._hermite_error(state, corr, t, t_out * speed, jac)
                 over = err > self._hermite_tol
             elif self._hermite:
-                # the chord alone meets the fill's tolerance (a step capped by max_step or a limit): no point
-                # goes between, so the interpolant is not checked -- a chord-controlled step
+                # the chord alone meets the tolerance (a step capped by max_step or a limit): no point goes
+                # between, so the interpolant is not checked -- a chord-controlled step
                 err, over = 0.0, False
             else:
                 err = chord_err
@@ -566,9 +568,11 @@ class CurveTracer:
         """The traced points with points of their Hermite segments between, to the chord tolerance.
 
         A segment whose chord error ``chord * turn / 8`` (output chord, change
-        of the unit output tangent) exceeds the fill tolerance gets
-        ``ceil(sqrt(err / tol)) - 1`` points at equal parameter steps (at most
-        64) of its cubic Hermite segment in X.  The step control kept that
+        of the unit output tangent) exceeds the chord tolerance less the
+        interpolant's share (a step the interpolant was checked on) gets
+        ``ceil(sqrt(err / tol)) - 1`` points, ``tol`` half the chord tolerance
+        (the density chord-controlled steps had), at equal parameter steps (at
+        most 64) of its cubic Hermite segment in X.  The step control kept that
         segment within its share of the tolerance of the curve
         (:meth:`_hermite_error`), so one Newton step puts each point on the
         curve (a step with the point's own Jacobian; chord steps with the
@@ -586,7 +590,7 @@ class CurveTracer:
         tol = self._fill_tol
         dr, dt = np.diff(r, axis=0), np.diff(t, axis=0)
         err = np.sqrt(np.einsum("ij,ij->i", dr, dr) * np.einsum("ij,ij->i", dt, dt)) / 8.0
-        big = err > tol
+        big = err > self._chord_ok  # the Hermite-checked steps (chord-controlled ones are left as they are)
         if not big.any():
             return z, r, g, nrm, lam, t
         extra = np.zeros(len(err), dtype=int)
