@@ -329,6 +329,12 @@ class CurveTracer:
     def step(self, state: _State) -> tuple[_State | None, str]:
         """Advance by one accepted step, with the chord error below the tolerance.
 
+        With ``hermite_steps`` (the default) a step whose chord error exceeds
+        the tolerance less the interpolant's share is accepted when its cubic
+        Hermite interpolant is within that share of the curve
+        (:meth:`_hermite_error`); the result's polyline is then filled on the
+        interpolant (:meth:`_fill`).
+
         The step is capped where the linearized inactive limits are first
         reached (plus a small overshoot), and that limit is released in the
         corrector: the step lands just beyond it and the event locator finds
@@ -568,11 +574,10 @@ class CurveTracer:
         """The traced points with points of their Hermite segments between, to the chord tolerance.
 
         A segment whose chord error ``chord * turn / 8`` (output chord, change
-        of the unit output tangent) exceeds the chord tolerance less the
-        interpolant's share (a step the interpolant was checked on) gets
-        ``ceil(sqrt(err / tol)) - 1`` points, ``tol`` half the chord tolerance
-        (the density chord-controlled steps had), at equal parameter steps (at
-        most 64) of its cubic Hermite segment in X.  The step control kept that
+        of the unit output tangent) exceeds half the chord tolerance (the
+        density chord-controlled steps had) gets ``ceil(sqrt(err / tol)) - 1``
+        points at equal parameter steps (at most 64) of its cubic Hermite
+        segment in X.  The step control kept that
         segment within its share of the tolerance of the curve
         (:meth:`_hermite_error`), so one Newton step puts each point on the
         curve (a step with the point's own Jacobian; chord steps with the
@@ -590,7 +595,9 @@ class CurveTracer:
         tol = self._fill_tol
         dr, dt = np.diff(r, axis=0), np.diff(t, axis=0)
         err = np.sqrt(np.einsum("ij,ij->i", dr, dr) * np.einsum("ij,ij->i", dt, dt)) / 8.0
-        big = err > self._chord_ok  # the Hermite-checked steps (chord-controlled ones are left as they are)
+        # every segment to the chord-controlled steps' density: on a step that was not checked (its chord error
+        # below the tolerance less the interpolant's share) the interpolant is far more accurate than the chord
+        big = err > tol
         if not big.any():
             return z, r, g, nrm, lam, t
         extra = np.zeros(len(err), dtype=int)
