@@ -18,11 +18,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from tracer.base.active import ActiveSet
-from tracer.base.hermite import HermiteCurve, hermite_basis
+from tracer.base.hermite import HermiteCurve
 from tracer.base.smallvec import dist as _dist, max_abs, norm
 from tracer.core.corrector import make_corrector, min_norm_step
 from tracer.core.curves import CurveSystem, Multipliers, curve_system, null_vector
 from tracer.core.events import locate_bound, locate_sign_change
+from tracer.core.fill import HermiteFill, Polyline
 from tracer.core.newton import solve_on_curve
 from tracer.base.options import TraceOptions
 from tracer.core.standard_form import Evaluation, StandardForm, periodic_offset, periods_of
@@ -109,37 +110,6 @@ class _State:
     speed: float = 0.0
 
 
-class _Polyline:
-    """Accumulates the traced points."""
-
-    def __init__(self) -> None:
-        self.z: list[np.ndarray] = []
-        self.r: list[np.ndarray] = []
-        self.g: list[np.ndarray] = []
-        self.n: list[np.ndarray] = []
-        self.lam: list[np.ndarray] = []
-        self.t: list[np.ndarray] = []
-        self.x: list[np.ndarray] = []
-        self.tx: list[np.ndarray] = []
-        self.speed: list[float] = []
-        self.jac: list[np.ndarray | None] = []
-
-    def add(self, ev: Evaluation, mult: Multipliers, t_out: np.ndarray, x: np.ndarray, tx: np.ndarray,
-            speed: float, jac: np.ndarray | None = None) -> None:
-        # references, not copies: the tracer makes new arrays for every point and changes none in place,
-        # and the result stacks these lists into new arrays before it leaves the tracer
-        self.x.append(x)
-        self.tx.append(tx)
-        self.t.append(t_out)
-        self.z.append(ev.z)
-        self.r.append(ev.r)
-        self.g.append(ev.g)
-        self.n.append(mult.normal)
-        self.lam.append(mult.lam)
-        self.speed.append(speed)
-        self.jac.append(jac)
-
-
 class CurveTracer:
     """Follows the curve (edge or fold) of one active set.
 
@@ -174,6 +144,7 @@ class CurveTracer:
         self._fill_tol = 0.5 * float(options.chord_tolerance)
         #: a step whose chord error is below this is a chord-controlled step: not checked, not filled
         self._chord_ok = (1.0 - float(options.hermite_fraction)) * float(options.chord_tolerance)
+        self._filler = HermiteFill(form, self.system, options, self._fill_tol)
         if self.system.dimension != 1:
             raise ValueError(f"active set {active.key()} defines a {self.system.dimension}-dimensional set, not a curve")
         inactive = self.system.inactive
@@ -300,7 +271,7 @@ class CurveTracer:
         segment (end derivatives ``dr dx/ds``) has ``r_m``.  One min-norm
         Newton step from ``x_m`` (with the end's Jacobian) gives the curve's
         point there and its output; their distance to ``r_m`` is the error of
-        the points :meth:`_fill` puts on the segment.  An inactive limit (or
+        the points :class:`~tracer.core.fill.HermiteFill` puts on the segment.  An inactive limit (or
         mode function) beyond its bound at the curve's midpoint point though
         not at the step's end was crossed and left within the step: ``inf``,
         so the step is cut and the event is found.
@@ -333,7 +304,7 @@ class CurveTracer:
         the tolerance less the interpolant's share is accepted when its cubic
         Hermite interpolant is within that share of the curve
         (:meth:`_hermite_error`); the result's polyline is then filled on the
-        interpolant (:meth:`_fill`).
+        interpolant (:class:`~tracer.core.fill.HermiteFill`).
 
         The step is capped where the linearized inactive limits are first
         reached (plus a small overshoot), and that limit is released in the
@@ -410,7 +381,7 @@ class CurveTracer:
             t0 = -t0
         t, t_out, cond, speed0, jac0 = self._frame(ev0, x0, t0)
         mult0 = self._mult(ev0, x0, None)
-        line = _Polyline()
+        line = Polyline()
         line.add(ev0, mult0, t_out, x0, t, speed0, jac0)
         if cond < 1e-10:
             return self._result(line, TraceEvent(CurveStatus.DEGENERATE, x0, reason="the curve's Jacobian has lost rank at its start"))
@@ -453,7 +424,7 @@ class CurveTracer:
             state = new
         return self._result(line, TraceEvent(CurveStatus.MAX_STEPS_REACHED, state.x, reason=f"no event within {opts.max_steps} steps"))
 
-    def _cusp_event(self, state: _State, x_beyond: np.ndarray, line: _Polyline) -> TraceEvent | None:
+    def _cusp_event(self, state: _State, x_beyond: np.ndarray, line: Polyline) -> TraceEvent | None:
         """The turning point of the image between ``state`` and ``x_beyond``, as a transition event.
 
         The output velocity along the last output direction changes sign
@@ -503,7 +474,7 @@ class CurveTracer:
                           reason="the curve's image turns back (a limit's multiplier vanishes along it)",
                           mult=state.mult)
 
-    def _event(self, state: _State, new: _State, line: _Polyline) -> TraceEvent | None:
+    def _event(self, state: _State, new: _State, line: Polyline) -> TraceEvent | None:
         """E1, E4 or E2 on the step from ``state`` to ``new`` (None if none)."""
         form, system = self.form, self.system
         hit = self._reached(state, new)
@@ -535,7 +506,7 @@ class CurveTracer:
                                       self.active.sides[loc.index], mult=mult)
         return None
 
-    def _densify(self, line: _Polyline) -> _Polyline:
+    def _densify(self, line: Polyline) -> Polyline:
         """Insert points between the traced ones so the chord error meets the tolerance.
 
         The steps were taken at ``coarsening`` times the chord tolerance; each
@@ -546,7 +517,7 @@ class CurveTracer:
         tol = float(self.options.chord_tolerance)
         if self.options.coarsening <= 1.0 or len(line.z) < 2:
             return line
-        out = _Polyline()
+        out = Polyline()
         form, system = self.form, self.system
         n = len(line.z)
         for i in range(n):
@@ -570,152 +541,10 @@ class CurveTracer:
             out.jac.append(line.jac[i])
         return out
 
-    def _fill(self, line: _Polyline) -> tuple[np.ndarray, ...]:
-        """The traced points with points of their Hermite segments between, to the chord tolerance.
-
-        A segment whose chord error ``chord * turn / 8`` (output chord, change
-        of the unit output tangent) exceeds half the chord tolerance (the
-        density chord-controlled steps had) gets ``ceil(sqrt(err / tol)) - 1``
-        points at equal parameter steps (at most 64) of its cubic Hermite
-        segment in X.  The step control kept that
-        segment within its share of the tolerance of the curve
-        (:meth:`_hermite_error`), so one Newton step puts each point on the
-        curve (a step with the point's own Jacobian; chord steps with the
-        nearer end's where Jacobians are expensive, repeated to the Newton
-        tolerance): every point of the polyline satisfies the curve's
-        equations like a traced one.  Outputs and limits follow the step to
-        first order, normals and multipliers are interpolated linearly,
-        tangents are those of the Hermite segments.  A point whose projection
-        fails is left out.  Returns ``(z, r, g, n, lam, t)``.
-        """
-        r, t = np.array(line.r), np.array(line.t)
-        z, g, nrm, lam = np.array(line.z), np.array(line.g), np.array(line.n), np.array(line.lam)
-        if len(r) < 2:
-            return z, r, g, nrm, lam, t
-        tol = self._fill_tol
-        dr, dt = np.diff(r, axis=0), np.diff(t, axis=0)
-        err = np.sqrt(np.einsum("ij,ij->i", dr, dr) * np.einsum("ij,ij->i", dt, dt)) / 8.0
-        # every segment to the chord-controlled steps' density: on a step that was not checked (its chord error
-        # below the tolerance less the interpolant's share) the interpolant is far more accurate than the chord
-        big = err > tol
-        if not big.any():
-            return z, r, g, nrm, lam, t
-        extra = np.zeros(len(err), dtype=int)
-        extra[big] = np.minimum(64, np.ceil(np.sqrt(err[big] / tol)).astype(int) - 1)
-        seg = np.repeat(np.arange(len(err)), extra)
-        if seg.size == 0:
-            return z, r, g, nrm, lam, t
-        first = np.cumsum(extra) - extra  # each segment's first new point
-        s = ((np.arange(seg.size) - first[seg] + 1) / (extra[seg] + 1))[:, None]
-        x, tx = np.array(line.x), np.array(line.tx)
-        dx = np.diff(x, axis=0)
-        length = np.sqrt(np.einsum("ij,ij->i", dx, dx))[seg][:, None]
-        a, b = seg, seg + 1
-        h00, h10, h01, h11 = hermite_basis(s)
-        x_new = h00 * x[a] + h10 * length * tx[a] + h01 * x[b] + h11 * length * tx[b]
-        d00, d10, d01, d11 = hermite_basis(s, 1)
-        v = t * np.array(line.speed)[:, None]
-        vel = d00 * r[a] + d10 * length * v[a] + d01 * r[b] + d11 * length * v[b]
-        keep, z_f, r_f, g_f, t_f = [], [], [], [], []
-        near = np.where(s[:, 0] <= 0.5, a, b).tolist()
-        d_x = d00 * x[a] + d10 * length * tx[a] + d01 * x[b] + d11 * length * tx[b]
-        for j, xj in enumerate(x_new):
-            got = self._project(xj, line.jac[near[j]], d_x[j])
-            if got is not None:
-                keep.append(j)
-                z_f.append(got[0]); r_f.append(got[1]); g_f.append(got[2]); t_f.append(got[3])
-        if not keep:
-            return z, r, g, nrm, lam, t
-        k = np.array(keep)
-        s, a, b, vel = s[k], a[k], b[k], vel[k]
-        speed = np.sqrt(np.einsum("ij,ij->i", vel, vel))[:, None]
-        t_new = np.where(speed > 0, vel / np.where(speed > 0, speed, 1.0), (1.0 - s) * t[a] + s * t[b])
-        # the curve's own tangent where the point's Jacobian gave it (the areas integrate on the tangents)
-        own = np.array([tj is not None for tj in t_f])
-        if own.any():
-            t_new[own] = np.array([tj for tj in t_f if tj is not None])
-        n_new = (1.0 - s) * nrm[a] + s * nrm[b]
-        n_len = np.sqrt(np.einsum("ij,ij->i", n_new, n_new))[:, None]
-        n_new = np.where(n_len > 0, n_new / np.where(n_len > 0, n_len, 1.0), n_new)
-        # every traced point keeps its place; a segment's new points follow its first end
-        order = np.argsort(np.concatenate([np.arange(len(r), dtype=float), a + s[:, 0]]), kind="stable")
-
-        def merged(old: np.ndarray, new: np.ndarray) -> np.ndarray:
-            return np.concatenate([old, new])[order]
-
-        return (merged(z, np.array(z_f)), merged(r, np.array(r_f)), merged(g, np.array(g_f)),
-                merged(nrm, n_new), merged(lam, (1.0 - s) * lam[a] + s * lam[b]), merged(t, t_new))
-
-    def _project(self, x: np.ndarray, jac_near: np.ndarray | None,
-                 direction: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None] | None:
-        """``(z, r, g, t_out)`` of the curve's point a minimum-norm Newton projection reaches from ``x``.
-
-        Where the Jacobian comes with the evaluation, one Newton step from a
-        point within the interpolant's tolerance leaves an error of its square
-        (the step is accepted when it is below ``1e-5``), and the Jacobian's
-        null vector (oriented along ``direction``) gives the unit output
-        tangent ``t_out``; otherwise chord steps with ``jac_near`` repeat until
-        the residual meets the Newton tolerance, and ``t_out`` is None.  None
-        when the projection fails.
-        """
-        form, system = self.form, self.system
-        # second derivatives by finite differences: chord steps with the nearer end's Jacobian
-        frozen = system.expensive_jacobian and jac_near is not None
-        tol = self.options.newton_tolerance
-        for _ in range(self.options.max_newton):
-            z = x if self._edge_vars else system.z_of(x)
-            ev = form.evaluate(z)
-            if frozen:
-                res, jac = system.residual(ev, x), jac_near
-                if max_abs(res) <= tol:
-                    return ev.z, ev.r, ev.g, self._fold_tangent(ev, direction)
-            else:
-                res, jac = system.equations(ev, x)
-            dx = min_norm_step(jac, res)
-            step = _norm(dx)
-            if not step <= 1e-3:  # also NaN: not near the curve
-                return None
-            dz = dx if self._edge_vars else system.z_of(dx)
-            if frozen and step <= 1e-12 * (1.0 + _norm(x)):  # converged below rounding: the residual is its floor
-                return ev.z + dz, ev.r + ev.dr @ dz, ev.g + ev.dg @ dz, self._fold_tangent(ev, direction)
-            if not frozen and step <= 1e-5:
-                tan, _ = null_vector(jac)
-                v = ev.dr @ (tan if self._edge_vars else system.z_of(tan))
-                speed = _norm(v)
-                t_out = None
-                if speed > 0:
-                    t_out = v * ((1.0 if float(tan @ direction) >= 0.0 else -1.0) / speed)
-                return ev.z + dz, ev.r + ev.dr @ dz, ev.g + ev.dg @ dz, t_out
-            x = x + dx
-        return None
-
-    def _fold_tangent(self, ev: Evaluation, direction: np.ndarray) -> np.ndarray | None:
-        """The unit output tangent of a fold's image at ``ev`` from first derivatives only (planar outputs).
-
-        At a fold the outputs restricted to the active limits and the
-        constraints lose rank: the image of the null space of their rows is
-        the fold image's tangent line, its leading left singular vector.
-        Oriented along ``direction`` (a vector in X); None for other outputs
-        or where the image has no clear direction.
-        """
-        if self.form.k != 2:
-            return None
-        sel = self.system.idx_sel
-        rows = np.vstack([ev.dg[sel], ev.dh]) if ev.h.size else ev.dg[sel]
-        if rows.shape[0] >= rows.shape[1]:
-            return None
-        basis = np.linalg.svd(rows)[2][rows.shape[0]:].T
-        u, sv, _ = np.linalg.svd(ev.dr @ basis)
-        if not sv[0] > 0.0 or (sv.size > 1 and sv[1] > 1e-3 * sv[0]):
-            return None
-        t_out = u[:, 0]
-        along = ev.dr @ direction[: self.form.N]
-        return -t_out if float(t_out @ along) < 0.0 else t_out
-
-    def _result(self, line: _Polyline, event: TraceEvent) -> TraceResult:
+    def _result(self, line: Polyline, event: TraceEvent) -> TraceResult:
         traced = len(line.z)
         if self._hermite:
-            z, r, g, n, lam, t = self._fill(line)
+            z, r, g, n, lam, t = self._filler.fill(line)
         else:
             line = self._densify(line)
             z, r, g, n, lam, t = (np.array(line.z), np.array(line.r), np.array(line.g), np.array(line.n),
