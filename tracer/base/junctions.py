@@ -21,7 +21,7 @@ from typing import Sequence
 
 import numpy as np
 
-from tracer.base.hermite import hermite_basis
+from tracer.base.hermite import HermiteCurve
 
 __all__ = ["cycle_pieces", "segment_crossing"]
 
@@ -29,11 +29,9 @@ __all__ = ["cycle_pieces", "segment_crossing"]
 _MIN_SINE = 1e-3
 
 
-def _hermite(p0: np.ndarray, p1: np.ndarray, t0: np.ndarray, t1: np.ndarray, s: float,
-             order: int = 0) -> np.ndarray:
-    chord = float(np.linalg.norm(p1 - p0))
-    h = hermite_basis(s, order)
-    return h[0] * p0 + h[1] * chord * t0 + h[2] * p1 + h[3] * chord * t1
+def _segment(seg: tuple[np.ndarray, ...]) -> HermiteCurve:
+    """The Hermite segment ``(p0, p1, t0, t1)`` (unit tangents, scaled by the chord as everywhere)."""
+    return HermiteCurve(np.array([seg[0], seg[1]]), np.array([seg[2], seg[3]]))
 
 
 def segment_crossing(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tuple[float, float] | None:
@@ -53,6 +51,7 @@ def segment_crossing(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tu
     >>> [round(s, 12) for s in segment_crossing(a, b)]
     [0.5, 0.5]
     """
+    ha, hb = _segment(a), _segment(b)
     da, db = a[1] - a[0], b[1] - b[0]
     cross = float(da[0] * db[1] - da[1] * db[0])
     scale = float(np.linalg.norm(da) * np.linalg.norm(db))
@@ -62,10 +61,10 @@ def segment_crossing(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tu
     u = float(w[0] * db[1] - w[1] * db[0]) / cross
     v = float(w[0] * da[1] - w[1] * da[0]) / cross
     for _ in range(12):
-        gap = _hermite(*a, u) - _hermite(*b, v)
+        gap = ha.value(0, u) - hb.value(0, v)
         if float(np.max(np.abs(gap))) <= 1e-14 * (1.0 + float(np.max(np.abs(a[0])))):
             break
-        ja, jb = _hermite(*a, u, order=1), -_hermite(*b, v, order=1)
+        ja, jb = ha.derivative(0, u), -hb.derivative(0, v)
         det = float(ja[0] * jb[1] - ja[1] * jb[0])
         if det == 0.0 or not math.isfinite(det):
             return None
@@ -77,7 +76,7 @@ def segment_crossing(a: tuple[np.ndarray, ...], b: tuple[np.ndarray, ...]) -> tu
     tol = 1e-9
     if not (-tol <= u <= 1.0 + tol and -tol <= v <= 1.0 + tol):
         return None
-    if float(np.max(np.abs(_hermite(*a, u) - _hermite(*b, v)))) > 1e-9 * (1.0 + float(np.max(np.abs(a[0])))):
+    if float(np.max(np.abs(ha.value(0, u) - hb.value(0, v)))) > 1e-9 * (1.0 + float(np.max(np.abs(a[0])))):
         return None
     return min(max(u, 0.0), 1.0), min(max(v, 0.0), 1.0)
 
@@ -181,8 +180,9 @@ def cycle_pieces(curves: Sequence, cycle: Sequence) -> list[tuple[np.ndarray, np
         if got is None:
             continue
         u, v = got
-        p = _hermite(*seg_after[i], u)
-        ta, tb = _unit(_hermite(*seg_after[i], u, order=1)), _unit(_hermite(*seg_before[j], v, order=1))
+        ha, hb = _segment(seg_after[i]), _segment(seg_before[j])
+        p = ha.value(0, u)
+        ta, tb = _unit(ha.derivative(0, u)), _unit(hb.derivative(0, v))
         out[i] = (np.vstack([r_a, p]), np.vstack([t_a, ta]) if t_a is not None else None)
         r_b, t_b = out[j]
         out[j] = (np.vstack([p, r_b]), np.vstack([tb, t_b]) if t_b is not None else None)
