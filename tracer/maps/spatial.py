@@ -24,6 +24,7 @@ from tracer.topology.corners import all_corners
 from tracer.base.errors import InvalidInputError
 from tracer.topology.explore import Explorer
 from tracer.topology.loops import trace_missing_loops
+from tracer.topology.slsqp import minimize_slsqp
 from tracer.base.options import MapOptions, TraceOptions
 from tracer.base.parallel import Executor, run_all
 from tracer.base.result import MapCurve, MapPoint
@@ -180,10 +181,16 @@ def _surface_poles(form: StandardForm, lines: list[MapCurve], starts: list[np.nd
             for c in lines:
                 if (i, side) in zip(c.active.indices, c.active.sides) and c.n_points:
                     seeds.append(c.z[c.n_points // 2])
-            cons = [{"type": "eq", "fun": lambda z, i=i, b=bound: np.array([last(z).g[i] - b]),
-                     "jac": lambda z, i=i: last(z).dg[i][None]}]
-            if form.m:
-                cons.append({"type": "eq", "fun": lambda z: last(z).h, "jac": lambda z: last(z).dh})
+            def values(z: np.ndarray, out: np.ndarray, i: int = i, b: float = bound) -> None:
+                ev = last(z)
+                out[0] = ev.g[i] - b
+                out[1:1 + form.m] = ev.h
+
+            def normals(z: np.ndarray, out: np.ndarray, i: int = i) -> None:
+                ev = last(z)
+                out[0] = ev.dg[i]
+                out[1:1 + form.m] = ev.dh
+
             on = []
             for z0 in seeds[:4]:
                 z = on_limit(form, i, side, z0)
@@ -194,9 +201,9 @@ def _surface_poles(form: StandardForm, lines: list[MapCurve], starts: list[np.nd
             for sign in (1.0, -1.0):
                 for z0 in on:
                     with np.errstate(all="ignore"):
-                        res = minimize(lambda z: sign * last(z).r[2], z0,
-                                       jac=lambda z: sign * last(z).dr[2], constraints=cons,
-                                       method="SLSQP", options={"maxiter": 60, "ftol": 1e-13})
+                        res = minimize_slsqp(lambda z, s=sign: s * float(last(z).r[2]),
+                                             lambda z, s=sign: s * last(z).dr[2], values, normals, z0,
+                                             meq=1 + form.m, m=1 + form.m, maxiter=60, ftol=1e-13)
                     if not np.all(np.isfinite(res.x)):
                         continue
                     ev = form.evaluate(res.x)
@@ -247,20 +254,21 @@ def _gauss_nodes(breaks: list[float], nodes: int,
     span = breaks[-1] - breaks[0] if len(breaks) > 1 else 0.0
     out: list[tuple[float, float]] = []
     middles: list[int] = []
+    n_short, n_long = nodes, nodes + 2
     for a, b in zip(breaks[:-1], breaks[1:]):
         if b - a <= 1e-12:
             continue
         long = b - a > LONG_INTERVAL * span
-        middles.append(len(out) + (nodes + 2 if long else nodes) // 2)
+        middles.append(len(out) + (n_long if long else n_short) // 2)
         if blocks is not None:
-            blocks.append(range(len(out), len(out) + (nodes + 2 if long else nodes)))
+            blocks.append(range(len(out), len(out) + (n_long if long else n_short)))
         if long:
-            x, wts = np.polynomial.legendre.leggauss(nodes + 2)
+            x, wts = np.polynomial.legendre.leggauss(n_long)
             for xi, wi in zip(x, wts):
                 t = 0.5 * (xi + 1.0)
                 out.append((float(a + (b - a) * t * t * (3.0 - 2.0 * t)), float((b - a) * 0.5 * wi * 6.0 * t * (1.0 - t))))
             continue
-        x, wts = np.polynomial.legendre.leggauss(nodes)
+        x, wts = np.polynomial.legendre.leggauss(n_short)
         for xi, wi in zip(x, wts):
             out.append((float(0.5 * (a + b) + 0.5 * (b - a) * xi), float(0.5 * (b - a) * wi)))
     return out, middles

@@ -32,7 +32,7 @@ import logging
 import numpy as np
 
 from tracer.base.active import ActiveSet
-from tracer.core.corrector import make_corrector
+from tracer.core.corrector import QPCorrector, make_corrector
 from tracer.core.standard_form import StandardForm
 
 __all__ = ["on_limit", "trace_missing_loops"]
@@ -41,13 +41,14 @@ logger = logging.getLogger(__name__)
 
 
 def on_limit(form: StandardForm, index: int, side: int, z0: np.ndarray, iters: int = 30,
-             tol: float = 1e-10) -> np.ndarray | None:
+             tol: float = 1e-10, qp: QPCorrector | None = None) -> np.ndarray | None:
     """A configuration near ``z0`` with limit ``index`` at its bound ``side`` (0: min, 1: max), every other held.
 
     Damped Gauss-Newton on ``g_index - bound`` together with the other limits'
     violations and the equalities ``h``; where that stalls (a start with other
     limits at their bounds), Newton steps that keep the other limits as
     linearized bounds (the corrector's QP).  ``None`` when neither converges.
+    ``qp`` (``make_corrector("osqp", N, 1 + m, p - 1)``) lets many searches share one OSQP workspace.
 
     Examples
     --------
@@ -77,8 +78,15 @@ def on_limit(form: StandardForm, index: int, side: int, z0: np.ndarray, iters: i
     if found is None:
         # from a start where other limits are at their bounds (a hole about to touch the boundary), the
         # least-squares steps violate them and stall; the corrector's QP keeps them as linear bounds
-        found = _qp_newton(form, index, bound, others, np.asarray(z0, float).copy(), iters, tol * scale)
+        found = _qp_newton(form, index, bound, others, np.asarray(z0, float).copy(), iters, tol * scale, qp)
     return found
+
+
+#: Gauss-Newton gives up after this many accepted steps in a row that each reduce ``|f|^2`` by less than
+#: ``_STALL`` (relative): it has converged to a least-squares minimum that is not a solution.  A zero residual
+#: is approached quadratically (or, where the Jacobian is singular there, by a fixed factor near 3/4).
+_STALLED_STEPS = 2
+_STALL = 1e-3
 
 
 def _gauss_newton(fun_jac, z: np.ndarray, iters: int, tol: float) -> np.ndarray | None:
@@ -88,6 +96,7 @@ def _gauss_newton(fun_jac, z: np.ndarray, iters: int, tol: float) -> np.ndarray 
         if not (np.all(np.isfinite(f)) and np.all(np.isfinite(jac))):
             return None
         nf = float(f @ f)
+        stalled = 0
         for _ in range(iters):
             if float(np.max(np.abs(f))) <= tol:
                 return z
@@ -102,14 +111,19 @@ def _gauss_newton(fun_jac, z: np.ndarray, iters: int, tol: float) -> np.ndarray 
                 dz = 0.5 * dz
             else:
                 return None
-            z, f, jac, nf = z + dz, f_new, jac_new, float(f_new @ f_new)
+            nf_new = float(f_new @ f_new)
+            stalled = stalled + 1 if nf_new > (1.0 - _STALL) * nf else 0
+            z, f, jac, nf = z + dz, f_new, jac_new, nf_new
+            if stalled >= _STALLED_STEPS and float(np.max(np.abs(f))) > tol:
+                return None
     return z if float(np.max(np.abs(f))) <= tol else None
 
 
 def _qp_newton(form: StandardForm, index: int, bound: float, others: np.ndarray, z: np.ndarray, iters: int,
-               tol: float) -> np.ndarray | None:
+               tol: float, qp: QPCorrector | None = None) -> np.ndarray | None:
     """Newton on ``g_index = bound`` (and ``h = 0``) whose steps keep the other limits' linearizations (OSQP)."""
-    qp = make_corrector("osqp", form.N, 1 + form.m, int(others.sum()))
+    if qp is None:
+        qp = make_corrector("osqp", form.N, 1 + form.m, int(others.sum()))
     lo, hi = form.lo[others], form.hi[others]
     with np.errstate(all="ignore"):
         for _ in range(iters):
@@ -174,6 +188,7 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
     extra = [np.asarray(z, float) for z in (extra_starts or [])]
     cycles: list[list[tuple[int, int, int]]] = []
     problems: list[str] = []
+    qp = make_corrector("osqp", form.N, 1 + form.m, form.p - 1) if form.p > 1 else None
     for i in range(form.p):
         for side in (0, 1):
             bound = form.hi[i] if side else form.lo[i]
@@ -190,7 +205,7 @@ def trace_missing_loops(explorer, tol: float, extra_starts: list[np.ndarray] | N
                 starts = [pool_z[k] for k in order] + starts
             found = None
             for z0 in starts:
-                z = on_limit(form, i, side, z0)
+                z = on_limit(form, i, side, z0, qp=qp)
                 if z is not None and _new_point(form, z, i):
                     found = z
                     break
