@@ -19,7 +19,6 @@ from tracer.core.corrector import min_norm_step
 from tracer.core.curves import index_selector
 from tracer.core.newton import newton
 from tracer.core.standard_form import Evaluation, StandardForm
-from tracer.topology.corners_batch import batchable, continue_all
 
 __all__ = ["solve_corner_by_continuation", "all_corners"]
 
@@ -92,25 +91,22 @@ def all_corners(form: StandardForm, z_start: np.ndarray, mode: str) -> list[tupl
     """
     n_act = form.N - form.m
     limited = [i for i in range(form.p) if np.isfinite(form.lo[i]) or np.isfinite(form.hi[i])]
-    actives = [ActiveSet(tuple(combo), tuple(sides))
-               for combo in itertools.combinations(limited, n_act)
-               for sides in itertools.product((0, 1), repeat=n_act)
-               if all(np.isfinite(form.hi[i] if s else form.lo[i]) for i, s in zip(combo, sides))]
-    if batchable(form):
-        solved = continue_all(form, actives, z_start)
-    else:
-        solved = [solve_corner_by_continuation(form, active, z_start) for active in actives]
     out: list[tuple[ActiveSet, np.ndarray]] = []
-    for active, z in zip(actives, solved):
-        if z is None:
-            logger.debug("corner %s: continuation failed", active.key())
-            continue
-        ev = form.evaluate(z)
-        others = [i for i in range(form.p) if i not in active.indices]
-        if others and (np.any(ev.g[others] < form.lo[others] - 1e-9) or np.any(ev.g[others] > form.hi[others] + 1e-9)):
-            continue
-        if not form.mode_indices and form.mode_selection == "home" and form.mode(z) != mode:
-            logger.debug("corner %s lies in mode %s, not %s", active.key(), form.mode(z), mode)
-            continue
-        out.append((active, z))
+    for combo in itertools.combinations(limited, n_act):
+        for sides in itertools.product((0, 1), repeat=n_act):
+            if any(not np.isfinite(form.hi[i] if s else form.lo[i]) for i, s in zip(combo, sides)):
+                continue
+            active = ActiveSet(tuple(combo), tuple(sides))
+            z = solve_corner_by_continuation(form, active, z_start)
+            if z is None:
+                logger.debug("corner %s: continuation failed", active.key())
+                continue
+            ev = form.evaluate(z)
+            others = [i for i in range(form.p) if i not in combo]
+            if others and (np.any(ev.g[others] < form.lo[others] - 1e-9) or np.any(ev.g[others] > form.hi[others] + 1e-9)):
+                continue
+            if not form.mode_indices and form.mode_selection == "home" and form.mode(z) != mode:
+                logger.debug("corner %s lies in mode %s, not %s", active.key(), form.mode(z), mode)
+                continue
+            out.append((active, z))
     return out
