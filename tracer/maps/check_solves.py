@@ -18,8 +18,9 @@ __all__ = ["batch_lm", "hinge", "feasible_many", "random_corners"]
 def batch_lm(fun, x0: np.ndarray, tol: float, iterations: int) -> tuple[np.ndarray, np.ndarray]:
     """Levenberg-Marquardt on many problems at once: ``fun(x, rows) -> f`` for rows ``x`` of problems ``rows``.
 
-    Jacobians by forward differences of the batch (``d + 1`` calls per
-    iteration for ``d`` unknowns), one damping factor per problem.  A fixed
+    Jacobians by forward differences of the batch (the ``d`` moved copies of
+    every problem in one call of ``fun``, then the trial point: two calls per
+    iteration), one damping factor per problem.  A fixed
     count of iterations (no clock): the check's cost does not depend on the
     machine.  Returns ``(x, converged)`` with ``max|f| <= tol`` where converged.
     """
@@ -36,12 +37,12 @@ def batch_lm(fun, x0: np.ndarray, tol: float, iterations: int) -> tuple[np.ndarr
         if not act.size:
             break
         xa, fa = x[act], f[act]
-        jac = np.empty((act.size, f.shape[1], d))
-        for j in range(d):
-            h = 1e-7 * (1.0 + np.abs(xa[:, j]))
-            xp = xa.copy()
-            xp[:, j] += h
-            jac[:, :, j] = (fun(xp, act) - fa) / h[:, None]
+        h = 1e-7 * (1.0 + np.abs(xa))
+        moved = np.repeat(xa[None], d, axis=0)  # (d, n, d): copy j moved along axis j
+        cols = np.arange(d)
+        moved[cols, :, cols] += h.T
+        f_moved = fun(moved.reshape(-1, d), np.tile(act, d)).reshape(d, act.size, -1)
+        jac = ((f_moved - fa[None]) / h.T[:, :, None]).transpose(1, 2, 0)
         with np.errstate(invalid="ignore", over="ignore"):
             jtj = np.einsum("nmi,nmj->nij", jac, jac)
             grad = np.einsum("nmi,nm->ni", jac, fa)
