@@ -9,7 +9,6 @@ status.  Never a wrong figure with an empty status.
 from __future__ import annotations
 
 
-import functools
 import math
 
 import numpy as np
@@ -33,10 +32,21 @@ ROWS = load_table() if TABLE.exists() else []
 QUICK_ROWS = 3
 
 
-@functools.lru_cache(maxsize=None)
+#: The standard platform's areas by column integration of the exact membership (``oracles.planar_stewart_random
+#: .exact_area`` at its default grid; ``None``: all modes).  They take ~10 s each, so the README's quick run uses
+#: these values and :func:`test_standard_areas_are_the_oracles` (slow: CI) recomputes them.
+STANDARD_AREAS = {None: 1.9803074355592782, "A+B-": 0.5580017622825431}
+
+
 def _standard_area(mode: str | None) -> float:
-    """The standard platform's area in ``mode`` (None: all modes) by column integration (cached: ~30 s each)."""
-    return exact_area(*exact.STANDARD, mode)
+    """The standard platform's area in ``mode`` (None: all modes): :data:`STANDARD_AREAS`."""
+    return STANDARD_AREAS[mode]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", list(STANDARD_AREAS))
+def test_standard_areas_are_the_oracles(mode):
+    assert exact_area(*exact.STANDARD, mode) == pytest.approx(STANDARD_AREAS[mode], rel=1e-12)
 
 
 def _right_or_refused(wmap, reference: float) -> str:
@@ -56,6 +66,7 @@ def test_reference_table_has_random_limit_sets():
             assert (tuple(row["lo"]), tuple(row["hi"])) == random_limits(int(row["case"]))
 
 
+@pytest.mark.slow
 def test_reference_reproduces_the_issue_case():
     # the column integral agrees with the stored (finer) table entry and the randomized-grid estimate
     lo, hi = ISSUE_CASE
