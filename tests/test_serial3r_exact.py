@@ -108,6 +108,7 @@ def test_reachable_points_carry_a_witness(limits) -> None:
     assert np.array_equal(reachable_points(x, y, lo, hi, n_t1=1024), m >= -1e-12)
 
 
+@pytest.mark.slow  # validates the oracle, not the tracer: CI runs it
 def test_agrees_with_the_thesis_region_away_from_its_boundary() -> None:
     """Figure 2.5: far arc 7, arc cd (radius 3 about J2), arc dA (radius 1 about J3), near arc sqrt 27."""
     rng = np.random.default_rng(3)
@@ -145,6 +146,7 @@ def test_corners_are_on_the_boundary(name: str) -> None:
         assert margin(x - eps / math.sqrt(2.0), y - sy) < -1e-6
 
 
+@pytest.mark.slow  # validates the oracle, not the tracer: CI runs it
 def test_far_and_near_arcs_to_1e_9() -> None:
     assert reachable(7.0, 0.0) and not reachable(0.0, 0.0)
     for phi in np.linspace(-math.pi, math.pi, 64, endpoint=False):
@@ -203,6 +205,7 @@ def test_closed_forms_against_dense_sampling() -> None:
     assert round(t3_km(), 3) == -0.714  # the thesis's km [- 1 -0.714]
 
 
+@pytest.mark.slow  # validates the oracle, not the tracer: CI runs it
 def test_area_matches_the_closed_form() -> None:
     area, se = sample_area(n=250, reps=6, seed=0)
     assert se < 0.02 and abs(area - AREA) < max(4.0 * se, 0.03)
@@ -216,6 +219,7 @@ def test_rejects_bad_limits() -> None:
         reachable_points([1.0], [1.0], lo=(0.0, 0.0), hi=(1.0, 1.0))
 
 
+@pytest.mark.slow  # validates the oracle, not the tracer: CI runs it
 @given(st.floats(-PI3, PI3), st.floats(-PI3, PI3), st.floats(-PI3, PI3))
 @settings(deadline=None)
 def test_feasible_forward_kinematics_is_always_reachable(t1: float, t2: float, t3: float) -> None:
