@@ -19,13 +19,13 @@ from tracer.base.options import MapOptions
 from tracer.base.result import BoundaryPiece, MapCurve, MapPoint, WorkspaceMap
 from tracer.base.rings import inside
 from tracer.topology.loops import trace_missing_loops
-from tracer.geometry.polygons import polyline_distance
+from tracer.geometry.polygons import polyline_distance, shoelace_area
 from tracer.topology.probe import angle_mask, farthest_seed, probe_boundary, probe_gaps, push_out
 from tracer.core.newton import newton
 from tracer.base.errors import TracerError
 from tracer.maps.holes import WITNESSES, add_holes, reachable, starts_near
 from tracer.core.standard_form import periodic_offset, periods_of
-from tracer.geometry.regions import faces, even_odd_region
+from tracer.geometry.regions import faces, even_odd_region, polygonal, ring_polygon
 from tracer.topology.probe import nearest_reachable
 from tracer.maps.selfcheck import checkable, map_region, self_check
 from tracer.maps.check_draws import DrawSpace, draw, draw_box_of
@@ -499,7 +499,8 @@ def _walked_map(ex: _Exploration, all_components: bool, crossings: bool) -> Work
                 explorer.curves[ci].on_boundary = True
             _mark_points_on_boundary(explorer, tol)
             if all_components:
-                explorer.extra_cycles, _ = explorer.walk_unvisited(tol)
+                explorer.extra_cycles, _ = explorer.walk_unvisited(
+                    tol, keep=lambda cycles: _not_local(explorer, cycles, tol))
             if not walk.status and periods_of(form) is None and not _mechanism_task(form):
                 # a plane section's closed curves of limits no corner reaches (a periodic joint's: below)
                 _add_missing_loops(explorer, walk.pieces, tol, ex.rad.z, all_components)
@@ -578,6 +579,45 @@ def _add_missing_loops(explorer: Explorer, pieces, tol: float, z_rad: np.ndarray
         logger.info("%d closed curves no corner reaches: holes of the region", len(explorer.extra_cycles) - n_cycles)
     if problems:
         explorer.boundary_status = "; ".join(problems)
+
+
+def _not_local(explorer: Explorer, cycles: list, tol: float) -> list[bool]:
+    """Which further cycles bound a component, not a sheet lying inside the walked region (a local boundary).
+
+    A cycle walked from a corner the outer walk did not visit may go round a
+    sheet of configurations whose image lies inside the region already walked
+    (the 6-3 platform's thesis planes: a lobe of flipped poses inside the
+    level ones'): walked the same way round as the outer boundary and inside
+    its region, minus the holes walked the other way round, it bounds nothing
+    new.  Counted as a cycle of the region (even-odd), its inside would be
+    taken for a hole.  Such a cycle is left out (within ``tol`` times its
+    length: the cycles share traced pieces); holes, and components in them or
+    outside the region, are kept.
+    """
+    rings = [np.vstack(_polyline_of(explorer, c)) for c in cycles]
+    outer = np.vstack(_polyline_of(explorer, explorer.boundary)) if explorer.boundary else np.zeros((0, 2))
+    if outer.shape[0] < 4:
+        return [True] * len(cycles)
+    turn = np.sign(shoelace_area(outer))
+    signs = [np.sign(shoelace_area(r)) for r in rings]
+    region = ring_polygon(outer)
+    holes = [ring_polygon(r) for r, s in zip(rings, signs) if s == -turn]
+    if holes:
+        region = polygonal(region.difference(shapely.union_all(holes)))
+    keep = []
+    for r, s in zip(rings, signs):
+        if s != turn or r.shape[0] < 4:
+            keep.append(True)
+            continue
+        poly = ring_polygon(r)
+        beyond = poly.difference(region).area if not poly.is_empty else 0.0
+        length = float(np.sum(np.linalg.norm(np.diff(r, axis=0), axis=1)))
+        local = beyond <= tol * length
+        if local:
+            logger.info("a further cycle of area %.6g lies inside the walked region (%.3g beyond it): a local "
+                        "boundary, left out", poly.area, beyond)
+        keep.append(not local)
+    return keep
 
 
 def _walk(explorer: Explorer, first: int, start_dir: np.ndarray, tol: float, probes: list[SeedPoint],

@@ -18,6 +18,7 @@ from __future__ import annotations
 import itertools
 import logging
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -380,27 +381,40 @@ class Explorer:
         d = d / norm
         return d if float(d @ chord) >= 0 else -d
 
-    def walk_unvisited(self, tol: float) -> tuple[list[list[tuple[int, int, int]]], str]:
+    def walk_unvisited(self, tol: float, keep: Callable[[list[list[tuple[int, int, int]]]], list[bool]] | None = None
+                       ) -> tuple[list[list[tuple[int, int, int]]], str]:
         """Walk a boundary cycle from every corner no cycle has visited yet (further components).
 
         Returns the closed cycles and the first failure (``""`` if none); the
         points and curves of each cycle are marked as on the boundary.
+        ``keep``, given every cycle walked, says which of them to return (and
+        mark); a corner of a cycle left out starts no walk again.
         """
         cycles: list[list[tuple[int, int, int]]] = []
+        vertices: list[list[int]] = []
+        visited: set[int] = set()
         failed = ""
         for index, p in enumerate(self.points):
-            if p.on_boundary or p.kind is not PointKind.BIFURCATION:
+            if p.on_boundary or index in visited or p.kind is not PointKind.BIFURCATION:
                 continue
             walk = walk_boundary(self.curves, self.points, index, np.zeros(2), tol)
             if walk.status or not walk.pieces:
                 failed = failed or walk.status or "empty walk"
                 continue
             cycles.append(walk.pieces)
-            for v in walk.vertices:
+            vertices.append(list(walk.vertices))
+            visited.update(walk.vertices)
+        kept = keep(cycles) if keep is not None and cycles else [True] * len(cycles)
+        out = []
+        for pieces, verts, ok in zip(cycles, vertices, kept):
+            if not ok:
+                continue
+            out.append(pieces)
+            for v in verts:
                 self.points[v].on_boundary = True
-            for ci, _, _ in walk.pieces:
+            for ci, _, _ in pieces:
                 self.curves[ci].on_boundary = True
-        return cycles, failed
+        return out, failed
 
     # -- everything else ------------------------------------------------------------
     def trace_interior(self, boundary_only: bool = False) -> None:
