@@ -596,3 +596,67 @@ def test_thesis_fan_of_twelve_planes_closes_and_matches_brute_force_within_its_d
     v6, tol6 = _oracle_fan_volume(res.thetas[::2], oracle)
     assert res.volume == pytest.approx(v12, abs=tol12 + 0.01)
     assert res.volume_extrapolated == pytest.approx((4 * v12 - v6) / 3, abs=(4 * tol12 + tol6) / 3 + 0.015)
+
+
+# ---------------------------------------------------------------------------------------------
+# the thesis plane at 25° (and its copies): a local boundary inside the region is no component
+# ---------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def thesis25():
+    """The plane at 25° as the fan maps it: every component, boundary only, the reading's probes."""
+    section, _, _ = stewart63_section("thesis")
+    options = MapOptions(interior=False, probe_rays=Stewart63().plane_reading("thesis", 0.0).probe_rays)
+    return fan_module._plane_task(section, math.radians(25.0), options, True)
+
+
+def test_thesis_plane_25_closes_with_every_component(thesis25):
+    """A corner inside the region (where the lobe of flipped poses meets the level poses' curves) once
+    started a further cycle round the lobe (area 10.84, inside the region): the self-check's even-odd
+    region took it for a hole (86 of 702 samples outside) and refused the plane.  Independent: the
+    exact-membership oracle on 400 columns (59.42475, error bar 0.0017 = 4 standard errors + scan bound;
+    moment 113.9536 +- 0.009) and the brute-force grid over beta (every feasible point inside)."""
+    wmap, status, nudged, _ = thesis25
+    assert status == "" and not nudged and wmap.check_status == "" and wmap.extra_cycles == []
+    oracle = sections.thesis_area(math.radians(25.0), n_rho=400)
+    assert oracle.area_tol < 2e-3
+    area, moment = plane_moments(wmap)
+    assert wmap.area() == pytest.approx(oracle.area, abs=oracle.area_tol)
+    assert area == pytest.approx(oracle.area, abs=oracle.area_tol)
+    assert moment == pytest.approx(oracle.moment, abs=oracle.moment_tol)
+    assert len(_outside(wmap, _feasible_points(math.radians(25.0)))) == 0
+
+
+@pytest.mark.parametrize("deg", [35.0, 85.0, 95.0])
+def test_thesis_plane_25_copies_close_with_every_component(thesis25, deg):
+    """Mirror (35°), three-fold and mirror (85° = 180° - 95°), three-fold (95° = 25° + 120° - 180° + ...)."""
+    section, _, _ = stewart63_section("thesis")
+    options = MapOptions(interior=False, probe_rays=Stewart63().plane_reading("thesis", 0.0).probe_rays)
+    wmap, status, nudged, _ = fan_module._plane_task(section, math.radians(deg), options, True)
+    assert status == "" and not nudged
+    assert wmap.area() == pytest.approx(thesis25[0].area(), rel=2e-5)
+    assert plane_moments(wmap)[1] == pytest.approx(plane_moments(thesis25[0])[1], rel=2e-5)
+
+
+def test_thesis_fan_of_24_planes_closes_and_matches_the_oracle_moments():
+    """24 planes over 120° (0°, 5°, ... 30° mapped; 30° nudged): every plane closes, the volume is finite
+    (599.194, Richardson 596.525).  Independent: the same rules on the oracle's moments of the 7 planes
+    (30° + NUDGE for the nudged one), each with its error bar, + 0.01 for the sliver the nudged plane
+    misses (test_degenerate_plane_is_nudged: moment ~3 x 0.0043, at 30° and 90°)."""
+    res = map_stewart63_fan("thesis", n_planes=24)
+    assert res.failed == [] and sorted(set(res.sources)) == [0, 1, 2, 3, 4, 5, 6]
+    assert res.summary()["nudged_deg"] == [pytest.approx(30.0)]
+    assert math.isfinite(res.volume) and math.isfinite(res.volume_extrapolated)
+
+    def oracle(d: float) -> sections.Estimate:
+        return sections.thesis_area(math.radians(d) + (NUDGE if d == 30.0 else 0.0))
+
+    for k in range(7):
+        est = oracle(5.0 * k)
+        assert res.moments[k] == pytest.approx(est.moment, abs=est.moment_tol + (0.015 if k == 6 else 0.0)), 5 * k
+    v24, tol24 = _oracle_fan_volume(res.thetas, oracle)
+    v12, tol12 = _oracle_fan_volume(res.thetas[::2], oracle)
+    assert res.volume == pytest.approx(v24, abs=tol24 + 0.01)
+    assert res.volume_extrapolated == pytest.approx((4 * v24 - v12) / 3, abs=(4 * tol24 + tol12) / 3 + 0.015)
+    assert res.volume == pytest.approx(599.194, abs=0.05)
+    assert res.volume_extrapolated == pytest.approx(596.525, abs=0.05)
