@@ -43,9 +43,11 @@ def test_only_same_turn_cycles_inside_the_region_are_left_out():
         _square(9.0, 1.0, 3.0),               # partly outside -> kept
         _square(20.0, 0.0, 1.0),              # outside -> kept
         _square(0.0, 0.0, 3.0),               # inside, two sides on the outer boundary's -> left out
+        _square(10.0, 5.0, 1e-3),             # a small component just outside (area below tol x length) -> kept
+        _square(9.9 + 1e-4, 7.0, 0.1),        # a sliver of 1e-5 beyond the outer boundary (< tol x length) -> left out
     ]
     explorer, cycles = _explorer(_square(0.0, 0.0, 10.0), rings)
-    assert _not_local(explorer, cycles, 1e-6) == [False, True, True, True, True, False]
+    assert _not_local(explorer, cycles, 1e-2) == [False, True, True, True, True, False, True, False]
 
 
 def test_a_clockwise_outer_boundary_flips_the_turns():

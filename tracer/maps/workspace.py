@@ -590,9 +590,10 @@ def _not_local(explorer: Explorer, cycles: list, tol: float) -> list[bool]:
     level ones'): walked the same way round as the outer boundary and inside
     its region, minus the holes walked the other way round, it bounds nothing
     new.  Counted as a cycle of the region (even-odd), its inside would be
-    taken for a hole.  Such a cycle is left out (within ``tol`` times its
-    length: the cycles share traced pieces); holes, and components in them or
-    outside the region, are kept.
+    taken for a hole.  Such a cycle is left out (up to slivers along the
+    pieces it shares with the region's cycles: ``tol`` times its length, and
+    a hundredth of its area, so that no small component outside the region is
+    left out); holes, and components in them or outside the region, are kept.
     """
     rings = [np.vstack(_polyline_of(explorer, c)) for c in cycles]
     outer = np.vstack(_polyline_of(explorer, explorer.boundary)) if explorer.boundary else np.zeros((0, 2))
@@ -612,7 +613,7 @@ def _not_local(explorer: Explorer, cycles: list, tol: float) -> list[bool]:
         poly = ring_polygon(r)
         beyond = poly.difference(region).area if not poly.is_empty else 0.0
         length = float(np.sum(np.linalg.norm(np.diff(r, axis=0), axis=1)))
-        local = beyond <= tol * length
+        local = beyond <= min(tol * length, 0.01 * poly.area)  # slivers along shared pieces, not a small component
         if local:
             logger.info("a further cycle of area %.6g lies inside the walked region (%.3g beyond it): a local "
                         "boundary, left out", poly.area, beyond)
