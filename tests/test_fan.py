@@ -578,8 +578,9 @@ def test_section_symmetry_defaults():
 
 def test_thesis_fan_of_twelve_planes_closes_and_matches_brute_force_within_its_discretisation():
     """12 planes (0°, 10°, 20°, 30° mapped; 30° nudged): trapezoid 607.20, Richardson 590.14.
-    24 planes give 599.198 / 596.529 (benchmarks/bench_stewart63_fan.py) against the brute-force
-    596-597 of the (rho, z, beta) grid; the trapezoid error falls like 1/N^2 (kinks at 0° and 60°)."""
+    24 planes give 599.194 / 596.525 (test_thesis_fan_of_24_planes_closes_and_matches_the_oracle_moments)
+    against the brute-force 596-597 of the (rho, z, beta) grid; the trapezoid error falls like 1/N^2
+    (kinks at 0° and 60°)."""
     res = map_stewart63_fan("thesis", n_planes=12)
     assert res.failed == [] and res.summary()["nudged_deg"] == [pytest.approx(30.0)]  # 90° reuses it
     assert res.volume == pytest.approx(607.205, abs=0.05)
