@@ -70,8 +70,19 @@ class Goal:
         return self.value >= self.goal if self.larger_is_better else self.value <= self.goal
 
 
+#: Interleaved (sweep, map) pairs whose median gives the ray-sweep ratio.
+PAIRS = 5
+
+
 def cpu_time(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
-    """The least CPU time of ``repeat`` runs after one warm-up run, and the last result."""
+    """The least CPU time of ``repeat`` runs after one warm-up run, and the last result.
+
+    With ``repeat = 0`` the warm-up run is the one timed.
+    """
+    if repeat == 0:
+        t0 = time.process_time()
+        result = fn()
+        return time.process_time() - t0, result
     result = fn()
     best = math.inf
     for _ in range(repeat):
@@ -145,7 +156,14 @@ def planar_goals(repeat: int) -> list[Goal]:
         rays *= 2
     else:
         sweep_note = f"not reached with {rays // 2} rays"
-    ratio = t_rays / t_full if sweep_note.startswith(str(rays)) else math.nan
+    ratio = math.nan
+    if sweep_note.startswith(str(rays)):
+        # the ratio from interleaved pairs (one sweep, then one map): this machine's speed swings by 2x within
+        # minutes, and a sweep timed in a slow stretch beside a map timed in a fast one gave 13x instead of ~7x
+        ratios = sorted(cpu_time(lambda: ray_sweep(lo, hi, n_rays=rays), 0)[0]
+                        / cpu_time(lambda: tracer.map_workspace(mech), 0)[0] for _ in range(PAIRS))
+        ratio = ratios[len(ratios) // 2]
+        sweep_note += f"; the ratio is the median of {PAIRS} interleaved pairs ({ratios[0]:.1f}-{ratios[-1]:.1f}x)"
     return [
         Goal("planar full topology (default, self-check on)", 0.050, t_full,
              note=f"area {wmap.area():.9f}, boundary error {err:.2e}, status {wmap.status or 'closed'!r}"),
