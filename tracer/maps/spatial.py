@@ -80,7 +80,10 @@ def _extreme_z(form: StandardForm, starts: list[np.ndarray], sign: float,
         res = minimize(lambda z: sign * last(z).r[2], z0, jac=lambda z: sign * last(z).dr[2],
                        constraints=cons, method="SLSQP", options={"maxiter": 200, "ftol": 1e-14})
         ev = form.evaluate(res.x)
-        if form.violation(ev.g) <= 1e-9 and sign * ev.r[2] < best_val:
+        # SLSQP may stop beyond an inequality it was given: the side of the base plane is tested here too
+        # (a start that ran to the mirror image below the base gave the home side's bottom at z = -5.13)
+        on_side = side is None or side[0] * (float(ev.r[2]) - side[1]) >= -1e-9 * (1.0 + abs(side[1]))
+        if form.violation(ev.g) <= 1e-9 and on_side and sign * ev.r[2] < best_val:
             best_val, best_z = sign * float(ev.r[2]), res.x
     return sign * best_val, best_z
 
