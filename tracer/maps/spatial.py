@@ -228,8 +228,30 @@ REUSED_COARSENING = 3.0
 #: ... but never coarser than this fraction of the slices' size (their steps are not capped by ``max_step``).
 REUSED_COARSEST = 3e-4
 
+#: Longest step on a spatial map whose variables are all outputs (lengths), relative to its size.
+LENGTH_STEP = 0.1
+
 #: Intervals longer than this fraction of the z range get two more nodes and the smoothing substitution.
 LONG_INTERVAL = 0.15
+
+
+def _length_steps(form: StandardForm, options: MapOptions, size: float) -> MapOptions:
+    """``options`` with steps up to ``LENGTH_STEP`` of the workspace's ``size`` where every variable is an output.
+
+    ``max_step`` is in the configuration's units, which mix lengths and
+    angles in general.  Where the configuration is the outputs (the lines of
+    a fixed orientation in space), it is a length, and a cap of 0.1 would
+    make a workspace 20 units across take a step every 0.5 % of it.  The
+    lines' steps are then capped at the larger of ``max_step`` and
+    ``LENGTH_STEP * size``; the chord tolerance and the Hermite check still
+    set them where a line bends.  (The slices keep their own caps: the
+    middle slice of each interval ``max_step``, the others a quarter of their
+    size, see :func:`_volume`.)
+    """
+    if form.N != form.k or not size > 0.0:
+        return options
+    cap = max(options.trace.max_step, LENGTH_STEP * size)
+    return replace(options, trace=replace(options.trace, max_step=cap))
 
 
 def _gauss_nodes(breaks: list[float], nodes: int,
@@ -326,7 +348,7 @@ def map_spatial(
     side = home_side(form, rad.r)
     z_lo, z_hi, arg_lo, arg_hi = z_range(form, [rad.z], side)
     size = 2.0 * max(float(np.linalg.norm(form.evaluate(z).r - rad.r)) for z in (arg_lo, arg_hi))
-    options = options.resolved(size)
+    options = _length_steps(form, options.resolved(size), size)
     ex = Explorer(form, options)
     for z_ext in (arg_hi, arg_lo):
         for active, z in _corners_near(form, z_ext, options):
