@@ -166,3 +166,21 @@ def test_stored_reference_is_recomputed():
     vol, intervals = level_reference(paired_6_6(5))
     assert vol == pytest.approx(row["volume"], rel=1e-7)
     assert np.allclose(np.ravel(intervals), np.ravel(row["intervals"]), atol=1e-9)
+
+
+def test_the_z_range_stays_on_the_home_side_of_the_base():
+    """Paired seed 1: the shells' intersection has an interval below the base (the mirror image) and one above.
+
+    An SLSQP start that ran into the mirror image stopped beyond the home-side constraint it was given (z = -5.13);
+    taken as the bottom, it made the z range take in the mirror.  The range must be the home interval of the
+    shells (:func:`oracles.shells.shell_intervals`, by scan and bisection, independent of the tracer).
+    """
+    from oracles.shells import shell_intervals
+
+    g = paired_6_6(1)
+    c = shell_centres(g["base"], g["platform"], np.eye(3))
+    top = float(np.max(np.asarray(g["base"], float)[:, 2]))
+    home = [iv for iv in shell_intervals(c, g["lo"], g["hi"]) if iv[1] > top]
+    assert len(home) == 1 and home[0][0] > top
+    sm = tracer.map_spatial(tracer.FixedIntermediate(GoughStewart(**g), [0.0, 0.0, 0.0]), volume=False)
+    assert (sm.z_min, sm.z_max) == pytest.approx(home[0], abs=1e-4)  # the scan's polygons: 5e-5 (as test_gough_stewart)
